@@ -1,0 +1,83 @@
+# geomech-dem: LIGGGHTS-PUBLIC 3.8.0 + src_ext (creep and bonded-particle contact physics).
+#   make            set-up + build: apt packages, .venv, LIGGGHTS source, patches, build/bin/liggghts
+#   make test       the test suite (what CI runs)
+#   make run        the main job on its embedded default (specimen deck + porosity/coordination report)
+#   make validate   the validation loop (CI scale; SCALE=paper for the papers' sizes)
+#   make bench      benchmarks (ratios measured side by side in one run)
+#   make decks      re-render every deck from templates/
+# Variables: LIGGGHTS_SRC=/path/to/LIGGGHTS-PUBLIC (own checkout), NP (MPI ranks), SCALE=ci|paper.
+SHELL   := /bin/bash
+BUILD   ?= build
+PY      := .venv/bin/python
+NP      ?= 2
+SCALE   ?= ci
+LIGGGHTS_SRC ?=
+JOBS    ?= $(shell nproc)
+APT_PKGS := build-essential openmpi-bin libopenmpi-dev ccache rsync patch xz-utils python3-venv python3-dev
+export OMPI_ALLOW_RUN_AS_ROOT=1
+export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+
+.PHONY: all deps venv source tree liggghts test test-fast run decks validate bench clean distclean
+
+all: liggghts venv
+
+# ---- system packages (apt-get, only what is missing) ----
+$(BUILD)/stamps/apt:
+	@mkdir -p $(dir $@)
+	@missing=""; for p in $(APT_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "make: installing system packages:$$missing"; \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi; \
+	  $$SUDO apt-get update -q >/dev/null && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q $$missing >$(BUILD)/apt-install.log 2>&1 \
+	    || { echo "make: ERROR: apt-get install$$missing failed (see $(BUILD)/apt-install.log)"; exit 1; }; \
+	fi
+	@touch $@
+deps: $(BUILD)/stamps/apt
+
+# ---- Python environment ----
+.venv/stamp: requirements.txt pyproject.toml | $(BUILD)/stamps/apt
+	@test -x .venv/bin/python || python3 -m venv .venv || { echo "make: ERROR: python3 -m venv failed (is python3-venv installed?)"; exit 1; }
+	@.venv/bin/pip install -q --upgrade pip >/dev/null
+	@.venv/bin/pip install -q -r requirements.txt || { echo "make: ERROR: pip install -r requirements.txt failed"; exit 1; }
+	@.venv/bin/pip install -q --no-deps -e . || { echo "make: ERROR: pip install -e . (tools package) failed"; exit 1; }
+	@touch $@
+venv: .venv/stamp
+
+# ---- LIGGGHTS source (pristine, verified) ----
+$(BUILD)/stamps/source: | $(BUILD)/stamps/apt
+	@mkdir -p $(dir $@)
+	@BUILD=$(BUILD) LIGGGHTS_SRC="$(LIGGGHTS_SRC)" bash src_ext/build/fetch_liggghts.sh
+	@touch $@
+source: $(BUILD)/stamps/source
+
+# ---- compile tree: pristine + patches + src_ext overlay (content-synced, always checked) ----
+tree: $(BUILD)/stamps/source
+	@BUILD=$(BUILD) bash src_ext/build/prepare_tree.sh
+
+liggghts: tree
+	@$(MAKE) --no-print-directory -f src_ext/build/liggghts.mk -j$(JOBS) BUILD=$(BUILD)
+
+# ---- tests, main job, validation, benchmarks ----
+test: all
+	@bash tests/run_tests.sh
+
+test-fast: venv
+	@$(PY) -m pytest -q -m "not slow" tests
+
+run: all
+	@$(PY) -m tools run specimen --scale $(SCALE) --np $(NP)
+
+decks: venv
+	@$(PY) -m tools deck render-all
+
+validate: all
+	@$(PY) -m tools validate --scale $(SCALE) --np $(NP) $(if $(CASE),--case $(CASE),)
+
+bench: all
+	@$(PY) -m tools bench
+
+clean:
+	rm -rf $(BUILD)/obj $(BUILD)/bin $(BUILD)/stage $(BUILD)/src runs
+
+distclean:
+	rm -rf $(BUILD) .venv runs

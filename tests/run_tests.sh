@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# The test suite behind `make test`: pytest over tests/ (kernel unit tests, closed-form single-contact
+# and single-bond decks on the built binary, deck smoke tests, validation-loop tests).
+# Fails when any test fails AND when no test was collected (pytest exit code 5).
+set -uo pipefail
+cd "$(dirname "$0")/.."
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+mkdir -p build/test-reports
+.venv/bin/python -m pytest -ra --durations=15 --junitxml=build/test-reports/pytest.xml "$@" tests
+rc=$?
+if [ $rc -eq 5 ]; then
+  echo "run_tests: ERROR: pytest collected no tests" >&2
+  exit 1
+fi
+exit $rc
