@@ -51,11 +51,11 @@ $(BUILD)/stamps/source: | $(BUILD)/stamps/apt
 source: $(BUILD)/stamps/source
 
 # ---- compile tree: pristine + patches + src_ext overlay (content-synced, always checked) ----
-tree: $(BUILD)/stamps/source
-	@BUILD=$(BUILD) bash src_ext/build/prepare_tree.sh
-
-liggghts: tree
-	@$(MAKE) --no-print-directory -f src_ext/build/liggghts.mk -j$(JOBS) BUILD=$(BUILD)
+# (serialized with flock: several shells may call make at once)
+liggghts: $(BUILD)/stamps/source
+	@flock $(BUILD)/.build.lock bash -c 'BUILD=$(BUILD) bash src_ext/build/prepare_tree.sh && \
+	  $(MAKE) --no-print-directory -f src_ext/build/liggghts.mk -j$(JOBS) BUILD=$(BUILD)'
+tree: liggghts
 
 # ---- tests, main job, validation, benchmarks ----
 test: all

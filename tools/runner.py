@@ -49,13 +49,10 @@ def run_liggghts(deck, workdir, np: int = 1, variables: dict | None = None,
         raise FileNotFoundError(f"{binary} not found: run `make` first")
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
-    if isinstance(deck, (str, Path)) and Path(str(deck)).suffix == "" and "\n" in str(deck):
-        deck_path = workdir / "in.deck"
-        deck_path.write_text(str(deck))
-    elif isinstance(deck, str) and "\n" in deck:
+    if isinstance(deck, str) and "\n" in deck:        # deck text
         deck_path = workdir / "in.deck"
         deck_path.write_text(deck)
-    else:
+    else:                                              # deck file: copied into the run folder
         src = Path(deck).resolve()
         deck_path = workdir / src.name
         if src != deck_path.resolve():
