@@ -1,0 +1,221 @@
+"""Deck renderer: templates/<name>.in.j2 + templates/<name>.params.toml -> decks/<case>/in.<case>.
+
+Parameter file format (TOML)::
+
+    [meta]
+    template    = "specimen.in.j2"        # Jinja2 template in templates/
+    case        = "specimen_box"          # deck folder and file name: decks/<case>/in.<case>
+    description = "..."
+    assets      = ["unit_plate.stl"]      # files written next to the deck (see tools.meshgen)
+
+    [params.<key>]
+    type  = "float" | "int" | "str" | "bool"
+    unit  = "Pa"                          # SI unit (documentation; converted at the edges only)
+    doc   = "what it is, and its source (seed, table)"
+    value = 4.0e5                         # default for every scale, or per scale:
+    ci    = ...                           #   CI scale (seconds to minutes on one core)
+    paper = ...                           #   the paper's scale
+    min / max = ...                       # optional inclusive range check
+    choices = [...]                       # optional for str
+    var   = true                          # emit `variable <key> index <value>` (overridable by -var)
+
+Rendering is strict: an unknown ``--set`` key, a missing parameter, a wrong type, a value out of
+range, or a template that uses an undefined name is an error naming the key and the template.
+"""
+from __future__ import annotations
+
+import hashlib
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import jinja2
+
+from . import DECKS, TEMPLATES
+
+TYPES = {"float": float, "int": int, "str": str, "bool": bool}
+SCALES = ("ci", "paper")
+
+
+class DeckError(ValueError):
+    """Bad template, parameter file or override; the message names the key and the template."""
+
+
+@dataclass
+class Param:
+    key: str
+    type: str
+    doc: str
+    unit: str | None
+    values: dict
+    vmin: object = None
+    vmax: object = None
+    choices: list | None = None
+    var: bool = True
+
+
+def _coerce(value, typ, key, where):
+    py = TYPES[typ]
+    if typ == "bool":
+        if isinstance(value, bool):
+            return value
+        if isinstance(value, str) and value.lower() in ("1", "true", "yes", "on", "0", "false", "no", "off"):
+            return value.lower() in ("1", "true", "yes", "on")
+        raise DeckError(f"{where}: parameter '{key}' must be bool, got {value!r}")
+    if typ == "float" and isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    if typ == "int" and isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if typ == "str" and isinstance(value, str):
+        return value
+    if isinstance(value, str):
+        try:
+            if typ == "int":
+                f = float(value)
+                if f != int(f):
+                    raise ValueError
+                return int(f)
+            return py(value)
+        except ValueError:
+            pass
+    raise DeckError(f"{where}: parameter '{key}' must be {typ}, got {value!r}")
+
+
+class ParamSet:
+    """The typed parameters of one template, read from its .params.toml."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        if not self.path.exists():
+            raise DeckError(f"parameter file {self.path} not found")
+        try:
+            data = tomllib.loads(self.path.read_text())
+        except tomllib.TOMLDecodeError as exc:
+            raise DeckError(f"{self.path}: invalid TOML: {exc}") from exc
+        meta = data.get("meta", {})
+        for field in ("template", "case"):
+            if field not in meta:
+                raise DeckError(f"{self.path}: [meta] lacks '{field}'")
+        self.meta = meta
+        self.template = meta["template"]
+        self.case = meta["case"]
+        self.params: dict[str, Param] = {}
+        for key, spec in data.get("params", {}).items():
+            where = f"{self.path.name} [params.{key}]"
+            if not isinstance(spec, dict) or "type" not in spec:
+                raise DeckError(f"{where}: needs a table with at least 'type'")
+            if spec["type"] not in TYPES:
+                raise DeckError(f"{where}: unknown type {spec['type']!r} (use one of {sorted(TYPES)})")
+            if "doc" not in spec:
+                raise DeckError(f"{where}: needs 'doc' (what it is and where it comes from)")
+            values = {}
+            for scale in SCALES:
+                if scale in spec:
+                    values[scale] = spec[scale]
+                elif "value" in spec:
+                    values[scale] = spec["value"]
+                else:
+                    raise DeckError(f"{where}: no 'value' and no '{scale}' value")
+            p = Param(key, spec["type"], spec["doc"], spec.get("unit"),
+                      {s: _coerce(v, spec["type"], key, where) for s, v in values.items()},
+                      spec.get("min"), spec.get("max"), spec.get("choices"), spec.get("var", True))
+            self.params[key] = p
+
+    def resolve(self, scale: str = "ci", overrides: dict | None = None) -> dict:
+        if scale not in SCALES:
+            raise DeckError(f"{self.path.name}: scale must be one of {SCALES}, got {scale!r}")
+        vals = {k: p.values[scale] for k, p in self.params.items()}
+        for key, raw in (overrides or {}).items():
+            if key not in self.params:
+                raise DeckError(f"template '{self.template}': unknown key '{key}' "
+                                f"(known: {', '.join(sorted(self.params))})")
+            vals[key] = _coerce(raw, self.params[key].type, key, f"template '{self.template}'")
+        for key, p in self.params.items():
+            v = vals[key]
+            if p.vmin is not None and v < p.vmin:
+                raise DeckError(f"template '{self.template}': '{key}' = {v} below its minimum {p.vmin}")
+            if p.vmax is not None and v > p.vmax:
+                raise DeckError(f"template '{self.template}': '{key}' = {v} above its maximum {p.vmax}")
+            if p.choices is not None and v not in p.choices:
+                raise DeckError(f"template '{self.template}': '{key}' = {v!r} not one of {p.choices}")
+        return vals
+
+
+def _fmt(v):
+    if isinstance(v, bool):
+        return "1" if v else "0"
+    if isinstance(v, float):
+        return repr(v) if abs(v) < 1e16 else f"{v:.17g}"
+    return str(v)
+
+
+def _env():
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)),
+                             undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
+                             trim_blocks=True, lstrip_blocks=True)
+    env.filters["f"] = _fmt
+    return env
+
+
+def params_file(name: str) -> Path:
+    p = TEMPLATES / f"{name}.params.toml"
+    if not p.exists():
+        known = sorted(q.name[: -len(".params.toml")] for q in TEMPLATES.glob("*.params.toml"))
+        raise DeckError(f"no parameter file templates/{name}.params.toml (known: {', '.join(known)})")
+    return p
+
+
+def render(name: str, scale: str = "ci", overrides: dict | None = None,
+           outdir: Path | None = None) -> Path:
+    """Render templates/<name>.params.toml at a scale; returns the deck path."""
+    ps = ParamSet(params_file(name))
+    vals = ps.resolve(scale, overrides)
+    env = _env()
+    try:
+        tmpl = env.get_template(ps.template)
+    except jinja2.TemplateNotFound as exc:
+        raise DeckError(f"{ps.path.name}: template {ps.template} not found in templates/") from exc
+    header = [f"# {ps.case} -- rendered from templates/{ps.template} + {ps.path.name} (scale={scale})",
+              f"# {ps.meta.get('description', '')}",
+              "# Do not edit by hand: `python -m tools deck render " + name + " --scale " + scale + "`.",
+              "# Every 'index' variable below can be overridden: liggghts -in <deck> -var <name> <value>"]
+    if overrides:
+        header.append("# overrides: " + " ".join(f"{k}={v}" for k, v in overrides.items()))
+    varlines = []
+    for k, p in ps.params.items():
+        if p.var:
+            unit = f" [{p.unit}]" if p.unit else ""
+            varlines.append(f"variable {k} index {_fmt(vals[k])}".ljust(48) + f"# {p.doc}{unit}")
+    ctx = dict(vals)
+    ctx.update(scale=scale, case=ps.case, params=vals,
+               variables="\n".join(varlines))
+    try:
+        body = tmpl.render(**ctx)
+    except jinja2.UndefinedError as exc:
+        raise DeckError(f"template '{ps.template}': {exc.message} (add it to {ps.path.name})") from exc
+    case_dir = Path(outdir) if outdir else DECKS / (ps.case if scale == "ci" else f"{ps.case}_paper")
+    case_dir.mkdir(parents=True, exist_ok=True)
+    deck_name = f"in.{ps.case}"
+    text = "\n".join(header) + "\n\n" + body
+    deck = case_dir / deck_name
+    deck.write_text(text)
+    from . import meshgen
+    for asset in ps.meta.get("assets", []):
+        meshgen.write_asset(asset, case_dir)
+    return deck
+
+
+def render_all(scales=SCALES):
+    out = []
+    for p in sorted(TEMPLATES.glob("*.params.toml")):
+        name = p.name[: -len(".params.toml")]
+        for s in scales:
+            out.append(render(name, s))
+    return out
+
+
+def deck_hash(deck: Path, variables: dict | None = None) -> str:
+    h = hashlib.sha1(Path(deck).read_bytes())
+    for k, v in sorted((variables or {}).items()):
+        h.update(f"{k}={v}".encode())
+    return h.hexdigest()[:10]
