@@ -1,0 +1,85 @@
+// Stress-servo law for a rigid wall (engine-independent kernel, used by fix servo/wall/stress).
+//
+// Seed 001 §2.3, Eq. 6-9 (the PFC-style wall servo written for stress control):
+//   u_dot = G * (sigma_measured - sigma_target)                        (6)
+//   d_sigma_wall = kn_w * Nc * u_dot * dt / A                           (7)
+//   |d_sigma_wall| < alpha * |sigma_measured - sigma_target|            (8)
+//   G = alpha * A / (kn_w * Nc * dt)                                    (9)
+// Sign convention used here: v_in is the wall velocity along its inward normal (towards the
+// specimen, positive = compressing), stresses are compressive-positive, so
+//   v_in = G * (sigma_target - sigma_measured) = -u_dot.
+// With a purely elastic wall contact (total stiffness K = kn_w*Nc) the stress error after one
+// step is e1 = (1 - alpha*K_true/K_est) * e0: monotone (no overshoot) for alpha*K_true/K_est <= 1,
+// stable for < 2.
+#pragma once
+#include <cmath>
+
+namespace servo_kernel {
+
+// relaxation factor alpha must lie in (0, 1] (Eq. 8: the wall may remove at most the whole error)
+inline bool alpha_valid(double alpha) { return alpha > 0.0 && alpha <= 1.0; }
+
+// Eq. 9 with the total wall-contact stiffness k_sum = kn_w * Nc (force/length).
+// Returns 0 when k_sum <= 0 (gain undefined: caller must use the velocity cap instead).
+inline double gain(double alpha, double area, double k_sum, double dt)
+{
+  if (!(k_sum > 0.0) || !(dt > 0.0)) return 0.0;
+  return alpha * area / (k_sum * dt);
+}
+
+inline double clamp_abs(double v, double vmax)
+{
+  if (v > vmax) return vmax;
+  if (v < -vmax) return -vmax;
+  return v;
+}
+
+// Inward wall velocity for one step.
+//  n_contacts == 0: no stress can be measured, the wall approaches the specimen at the cap
+//  (free travel); k_sum <= 0 with contacts (contacts of zero overlap): the gain is unbounded,
+//  the wall moves at the cap in the direction that reduces the error. Never returns NaN for
+//  finite inputs.
+inline double inward_velocity(double alpha, double area, double k_sum, double dt,
+                              double sigma_measured, double sigma_target, double vmax,
+                              long n_contacts)
+{
+  if (n_contacts <= 0) return vmax;
+  const double err = sigma_target - sigma_measured;
+  const double g = gain(alpha, area, k_sum, dt);
+  if (g <= 0.0) {
+    if (err > 0.0) return vmax;
+    if (err < 0.0) return -vmax;
+    return 0.0;
+  }
+  const double v = g * err;
+  if (std::isnan(v)) return 0.0;
+  return clamp_abs(v, vmax);
+}
+
+// stress increment (Eq. 7) caused by an inward move v_in*dt against total stiffness k_sum
+inline double stress_increment(double k_sum, double v_in, double dt, double area)
+{
+  return k_sum * v_in * dt / area;
+}
+
+// effective modulus of a sphere-wall pair: 1/E* = (1-nu_p^2)/E_p + (1-nu_w^2)/E_w
+inline double effective_modulus(double E_p, double nu_p, double E_w, double nu_w)
+{
+  return 1.0 / ((1.0 - nu_p * nu_p) / E_p + (1.0 - nu_w * nu_w) / E_w);
+}
+
+// Hertz sphere-wall law F = 4/3 E* sqrt(R) delta^1.5 (wall radius infinite, R = particle radius);
+// tangent (incremental) normal stiffness dF/d(delta) = 2 E* sqrt(R delta).
+inline double hertz_tangent_stiffness(double E_star, double radius, double overlap)
+{
+  if (!(overlap > 0.0) || !(radius > 0.0)) return 0.0;
+  return 2.0 * E_star * std::sqrt(radius * overlap);
+}
+
+inline double hertz_force(double E_star, double radius, double overlap)
+{
+  if (!(overlap > 0.0)) return 0.0;
+  return 4.0 / 3.0 * E_star * std::sqrt(radius) * overlap * std::sqrt(overlap);
+}
+
+}  // namespace servo_kernel
