@@ -154,6 +154,8 @@ def _env():
                              undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
                              trim_blocks=True, lstrip_blocks=True)
     env.filters["f"] = _fmt
+    # columns('c_pc', 3) -> "c_pc[1] c_pc[2] c_pc[3]" (dump local / fix print column lists)
+    env.globals["columns"] = lambda prefix, n: " ".join(f"{prefix}[{i}]" for i in range(1, n + 1))
     return env
 
 
