@@ -1,0 +1,161 @@
+// rolling_kernel.h -- engine-independent Bardet/Li rolling resistance with Iwashita-Oda type cap
+// (C++11, header only). Seed 003 = Wang, Lau & Gao 2014, Granular Matter 16, §2.1.3, Eq 9-12.
+//
+// Equations:
+//   Eq 9  (Bardet & Huang, cylinders):  M = k_theta*theta_r = 2*R*N*Jn*theta_r
+//   Eq 10 (Li, two radii):              dM1 = -2*Jn*N*(R1*w1' - R2*w2')*dt = -dM2
+//   Eq 12 (Li, after Iwashita-Oda Eq 11): |M| <= eta*min(R1,R2)*N
+// Jn (rolling coefficient) and eta (coefficient of rotational sliding) are dimensionless; N is the
+// contact normal force; dt the time step; M is the contact moment (torque) on particle 1; the moment on
+// particle 2 is -M.
+//
+// Our reading of Eq 10 in 3D (written down because the paper gives it for 2D only):
+//   * w_i' = w_i - w_c is the angular velocity of particle i relative to the rotation of the contact
+//     line (branch vector), w_c = n x (v2 - v1)/d, n the unit normal from 1 to 2, d the centre
+//     distance. This makes R1 w1' - R2 w2' objective (a rigid rotation of the pair gives zero) and it
+//     equals the sum of the distances travelled by the contact point over both surfaces (the rolling
+//     displacement of Iwashita & Oda / Kuhn & Bagi), while R1 w1' + R2 w2' is the sliding part.
+//     For equal radii w_c cancels and Eq 10 is Eq 9 with theta_r = theta1 - theta2 (relative rotation).
+//     Expanded: W = R1*w1 - R2*w2 + (R2 - R1)*w_c, the "rolling velocity" [length/time].
+//   * Wall (R2 -> infinity, non-rotating wall moving with velocity v_w at the contact):
+//     W_t = R1*w1_t + n x (v_w - v1). A sphere rolling without slip on a wall has W = 2*R1*w1.
+//   * Twist (component along n): w_c has no part along n, so the frame spin about n is taken as the
+//     radius-weighted mean spin; this gives W_n = 2*R1*R2/(R1+R2)*(w1 - w2).n (objective; equal radii:
+//     R*(w1 - w2).n as in Eq 9; wall: 2*R1*w1.n).
+//   * "Three directions" (the paper): all three components of W are used. The component along n
+//     (twisting) is kept as a separate scalar Mtw so that the moment can follow the contact plane
+//     without storing the old normal; the caller may drop the twist by passing W with W.n = 0.
+//   * The cap (Eq 12) acts on the magnitude of the full moment vector |M_t + Mtw*n|; when it is
+//     reached both parts are scaled by the same factor (rotational sliding).
+//   Incremental form: M' = P_n(M) - 2*Jn*N*W*dt, then capped; P_n projects the stored tangential
+//   moment onto the current contact plane (as LIGGGHTS `tangential history` rotates its shear).
+//   Rolling stiffness per unit rolling displacement: k_r = 2*Jn*N [force]; for equal radii R and a
+//   relative rotation theta the moment is M = 2*Jn*N*R*theta (Eq 9).
+//
+// How it differs from LIGGGHTS `rolling_friction epsd2`:
+//   * epsd2: dM = kt*reff^2 * (w_i - w_j)_t * dt with kt the tangential stiffness and reff the
+//     effective radius, cap coeffRollFrict*reff*|Fn|; no twist; its stored torque is never rotated
+//     with the contact plane.
+//   * here: stiffness proportional to N (2*Jn*N, Eq 9/10), kinematics R1 w1' - R2 w2' (different
+//     radii weighted separately, contact-line rotation removed), cap eta*min(R1,R2)*N (Eq 12), optional
+//     twist, and the stored moment is projected onto the current contact plane every step.
+#ifndef GEOMECH_ROLLING_KERNEL_H
+#define GEOMECH_ROLLING_KERNEL_H
+
+#include <cmath>
+
+namespace geomech {
+namespace rolling {
+
+// Factor 2 of Eq 9/10 (k_theta = 2*R*N*Jn).
+static const double BARDET_STIFFNESS_FACTOR = 2.0;
+
+struct Params {
+  double Jn;   // rolling coefficient (Eq 9, 10), dimensionless, >= 0
+  double eta;  // coefficient of rotational sliding (Eq 11, 12), dimensionless, >= 0
+};
+
+struct State {
+  double Mt[3];  // moment on particle 1, part in the contact plane
+  double Mtw;    // moment on particle 1, twisting part along the normal n
+};
+
+struct StepResult {
+  double M[3];       // total moment on particle 1 (Mt + Mtw*n); particle 2 gets -M
+  bool sliding;      // the cap of Eq 12 is active
+  double slip[3];    // rolling displacement taken by the slider this step (tangential part) [length]
+  double slip_tw;    // same, twisting part [length]
+};
+
+inline double dot3(const double x[3], const double y[3]) { return x[0]*y[0] + x[1]*y[1] + x[2]*y[2]; }
+inline double norm3(const double x[3]) { return std::sqrt(dot3(x, x)); }
+inline void cross3(const double x[3], const double y[3], double z[3]) {
+  z[0] = x[1]*y[2] - x[2]*y[1];
+  z[1] = x[2]*y[0] - x[0]*y[2];
+  z[2] = x[0]*y[1] - x[1]*y[0];
+}
+
+inline double stiffness(const Params& p, double N) { return BARDET_STIFFNESS_FACTOR*p.Jn*N; }
+inline double moment_cap(const Params& p, double R1, double R2, double N) {
+  return p.eta*(R1 < R2 ? R1 : R2)*N;
+}
+
+inline void zero_state(State& s) { s.Mt[0] = s.Mt[1] = s.Mt[2] = 0.0; s.Mtw = 0.0; }
+
+// Rolling velocity of a sphere pair (see header), n = unit normal from particle 1 to particle 2,
+// d = centre distance:
+//   tangential part: [R1 w1' - R2 w2']_t, w_i' = w_i - w_c, w_c = n x (v2 - v1)/d;
+//   twisting part:   2*R1*R2/(R1+R2) * (w1 - w2).n  (the contact frame spins about n at the radius
+//                    weighted mean (R1 w1.n + R2 w2.n)/(R1+R2), which makes the twist objective; for
+//                    equal radii it is R*(w1 - w2).n, i.e. Eq 9 about the normal).
+inline void pair_rolling_velocity(double R1, double R2, const double w1[3], const double w2[3],
+                                  const double v1[3], const double v2[3], const double n[3], double d,
+                                  double W[3]) {
+  double dv[3] = {v2[0] - v1[0], v2[1] - v1[1], v2[2] - v1[2]};
+  double wc[3];
+  cross3(n, dv, wc);
+  for (int k = 0; k < 3; ++k) {
+    wc[k] /= d;
+    W[k] = R1*(w1[k] - wc[k]) - R2*(w2[k] - wc[k]);
+  }
+  const double Wn = dot3(W, n);
+  const double twist = 2.0*R1*R2/(R1 + R2)*(dot3(w1, n) - dot3(w2, n));
+  for (int k = 0; k < 3; ++k) W[k] += (twist - Wn)*n[k];
+}
+
+// Wall limit R2 -> infinity of pair_rolling_velocity for a non-rotating wall whose surface moves with
+// velocity vw at the contact, n = unit normal from the particle to the wall:
+//   tangential part R1 w1_t + n x (vw - v1), twisting part 2*R1*(w1.n).
+inline void wall_rolling_velocity(double R1, const double w1[3], const double v1[3], const double vw[3],
+                                  const double n[3], double W[3]) {
+  double dv[3] = {vw[0] - v1[0], vw[1] - v1[1], vw[2] - v1[2]};
+  double t[3];
+  cross3(n, dv, t);
+  const double w1n = dot3(w1, n);
+  for (int k = 0; k < 3; ++k) W[k] = R1*(w1[k] - w1n*n[k]) + t[k] + 2.0*R1*w1n*n[k];
+}
+
+// One step: rotate the stored moment into the current plane, add -2*Jn*N*W*dt (Eq 10), cap at
+// Mmax = eta*min(R1,R2)*N (Eq 12) on the magnitude of the full 3D moment.
+inline StepResult step(State& s, const Params& p, const double n[3], const double W[3], double N,
+                       double R1, double R2, double dt) {
+  StepResult r;
+  const double mt_n = dot3(s.Mt, n);
+  for (int k = 0; k < 3; ++k) s.Mt[k] -= mt_n*n[k];
+  const double kr = stiffness(p, N);
+  const double Wn = dot3(W, n);
+  double tr_t[3];
+  for (int k = 0; k < 3; ++k) tr_t[k] = s.Mt[k] - kr*(W[k] - Wn*n[k])*dt;
+  const double tr_tw = s.Mtw - kr*Wn*dt;
+  const double mag = std::sqrt(dot3(tr_t, tr_t) + tr_tw*tr_tw);
+  const double Mmax = moment_cap(p, R1, R2, N);
+  r.sliding = mag > Mmax;
+  const double scale = r.sliding ? (mag > 0.0 ? Mmax/mag : 0.0) : 1.0;
+  for (int k = 0; k < 3; ++k) {
+    const double m = tr_t[k]*scale;
+    r.slip[k] = (r.sliding && kr > 0.0) ? (m - tr_t[k])/(-kr) : 0.0;
+    s.Mt[k] = m;
+  }
+  const double mtw = tr_tw*scale;
+  r.slip_tw = (r.sliding && kr > 0.0) ? (mtw - tr_tw)/(-kr) : 0.0;
+  s.Mtw = mtw;
+  for (int k = 0; k < 3; ++k) r.M[k] = s.Mt[k] + s.Mtw*n[k];
+  return r;
+}
+
+// Moment of a state without stepping (e.g. a pass that must not update history), re-capped at the
+// current Mmax.
+inline void moment(const State& s, const Params& p, const double n[3], double N, double R1, double R2,
+                   double M[3]) {
+  const double mt_n = dot3(s.Mt, n);
+  double mt[3] = {s.Mt[0] - mt_n*n[0], s.Mt[1] - mt_n*n[1], s.Mt[2] - mt_n*n[2]};
+  const double mag = std::sqrt(dot3(mt, mt) + s.Mtw*s.Mtw);
+  const double Mmax = moment_cap(p, R1, R2, N);
+  const double scale = (mag > Mmax) ? (mag > 0.0 ? Mmax/mag : 0.0) : 1.0;
+  for (int k = 0; k < 3; ++k) M[k] = (mt[k] + s.Mtw*n[k])*scale;
+}
+
+}  // namespace rolling
+}  // namespace geomech
+
+#endif  // GEOMECH_ROLLING_KERNEL_H

@@ -1,0 +1,256 @@
+// Unit tests of src_ext/kernels/burgers_kernel.h against the closed forms of seed 003 (Eq 7, 8) and
+// the Burgers relaxation function in shared/design/verification-anchors.md.
+#include "burgers_kernel.h"
+#include "check.h"
+
+#include <cmath>
+
+using namespace geomech::burgers;
+
+// Fig 3 of seed 003: Km = Kk = 1.52e9 N/m, Cm = 3.8e8 N s/m, Ck = 3.8e7 N s/m.
+static const double FIG3_K = 1.52e9;
+static const double FIG3_CM = 3.8e8;
+static const double FIG3_CK = 3.8e7;
+static const double NO_CAP = 1e300;        // slider limit that never acts
+static const double PROBE_DU = 1e-9;       // displacement probe for the force-control solve [m]
+
+static Params fig3() { Params p; p.Km = FIG3_K; p.Kk = FIG3_K; p.Cm = FIG3_CM; p.Ck = FIG3_CK; return p; }
+
+// Force control with a displacement-driven kernel: the step is affine in du (below the slider), so two
+// probes give the du that makes F = T. Returns that du (x component; loading along x).
+static double du_for_force(const State& s, const Params& p, double dt, double T) {
+  State s0 = s, s1 = s;
+  const double z[3] = {0.0, 0.0, 0.0};
+  const double d1[3] = {PROBE_DU, 0.0, 0.0};
+  const double F0 = step(s0, p, z, dt, NO_CAP).F[0];
+  const double F1 = step(s1, p, d1, dt, NO_CAP).F[0];
+  return (T - F0) * PROBE_DU / (F1 - F0);
+}
+
+// Creep under constant T vs Eq 7 for a given dt; returns the worst relative error.
+static double creep_error(double dt, double t_end, double T) {
+  const Params p = fig3();
+  State s; zero_state(s);
+  double u = 0.0;
+  // instantaneous loading at t = 0 (dt = 0: only the Maxwell spring responds)
+  double du = du_for_force(s, p, 0.0, T);
+  double dv[3] = {du, 0.0, 0.0};
+  step(s, p, dv, 0.0, NO_CAP);
+  u += du;
+  double worst = std::fabs(u - creep_displacement(p, T, 0.0)) / creep_displacement(p, T, 0.0);
+  const int n = static_cast<int>(std::floor(t_end / dt + 0.5));
+  for (int i = 1; i <= n; ++i) {
+    du = du_for_force(s, p, dt, T);
+    dv[0] = du;
+    StepResult r = step(s, p, dv, dt, NO_CAP);
+    CHECK_REL(r.F[0], T, 1e-12);
+    u += du;
+    const double exact = creep_displacement(p, T, i * dt);
+    const double err = std::fabs(u - exact) / exact;
+    if (err > worst) worst = err;
+  }
+  // u is also the sum of the element displacements
+  CHECK_REL(s.a[0] + s.c[0] + s.k[0], u, 1e-10);  // round-off over up to 2e5 steps
+  return worst;
+}
+
+static void test_creep_constant_force() {
+  const double T = 1.0;  // N
+  // dt from 1/2500 of the Kelvin time Ck/Kk = 0.025 s up to 4 Kelvin times
+  const double dts[] = {1e-5, 1e-3, 1e-2, 0.1};
+  for (double dt : dts) {
+    const double err = creep_error(dt, 2.0, T);
+    std::printf("creep vs Eq 7, dt = %g s: max rel err %.3g\n", dt, err);
+    CHECK(err < 1e-6);
+  }
+}
+
+static void test_creep_rate() {
+  // Eq 8: the creep rate; measured from the displacement increments of a force-controlled run.
+  const Params p = fig3();
+  const double T = 1.0, dt = 1e-6;
+  State s; zero_state(s);
+  double dv[3] = {du_for_force(s, p, 0.0, T), 0.0, 0.0};
+  step(s, p, dv, 0.0, NO_CAP);
+  const double probe_times[] = {0.0, 0.01, 0.025, 0.1};
+  int next = 0;
+  double t = 0.0;
+  for (int i = 1; i <= 100001 && next < 4; ++i) {
+    dv[0] = du_for_force(s, p, dt, T);
+    step(s, p, dv, dt, NO_CAP);
+    const double tmid = t + 0.5 * dt;
+    t += dt;
+    if (tmid >= probe_times[next]) {
+      const double rate = dv[0] / dt;
+      const double exact = creep_rate(p, T, tmid);
+      std::printf("creep rate at t = %.4g s: %.9g vs Eq 8 %.9g\n", tmid, rate, exact);
+      CHECK_REL(rate, exact, 1e-6);
+      ++next;
+    }
+  }
+  CHECK(next == 4);
+  // Eq 8 is the derivative of Eq 7
+  const double h = 1e-7, tt = 0.03;
+  CHECK_REL((creep_displacement(p, T, tt + h) - creep_displacement(p, T, tt - h)) / (2 * h),
+            creep_rate(p, T, tt), 1e-6);
+}
+
+// Relaxation: step displacement u0 at t = 0, then held. Returns worst relative error vs closed form.
+static double relaxation_error(const Params& p, double dt, double u0, bool maxwell_only) {
+  State s; zero_state(s);
+  double dv[3] = {u0, 0.0, 0.0};
+  StepResult r = step(s, p, dv, 0.0, NO_CAP);
+  CHECK_REL(r.F[0], p.Km * u0, 1e-12);
+  dv[0] = 0.0;
+  const double probes[] = {0.005, 0.02, 0.1, 0.5, 1.0};
+  double worst = 0.0;
+  int next = 0;
+  const int n = static_cast<int>(1.0 / dt + 0.5);
+  for (int i = 1; i <= n; ++i) {
+    r = step(s, p, dv, dt, NO_CAP);
+    const double t = i * dt;
+    if (next < 5 && t >= probes[next] - 0.5 * dt) {
+      const double exact = maxwell_only ? p.Km * u0 * std::exp(-p.Km * t / p.Cm)
+                                        : relaxation_force(p, u0, t);
+      const double err = std::fabs(r.F[0] - exact) / exact;
+      if (err > worst) worst = err;
+      ++next;
+    }
+  }
+  return worst;
+}
+
+static void test_relaxation() {
+  const double u0 = 1e-9;
+  const Params p = fig3();
+  // closed form at t = 0 is the Maxwell spring alone
+  CHECK_REL(relaxation_force(p, u0, 0.0), p.Km * u0, 1e-12);
+  const double e1 = relaxation_error(p, 1e-5, u0, false);
+  const double e2 = relaxation_error(p, 5e-6, u0, false);
+  const double e3 = relaxation_error(p, 1e-6, u0, false);
+  std::printf("Burgers relaxation: rel err %.3g (dt 1e-5), %.3g (5e-6), %.3g (1e-6); order %.3f\n",
+              e1, e2, e3, std::log(e1 / e2) / std::log(2.0));
+  CHECK(e3 < 1e-4);
+  CHECK(std::fabs(std::log(e1 / e2) / std::log(2.0) - 1.0) < 0.1);  // first order in dt
+  // Maxwell element alone: a rigid Kelvin element (Kk huge) leaves F = Km u0 exp(-Km t/Cm)
+  Params pm = p;
+  pm.Kk = 1e30;
+  pm.Ck = 1.0;
+  const double em = relaxation_error(pm, 1e-6, u0, true);
+  std::printf("Maxwell relaxation: rel err %.3g (dt 1e-6)\n", em);
+  CHECK(em < 1e-5);
+}
+
+static void test_large_dt_stable() {
+  // dt = 10 s (40x the Maxwell time Cm/Km, 400x the Kelvin time): monotone decay, no overshoot
+  const Params p = fig3();
+  State s; zero_state(s);
+  double dv[3] = {1e-9, 0.0, 0.0};
+  double F = step(s, p, dv, 0.0, NO_CAP).F[0];
+  dv[0] = 0.0;
+  for (int i = 0; i < 50; ++i) {
+    const double Fn = step(s, p, dv, 10.0, NO_CAP).F[0];
+    CHECK(Fn >= 0.0 && Fn <= F);
+    F = Fn;
+  }
+  CHECK(F < 1e-12 * p.Km * 1e-9);
+}
+
+static void test_slider() {
+  const Params p = fig3();
+  const double mu_N = 0.5 * 2.0;  // mu = 0.5, N = 2 N
+  const double dt = 1e-4;
+  State s; zero_state(s);
+  // push in a 3D direction in the plane z = 0 until well past the slider limit
+  const double dir[3] = {0.6, 0.8, 0.0};
+  const double inc = 2e-11;  // m per step
+  double u[3] = {0, 0, 0};
+  double slider_work = 0.0, slip_len = 0.0;
+  int nslide = 0;
+  for (int i = 0; i < 2000; ++i) {
+    double dv[3] = {inc * dir[0], inc * dir[1], inc * dir[2]};
+    StepResult r = step(s, p, dv, dt, mu_N);
+    for (int d = 0; d < 3; ++d) u[d] += dv[d];
+    CHECK(norm3(r.F) <= mu_N * (1 + 1e-14));
+    if (r.sliding) {
+      ++nslide;
+      CHECK_REL(norm3(r.F), mu_N, 1e-13);
+      CHECK_REL(r.F[0] / norm3(r.F), dir[0], 1e-9);  // force stays along the push
+      CHECK(r.slider_work >= 0.0);
+      slider_work += r.slider_work;
+      slip_len += norm3(r.slip);
+    }
+  }
+  CHECK(nslide > 1000);
+  CHECK_REL(slider_work, mu_N * slip_len, 1e-12);
+  // kinematic identity u = a + c + k holds through sliding
+  for (int d = 0; d < 2; ++d) CHECK_REL(s.a[d] + s.c[d] + s.k[d], u[d], 1e-10);
+  // elastic (Hertz-Mindlin phase) slider
+  double sh[3] = {0, 0, 0};
+  const double kt = 1e9;
+  double dv[3] = {3e-9, 4e-9, 0.0};
+  ElasticStepResult er = elastic_step(sh, dv, kt, mu_N);
+  CHECK(er.sliding);
+  CHECK_REL(norm3(er.F), mu_N, 1e-14);
+  CHECK_REL(kt * norm3(sh), mu_N, 1e-14);
+  // zero normal force: no tangential force at all
+  State s2; zero_state(s2);
+  StepResult r0 = step(s2, p, dv, dt, 0.0);
+  CHECK(norm3(r0.F) == 0.0);
+}
+
+static void test_conversion() {
+  // Hertz-Mindlin spring kt carrying F; converted with Km = Kk = 2 kt: force unchanged, and with the
+  // dashpots "inactivated" (Cm -> infinity, Ck -> 0) the series stiffness equals kt (seed 003 §2.2.3).
+  const double kt = 7.3e8;
+  double sh[3] = {1e-9, -2e-9, 0.5e-9};
+  State s;
+  Params p;
+  const double TWICE = 2.0;
+  from_elastic(sh, kt, TWICE, TWICE, s, p);
+  CHECK_REL(p.Km, 2 * kt, 1e-15);
+  CHECK_REL(p.Kk, 2 * kt, 1e-15);
+  double F[3];
+  force(s, p, F);
+  for (int d = 0; d < 3; ++d) CHECK_REL(F[d], kt * sh[d], 1e-14);
+  Params inactive = p;
+  inactive.Cm = 1e300;
+  inactive.Ck = 1e-300;
+  State s1 = s;
+  const double z[3] = {0, 0, 0};
+  StepResult r = step(s1, inactive, z, 1e-6, NO_CAP);
+  for (int d = 0; d < 3; ++d) CHECK_REL(r.F[d], kt * sh[d], 1e-12);  // equilibrium undisturbed
+  CHECK_REL(r.stiffness, kt, 1e-12);
+  // with the paper's dashpots the force is unchanged at the switch, then relaxes slowly
+  Params act = p;
+  act.Cm = FIG3_CM;
+  act.Ck = FIG3_CK;
+  State s2 = s;
+  r = step(s2, act, z, 1e-6, NO_CAP);
+  CHECK(std::fabs(r.F[0] - kt * sh[0]) < 1e-5 * std::fabs(kt * sh[0]));
+  // back-conversion keeps the force
+  double back[3];
+  to_elastic(s, p, kt, back);
+  for (int d = 0; d < 3; ++d) CHECK_REL(back[d], sh[d], 1e-14);
+}
+
+static void test_plane_rotation() {
+  State s; zero_state(s);
+  s.a[0] = 1.0; s.a[2] = 0.2;
+  s.k[1] = 2.0; s.k[2] = -0.1;
+  const double n[3] = {0, 0, 1};
+  rotate_state(s, n);
+  CHECK(s.a[2] == 0.0 && s.k[2] == 0.0);
+  CHECK(s.a[0] == 1.0 && s.k[1] == 2.0);
+}
+
+int main() {
+  test_creep_constant_force();
+  test_creep_rate();
+  test_relaxation();
+  test_large_dt_stable();
+  test_slider();
+  test_conversion();
+  test_plane_rotation();
+  return check_summary("test_burgers");
+}
