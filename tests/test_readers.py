@@ -1,0 +1,312 @@
+"""Readers of tools.readers on small hand-written files in tests/data (and one real run, slow)."""
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from tools.readers import (AtomDump, ReaderError, pair_local_columns, read_atom_dump,
+                           read_pair_local, read_print, read_thermo, read_wall_local,
+                           scan_dump_headers, universe)
+
+DATA = Path(__file__).parent / "data"
+
+
+# ---------------------------------------------------------------- dump custom
+
+def test_atom_dump_frames_sorted_by_id_and_exact():
+    d = read_atom_dump(DATA / "atoms_two_frames.dump", dt=1e-5)
+    assert d.engine == "mdanalysis" and d.mdanalysis_problem is None
+    assert len(d) == 2 and list(d.timesteps) == [0, 1000]
+    fr = d[0]
+    assert fr.timestep == 0 and fr.time == 0.0
+    np.testing.assert_array_equal(fr.box.lo, [-0.01, -0.005, 0.001])
+    np.testing.assert_array_equal(fr.box.hi, [0.02, 0.015, 0.031])
+    assert fr.box.boundary == ("ff", "ff", "fm") and fr.box.tilt is None
+    a = fr.atoms
+    assert list(a.columns) == ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius"]
+    assert list(a["id"]) == [1, 2, 3] and a["id"].dtype == np.int64
+    assert list(a["type"]) == [1, 1, 2]
+    # values exactly as written (float64, not shifted by the box lower corner)
+    assert a["x"].tolist() == [-0.0075, 0.019, 0.0123456789]
+    assert a["y"].tolist() == [0.0100000001, 0.014, -0.001]
+    assert a["vz"].tolist() == [0.0, 2.5e-07, 0.0]
+    assert a["radius"].tolist() == [0.002, 0.001, 0.0015]
+    f1 = d[1]
+    assert f1.timestep == 1000 and f1.time == pytest.approx(1000 * 1e-5, rel=1e-15)
+    assert f1.box.hi[2] == 0.041
+    assert f1.atoms["z"].tolist() == [0.0025, 0.02, 0.002]
+    assert d[-1].timestep == 1000
+
+
+def test_atom_dump_pandas_engine_identical_to_mdanalysis():
+    a = read_atom_dump(DATA / "atoms_two_frames.dump")
+    b = read_atom_dump(DATA / "atoms_two_frames.dump", engine="pandas")
+    assert b.engine == "pandas"
+    for fa, fb in zip(a, b):
+        pd.testing.assert_frame_equal(fa.atoms, fb.atoms, check_exact=True)
+        np.testing.assert_array_equal(fa.box.lo, fb.box.lo)
+
+
+def test_atom_dump_long_table_boxes_and_column_subset():
+    d = read_atom_dump(DATA / "atoms_two_frames.dump", columns=["radius"])
+    t = d.to_dataframe()
+    assert list(t.columns) == ["timestep", "id", "radius", "x", "y", "z"]
+    assert t["timestep"].tolist() == [0, 0, 0, 1000, 1000, 1000]
+    assert t["id"].tolist() == [1, 2, 3, 1, 2, 3]
+    b = d.boxes
+    assert b.loc[1000, "zhi"] == 0.041 and b.loc[0, "xlo"] == -0.01
+    with pytest.raises(ValueError, match="atoms_two_frames.dump.*'mass'"):
+        read_atom_dump(DATA / "atoms_two_frames.dump", columns=["mass"])
+
+
+def test_scaled_coordinates_unscaled_with_box_lower_corner():
+    s = read_atom_dump(DATA / "atoms_scaled.dump")[0].atoms
+    u = read_atom_dump(DATA / "atoms_two_frames.dump")[0].atoms
+    # x = xlo + xs (xhi - xlo): hand values in the data file's comment
+    np.testing.assert_allclose(s[["x", "y", "z"]].to_numpy(), u[["x", "y", "z"]].to_numpy(),
+                               rtol=0, atol=1e-15)
+    assert list(s["id"]) == [1, 2, 3]
+
+
+def test_mdanalysis_universe_conventions():
+    """What universe() users get from MDAnalysis 2.8 (documented in tools.readers)."""
+    u = universe(DATA / "atoms_two_frames.dump")
+    assert u.atoms.n_atoms == 3 and list(u.atoms.ids) == [1, 2, 3]
+    ts = u.trajectory[0]
+    lo = np.array([-0.01, -0.005, 0.001])
+    x = np.array([[-0.0075, 0.0100000001, 0.003], [0.019, 0.014, 0.03], [0.0123456789, -0.001, 0.0025]])
+    # positions: float32 and shifted by the box lower corner
+    assert ts.positions.dtype == np.float32
+    np.testing.assert_allclose(ts.positions, x - lo, rtol=0, atol=1e-8)
+    # additional columns: float64, unshifted, id-sorted
+    np.testing.assert_array_equal(ts.data["x"], x[:, 0])
+    np.testing.assert_array_equal(ts.data["radius"], [0.002, 0.001, 0.0015])
+    # scaled: MDAnalysis 2.8 subtracts xlo after unscaling, i.e. xs*L - xlo (= x - 2 xlo)
+    us = universe(DATA / "atoms_scaled.dump")
+    np.testing.assert_allclose(us.trajectory[0].positions, x - 2 * lo, rtol=0, atol=1e-8)
+
+
+def test_changing_atom_count_falls_back_to_pandas():
+    d = read_atom_dump(DATA / "atoms_inserted.dump")
+    assert d.engine == "pandas" and "changes" in d.mdanalysis_problem
+    assert [len(fr.atoms) for fr in d] == [2, 3]
+    assert d[1].atoms["id"].tolist() == [1, 2, 3]
+    assert d[1].atoms["z"].tolist() == [0.05, 0.15, 0.9]
+    with pytest.raises(ValueError, match="MDAnalysis cannot"):
+        read_atom_dump(DATA / "atoms_inserted.dump", engine="mdanalysis")
+    with pytest.raises(ValueError, match="atom count changes"):
+        universe(DATA / "atoms_inserted.dump")
+
+
+def test_atom_dump_errors_name_the_file(tmp_path):
+    with pytest.raises(ValueError, match="nope.dump: file not found"):
+        read_atom_dump(tmp_path / "nope.dump")
+    with pytest.raises(ValueError, match="atoms_truncated.dump.*truncated: 2 of 3"):
+        read_atom_dump(DATA / "atoms_truncated.dump")
+    bad = tmp_path / "bad.dump"
+    bad.write_text("hello\n")
+    with pytest.raises(ValueError, match="bad.dump: line 1: expected 'ITEM: TIMESTEP'"):
+        read_atom_dump(bad)
+    empty = tmp_path / "empty.dump"
+    empty.write_text("")
+    with pytest.raises(ReaderError, match="empty.dump: no dump frames"):
+        read_atom_dump(empty)
+    # a pair dump is not an atom dump
+    with pytest.raises(ValueError, match="NUMBER OF ENTRIES"):
+        read_atom_dump(DATA / "pairs_hist.dump")
+    # a number that is not a number
+    txt = (DATA / "atoms_inserted.dump").read_text().replace("0.3 0.3 0.9", "0.3 abc 0.9")
+    (tmp_path / "nan.dump").write_text(txt)
+    with pytest.raises(ValueError, match="nan.dump: frame at timestep 500"):
+        list(read_atom_dump(tmp_path / "nan.dump"))
+
+
+# ---------------------------------------------------------------- dump local
+
+def test_pair_local_column_layout():
+    # default set (no keyword in the deck): pos vel id force torque history(3) contactArea
+    cols = pair_local_columns(None)
+    assert len(cols) == 6 + 6 + 3 + 3 + 3 + 3 + 1
+    assert cols[12:15] == ["id1", "id2", "periodic"] and cols[-4:] == ["h1", "h2", "h3", "contact_area"]
+    # order follows the source, not the deck
+    assert pair_local_columns(["delta", "id", "force_normal"]) == \
+        ["id1", "id2", "periodic", "fnx", "fny", "fnz", "delta"]
+    # heatFlux is written last, after contactPoint
+    assert pair_local_columns(["heatFlux", "contactPoint"]) == ["cpx", "cpy", "cpz", "heat_flux"]
+    assert pair_local_columns(["pos", "id", "delta"], wall=True) == \
+        ["xc", "yc", "zc", "x", "y", "z", "mesh_id", "tri_id", "id", "delta"]
+    with pytest.raises(ValueError, match="unknown"):
+        pair_local_columns(["forces"])
+
+
+def test_read_pair_local_named_columns_and_history_inferred():
+    d = read_pair_local(DATA / "pairs_hist.dump", keywords=["history", "delta", "pos", "force", "id"])
+    assert d.columns == ["x1", "y1", "z1", "x2", "y2", "z2", "id1", "id2", "periodic",
+                         "fx", "fy", "fz", "h1", "h2", "h3", "delta"]
+    assert list(d.timesteps) == [2000, 3000]
+    e = d.at(2000)
+    assert e["id1"].tolist() == [4, 2] and e["id2"].tolist() == [7, 4]
+    assert e["id1"].dtype == np.int64 and e["periodic"].tolist() == [0, 1]
+    assert e["fz"].tolist() == [3.5, -0.75]
+    assert e["h2"].tolist() == [-2e-06, 0.0]
+    assert e["delta"].tolist() == [1e-05, 1e-05]
+    assert e["z2"].tolist() == [0.0069, 0.00599]
+    e3 = d[1].entries
+    assert len(e3) == 0 and list(e3.columns) == d.columns
+    assert len(d.to_dataframe()) == 2
+    with pytest.raises(ValueError, match="pairs_hist.dump: no frame at timestep 2500"):
+        d.at(2500)
+
+
+def test_read_pair_local_raw_header_names_and_subset(tmp_path):
+    raw = read_pair_local(DATA / "pairs_hist.dump")
+    assert raw.columns[0] == "c_cpgl[1]" and raw.columns[-1] == "c_cpgl[16]"
+    # only columns 7, 8 and 16 dumped, plus a column of another compute
+    txt = ("ITEM: TIMESTEP\n5\nITEM: NUMBER OF ENTRIES\n1\nITEM: BOX BOUNDS pp pp ff\n0 1\n0 1\n0 1\n"
+           "ITEM: ENTRIES c_cpgl[7] c_cpgl[8] c_cpgl[16] c_dist \n11 12 3e-06 0.004 \n")
+    (tmp_path / "sub.dump").write_text(txt)
+    d = read_pair_local(tmp_path / "sub.dump", keywords=["pos", "id", "force", "history", "delta"],
+                        n_history=3, compute_id="cpgl")
+    assert d.columns == ["id1", "id2", "delta", "c_dist"]
+    assert d[0].entries["delta"].tolist() == [3e-06] and d[0].box.boundary == ("pp", "pp", "ff")
+    with pytest.raises(ValueError, match="2 names given for 4 columns"):
+        read_pair_local(tmp_path / "sub.dump", names=["a", "b"])
+
+
+def test_read_wall_local_names():
+    d = read_wall_local(DATA / "coord_walls.dump", keywords=["id"])
+    assert d.columns == ["mesh_id", "tri_id", "id"]
+    assert d.at(100)["id"].tolist() == [1, 5] and d.at(100)["tri_id"].tolist() == [12, 3]
+
+
+# ---------------------------------------------------------------- thermo
+
+def test_read_thermo_runs_warnings_and_killed_run():
+    runs = read_thermo(DATA / "log_two_runs.liggghts")
+    assert len(runs) == 3
+    r0, r1, r2 = runs
+    assert list(r0.columns) == ["Step", "Atoms", "KinEng"]
+    assert r0["Step"].tolist() == [0, 100, 200] and r0["Step"].dtype == np.int64
+    assert r0["KinEng"].tolist() == [0.0, 1.2102403e-05, 9.5161891e-06]
+    assert r0.attrs["complete"] and r0.attrs["loop_time"] == 0.0102408
+    assert r0.attrs["skipped"][0].startswith("WARNING: Particle insertion")
+    assert list(r1.columns) == ["Step", "Atoms", "KinEng", "c_p[1]", "v_sxx"]
+    assert r1["c_p[1]"].tolist() == [-2500.0, -2600.0] and r1["v_sxx"].tolist() == [1e5, 1.5e5]
+    assert len(r1.attrs["skipped"]) == 1
+    assert r2["Step"].tolist() == [300, 350] and not r2.attrs["complete"]
+    assert r2.attrs["loop_time"] is None
+    cat = read_thermo(DATA / "log_two_runs.liggghts", concat=True)
+    assert cat["run"].tolist() == [0, 0, 0, 1, 1, 2, 2]
+    assert list(cat.columns) == ["run", "Step", "Atoms", "KinEng", "c_p[1]", "v_sxx"]
+    assert cat["v_sxx"].isna().tolist() == [True] * 3 + [False] * 4
+
+
+def test_read_thermo_errors(tmp_path):
+    with pytest.raises(ValueError, match="log.none: file not found"):
+        read_thermo(tmp_path / "log.none")
+    p = tmp_path / "log.empty"
+    p.write_text("LIGGGHTS (Version PUBLIC 3.8.0)\nERROR: Unknown command\n")
+    with pytest.raises(ValueError, match="log.empty: no thermo block"):
+        read_thermo(p)
+
+
+# ---------------------------------------------------------------- fix print
+
+def test_read_print_header_and_values():
+    df = read_print(DATA / "print_stress.txt")
+    assert list(df.columns) == ["step", "time", "p", "q"]
+    assert df["q"].tolist() == [0.0, 250.5, 501.0]
+    assert df["p"].tolist() == [-100000.0, -100500.0, -101000.0]
+
+
+def test_read_print_default_title_needs_names(tmp_path):
+    with pytest.raises(ValueError, match="print_default_title.txt.*pass names="):
+        read_print(DATA / "print_default_title.txt")
+    df = read_print(DATA / "print_default_title.txt", names=["step", "a", "b"])
+    assert df.iloc[0].tolist() == [0.0, 1.5, 2.5]
+    bad = tmp_path / "bad.txt"
+    bad.write_text("# a b\n1 2\n3\n")
+    with pytest.raises(ValueError, match="bad.txt: line 3: 1 values, expected 2"):
+        read_print(bad)
+    appended = tmp_path / "app.txt"
+    appended.write_text("# a b\n1 2\n# a b\n3 4\n")
+    assert read_print(appended)["b"].tolist() == [2.0, 4.0]
+
+
+# ---------------------------------------------------------------- real LIGGGHTS output
+
+SETTLE_DECK = """
+atom_style      granular
+atom_modify     map array
+boundary        f f f
+newton          off
+communicate     single vel yes
+units           si
+region          reg block -0.0039 0.0039 -0.0039 0.0039 0.0 0.01 units box
+create_box      1 reg
+neighbor        0.0005 bin
+neigh_modify    delay 0
+fix m1 all property/global youngsModulus peratomtype 5.e6
+fix m2 all property/global poissonsRatio peratomtype 0.3
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.3
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
+pair_style gran model hertz tangential history
+pair_coeff * *
+timestep 1e-6
+fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix wz all wall/gran model hertz tangential history primitive type 1 zplane 0.0
+fix wx1 all wall/gran model hertz tangential history primitive type 1 xplane -0.0039
+fix wx2 all wall/gran model hertz tangential history primitive type 1 xplane 0.0039
+fix wy1 all wall/gran model hertz tangential history primitive type 1 yplane -0.0039
+fix wy2 all wall/gran model hertz tangential history primitive type 1 yplane 0.0039
+create_atoms 1 single  0.00195  0.00195 0.0025 units box
+create_atoms 1 single -0.00195  0.00195 0.0025 units box
+create_atoms 1 single  0.00195 -0.00195 0.0025 units box
+create_atoms 1 single -0.00195 -0.00195 0.0025 units box
+set atom * diameter 0.004 density 2500
+fix integr all nve/sphere
+compute cpgl all pair/gran/local id force history delta
+thermo_style custom step atoms ke
+thermo 5000
+dump d1 all custom 10000 atoms.dump id type x y z vx vy vz radius
+dump_modify d1 format "%d %d %.12g %.12g %.12g %.12g %.12g %.12g %.12g"
+dump d2 all local 10000 pairs.dump c_cpgl[1] c_cpgl[2] c_cpgl[3] c_cpgl[4] c_cpgl[5] c_cpgl[6] c_cpgl[7] c_cpgl[8] c_cpgl[9] c_cpgl[10]
+run 50000
+"""
+
+
+@pytest.mark.slow
+def test_real_liggghts_dumps(run_deck):
+    """Four spheres (r = 2 mm) squeezed between walls 7.8 mm apart settle as a 2x2 square:
+    every sphere touches its two neighbours (overlap ~0.08 mm), none the diagonal one, so
+    there are 4 particle-particle contacts and Z = 2 (wall contacts are primitive walls,
+    not in the compute)."""
+    res = run_deck(SETTLE_DECK)
+    d = read_atom_dump(res.workdir / "atoms.dump", dt=1e-6)
+    assert d.engine == "mdanalysis"
+    assert list(d.timesteps) == [0, 10000, 20000, 30000, 40000, 50000]
+    last = d[-1]
+    a = last.atoms
+    assert a["id"].tolist() == [1, 2, 3, 4]
+    np.testing.assert_array_equal(a["radius"], 0.002)
+    np.testing.assert_array_equal(last.box.lo, [-0.0039, -0.0039, 0.0])
+    # the x-y positions hardly move; the layer rests on the floor (z < r: small overlap)
+    np.testing.assert_allclose(np.abs(a[["x", "y"]].to_numpy()), 0.00195, atol=5e-5)
+    assert np.all((a["z"] < 0.002) & (a["z"] > 0.0019))
+    pairs = read_pair_local(res.workdir / "pairs.dump", keywords=["id", "force", "history", "delta"])
+    assert pairs.columns == ["id1", "id2", "periodic", "fx", "fy", "fz", "h1", "h2", "h3", "delta"]
+    e = pairs.at(50000)
+    got = sorted(tuple(sorted(p)) for p in e[["id1", "id2"]].to_numpy().tolist())
+    assert got == [(1, 2), (1, 3), (2, 4), (3, 4)]
+    # overlap = 2r - distance, as the compute writes it
+    xyz = a.set_index("id")[["x", "y", "z"]]
+    for _, row in e.iterrows():
+        dist = np.linalg.norm(xyz.loc[row.id1].to_numpy() - xyz.loc[row.id2].to_numpy())
+        assert row.delta == pytest.approx(0.004 - dist, rel=1e-4)
+    runs = read_thermo(res.log)
+    assert runs[-1]["Step"].tolist()[-1] == 50000 and runs[-1].attrs["complete"]
+    from tools.analysis import CoordinationNumber
+    cn = CoordinationNumber(d, pairs).run(start=-1)
+    assert cn.results.specimen["Z"].tolist() == [2.0]
+    assert cn.results.specimen["n_contacts"].tolist() == [4]
