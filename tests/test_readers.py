@@ -255,7 +255,8 @@ pair_style gran model hertz tangential history
 pair_coeff * *
 timestep 1e-6
 fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
-fix wz all wall/gran model hertz tangential history primitive type 1 zplane 0.0
+fix floor all mesh/surface file floor.stl type 1
+fix wz all wall/gran model hertz tangential history mesh n_meshes 1 meshes floor
 fix wx1 all wall/gran model hertz tangential history primitive type 1 xplane -0.0039
 fix wx2 all wall/gran model hertz tangential history primitive type 1 xplane 0.0039
 fix wy1 all wall/gran model hertz tangential history primitive type 1 yplane -0.0039
@@ -267,21 +268,43 @@ create_atoms 1 single -0.00195 -0.00195 0.0025 units box
 set atom * diameter 0.004 density 2500
 fix integr all nve/sphere
 compute cpgl all pair/gran/local id force history delta
+compute cwgl all wall/gran/local id delta
 thermo_style custom step atoms ke
 thermo 5000
 dump d1 all custom 10000 atoms.dump id type x y z vx vy vz radius
 dump_modify d1 format "%d %d %.12g %.12g %.12g %.12g %.12g %.12g %.12g"
 dump d2 all local 10000 pairs.dump c_cpgl[1] c_cpgl[2] c_cpgl[3] c_cpgl[4] c_cpgl[5] c_cpgl[6] c_cpgl[7] c_cpgl[8] c_cpgl[9] c_cpgl[10]
+dump d3 all local 10000 walls.dump c_cwgl[1] c_cwgl[2] c_cwgl[3] c_cwgl[4]
 run 50000
+"""
+
+FLOOR_STL = """solid floor
+ facet normal 0 0 1
+  outer loop
+   vertex -0.0039 -0.0039 0
+   vertex 0.0039 -0.0039 0
+   vertex 0.0039 0.0039 0
+  endloop
+ endfacet
+ facet normal 0 0 1
+  outer loop
+   vertex -0.0039 -0.0039 0
+   vertex 0.0039 0.0039 0
+   vertex -0.0039 0.0039 0
+  endloop
+ endfacet
+endsolid floor
 """
 
 
 @pytest.mark.slow
-def test_real_liggghts_dumps(run_deck):
-    """Four spheres (r = 2 mm) squeezed between walls 7.8 mm apart settle as a 2x2 square:
-    every sphere touches its two neighbours (overlap ~0.08 mm), none the diagonal one, so
-    there are 4 particle-particle contacts and Z = 2 (wall contacts are primitive walls,
-    not in the compute)."""
+def test_real_liggghts_dumps(run_deck, tmp_path):
+    """Four spheres (r = 2 mm) squeezed between walls 7.8 mm apart settle as a 2x2 square
+    on a mesh floor: every sphere touches its two neighbours (overlap ~0.08 mm), none the
+    diagonal one, so there are 4 particle-particle contacts and Z = 2; each sphere touches
+    the mesh floor once (the side walls are primitive walls: not in wall/gran/local)."""
+    (tmp_path / "run").mkdir()
+    (tmp_path / "run" / "floor.stl").write_text(FLOOR_STL)
     res = run_deck(SETTLE_DECK)
     d = read_atom_dump(res.workdir / "atoms.dump", dt=1e-6)
     assert d.engine == "mdanalysis"
@@ -310,3 +333,13 @@ def test_real_liggghts_dumps(run_deck):
     cn = CoordinationNumber(d, pairs).run(start=-1)
     assert cn.results.specimen["Z"].tolist() == [2.0]
     assert cn.results.specimen["n_contacts"].tolist() == [4]
+    walls = read_wall_local(res.workdir / "walls.dump", keywords=["id", "delta"])
+    w = walls.at(50000)
+    assert sorted(w["id"].tolist()) == [1, 2, 3, 4] and set(w["mesh_id"]) == {0}
+    # wall overlap = radius - distance to the floor = r - z
+    z = a.set_index("id").loc[w["id"], "z"].to_numpy()
+    np.testing.assert_allclose(w["delta"].to_numpy(), 0.002 - z, rtol=1e-4)
+    # with the floor contacts: c_i = 2 + 1 -> Z = 3
+    cw = CoordinationNumber(d, pairs, wall_contacts=walls, include_wall_contacts=True).run(start=-1)
+    assert cw.results.specimen["Z"].tolist() == [3.0]
+    assert cw.results.specimen["n_wall_contacts"].tolist() == [4.0]
