@@ -1,0 +1,353 @@
+/* ----------------------------------------------------------------------
+   geomech-dem extension of LIGGGHTS-PUBLIC 3.8.0 (GPL v2 or later, as LIGGGHTS)
+
+   cohesion model parallel/bond -- the parallel bond of Potyondy & Cundall (2004) with
+   optional time-dependent degradation per type pair: stress corrosion (PSC, Potyondy 2007)
+   or bond ageing (Tran et al. 2009). Documentation: src_ext/doc/cohesion_model_parallel_bond.txt
+
+   DESIGN (adaptor over src_ext/kernels/parallel_bond_kernel.h, bond_degradation_kernel.h)
+   * The bond lives in the per-pair contact history of pair gran (fix contacthistory). The
+     history of a pair survives neighbour-list rebuilds, rank migration and restarts as long
+     as (a) the pair's contact flag is set and (b) the pair stays closer than
+     contact_distance_factor*(Ri+Rj) (neigh_gran.cpp restores history only inside that range).
+     Pair gran calls surfacesClose() for pairs in that range that do not touch; this model
+     sets CONTACT_COHESION_MODEL on every bonded or broken pair in both branches, and acts in
+     surfacesClose() too, so a bond keeps working while the particles are apart. Verified by
+     tests/test_parallel_bond.py (rebuild every step, 2 ranks with the pair crossing the
+     sub-domain boundary, write_restart/read_restart).
+   * A bonded pair whose centre distance exceeds kSeparationBreakRatio*cdf*(Ri+Rj) is broken
+     (logged as tensile) before its record could be dropped silently. The model registers
+     cdf >= kMinContactDistanceFactor.
+   * The bond acts IN PARALLEL with the normal/tangential/rolling models of the pair style:
+     it adds its force/torque and never touches sidata.Fn (friction sees only the contact).
+     After a break only the ordinary contact law acts; a broken pair keeps state BROKEN while
+     its record exists, so it never re-bonds.
+   * Bond creation, the creep clock and the crack log are delegated to fix parallel/bond
+     (fix_parallel_bond.h), which must exist.
+   * With newton_pair off a pair with a ghost partner is computed on both ranks, identically;
+     bookkeeping (counts, crack records) is done only by the copy with j local or tag_i<tag_j.
+
+   History per pair (newton flag: 1 = vector that flips sign when the pair order flips):
+     state(0) R̄(0) σ̄c(0) τ̄c(0) σ̄c0(0) τ̄c0(0) G(0) Fn(0) Fs[3](1) Mt(0) Mb[3](1)
+   R̄ is the current bond radius (PSC shrinks it), σ̄c/τ̄c the current strengths (ageing lowers
+   them), σ̄c0/τ̄c0 the drawn ones, G the ageing integral ∫g dt.
+------------------------------------------------------------------------- */
+
+#ifdef COHESION_MODEL
+COHESION_MODEL(COHESION_PARALLEL_BOND,parallel/bond,23)
+#else
+
+#ifndef COHESION_MODEL_PARALLEL_BOND_H_
+#define COHESION_MODEL_PARALLEL_BOND_H_
+
+#include "contact_models.h"
+#include "cohesion_model_base.h"
+#include "global_properties.h"
+#include "fix_property_global.h"
+#include "fix_parallel_bond.h"
+#include "neighbor.h"
+#include "modify.h"
+#include "update.h"
+#include "force.h"
+#include "atom.h"
+#include "parallel_bond_kernel.h"
+#include "bond_degradation_kernel.h"
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace MODEL_PARAMS
+{
+#define PB_MATRIX_CREATOR(FN, NAME) \
+  inline static MatrixProperty* FN(PropertyRegistry & registry, const char * caller, bool) \
+  { return createPerTypePairProperty(registry, NAME, caller); }
+  PB_MATRIX_CREATOR(createPbRadiusMultiplier, "pbRadiusMultiplier")
+  PB_MATRIX_CREATOR(createPbNormalStiffness, "pbNormalStiffness")
+  PB_MATRIX_CREATOR(createPbShearStiffness, "pbShearStiffness")
+  PB_MATRIX_CREATOR(createPbTensileStrength, "pbTensileStrength")
+  PB_MATRIX_CREATOR(createPbTensileStrengthSD, "pbTensileStrengthSD")
+  PB_MATRIX_CREATOR(createPbShearStrength, "pbShearStrength")
+  PB_MATRIX_CREATOR(createPbShearStrengthSD, "pbShearStrengthSD")
+  PB_MATRIX_CREATOR(createPbBondable, "pbBondable")
+  PB_MATRIX_CREATOR(createPbDegradation, "pbDegradation")
+  PB_MATRIX_CREATOR(createPbCorrosionThreshold, "pbCorrosionThreshold")
+  PB_MATRIX_CREATOR(createPbBeta1, "pbBeta1")
+  PB_MATRIX_CREATOR(createPbBeta2, "pbBeta2")
+  PB_MATRIX_CREATOR(createPbBeta3, "pbBeta3")
+#undef PB_MATRIX_CREATOR
+}
+
+namespace LIGGGHTS {
+namespace ContactModels {
+
+  template<>
+  class CohesionModel<COHESION_PARALLEL_BOND> : public CohesionModelBase {
+  public:
+    // pair states in history slot 0
+    static const int STATE_NONE = 0, STATE_BONDED = 1, STATE_BROKEN = 2;
+    // history slots relative to history_offset
+    enum { H_STATE = 0, H_R, H_SC, H_TC, H_SC0, H_TC0, H_G, H_FN, H_FS, H_MT = H_FS + 3, H_MB, H_N = H_MB + 3 };
+    static constexpr double kSeparationBreakRatio = 0.95;     // of cdf*(Ri+Rj)
+    static constexpr double kMinContactDistanceFactor = 1.1;
+    static constexpr int kStreamTensile = 0, kStreamShear = 1; // random streams of the draws
+
+    CohesionModel(LAMMPS * lmp, IContactHistorySetup * hsetup, class ContactModelBase * cmb) :
+      CohesionModelBase(lmp, hsetup, cmb),
+      errbuf_(), is_wall_(cmb->is_wall()), history_offset(-1), fix_(NULL),
+      lambda(NULL), kn(NULL), ks(NULL), sc_mean(NULL), sc_sd(NULL), tc_mean(NULL), tc_sd(NULL),
+      bondable(NULL), degradation(NULL), sigma_a(NULL), beta1(NULL), beta2(NULL), beta3(NULL)
+    {
+      if (is_wall_) return;   // walls: the bond model does nothing (no history slots)
+      const char *names[H_N] = {"pbState","pbRadius","pbSigmaC","pbTauC","pbSigmaC0","pbTauC0",
+        "pbAgeing","pbFn","pbFsx","pbFsy","pbFsz","pbMt","pbMbx","pbMby","pbMbz"};
+      for (int h = 0; h < H_N; ++h) {
+        const bool flips = (h >= H_FS && h < H_FS + 3) || (h >= H_MB && h < H_MB + 3);
+        const int off = hsetup->add_history_value(names[h], flips ? "1" : "0");
+        if (h == 0) history_offset = off;
+        else if (off != history_offset + h)
+          error->all(FLERR, "cohesion model parallel/bond: internal error, history slots not contiguous");
+      }
+    }
+
+    void registerSettings(Settings&) {}
+    inline void postSettings(IContactHistorySetup *, ContactModelBase *) {}
+
+    void connectToProperties(PropertyRegistry & registry)
+    {
+      if (is_wall_) return;
+      const char *caller = "cohesion_model parallel/bond";
+      if (!atom->radius_flag || !atom->omega_flag || !atom->torque_flag)
+        error->all(FLERR, "cohesion model parallel/bond requires atom_style sphere (radius, omega, torque)");
+      if (force->cg_active())
+        error->cg(FLERR, "cohesion model parallel/bond");
+
+      connect(registry, "pbRadiusMultiplier", &MODEL_PARAMS::createPbRadiusMultiplier, lambda, caller);
+      connect(registry, "pbNormalStiffness", &MODEL_PARAMS::createPbNormalStiffness, kn, caller);
+      connect(registry, "pbShearStiffness", &MODEL_PARAMS::createPbShearStiffness, ks, caller);
+      connect(registry, "pbTensileStrength", &MODEL_PARAMS::createPbTensileStrength, sc_mean, caller);
+      connect(registry, "pbTensileStrengthSD", &MODEL_PARAMS::createPbTensileStrengthSD, sc_sd, caller);
+      connect(registry, "pbShearStrength", &MODEL_PARAMS::createPbShearStrength, tc_mean, caller);
+      connect(registry, "pbShearStrengthSD", &MODEL_PARAMS::createPbShearStrengthSD, tc_sd, caller);
+      const bool has_bondable = optional(registry, "pbBondable", &MODEL_PARAMS::createPbBondable, bondable, caller);
+      const bool has_degr = optional(registry, "pbDegradation", &MODEL_PARAMS::createPbDegradation, degradation, caller);
+
+      const int nt = atom->ntypes;
+      bool any_psc = false, any_ageing = false;
+      for (int a = 1; a <= nt; ++a)
+        for (int b = 1; b <= nt; ++b) {
+          if (!(lambda[a][b] > 0.0)) param_error("pbRadiusMultiplier", "must be > 0", a, b);
+          if (!(kn[a][b] >= 0.0)) param_error("pbNormalStiffness", "must be >= 0", a, b);
+          if (!(ks[a][b] >= 0.0)) param_error("pbShearStiffness", "must be >= 0", a, b);
+          if (!(sc_mean[a][b] >= 0.0)) param_error("pbTensileStrength", "must be >= 0", a, b);
+          if (!(sc_sd[a][b] >= 0.0)) param_error("pbTensileStrengthSD", "must be >= 0", a, b);
+          if (!(tc_mean[a][b] >= 0.0)) param_error("pbShearStrength", "must be >= 0", a, b);
+          if (!(tc_sd[a][b] >= 0.0)) param_error("pbShearStrengthSD", "must be >= 0", a, b);
+          if (has_bondable && bondable[a][b] != 0.0 && bondable[a][b] != 1.0)
+            param_error("pbBondable", "must be 0 or 1", a, b);
+          if (has_degr) {
+            const double d = degradation[a][b];
+            if (d != bdeg::DEGRADE_NONE && d != bdeg::DEGRADE_PSC && d != bdeg::DEGRADE_AGEING)
+              param_error("pbDegradation", "must be 0 (none), 1 (psc) or 2 (ageing)", a, b);
+            if (d == bdeg::DEGRADE_PSC) any_psc = true;
+            if (d == bdeg::DEGRADE_AGEING) any_ageing = true;
+          }
+        }
+      if (any_psc || any_ageing) {
+        connect(registry, "pbBeta1", &MODEL_PARAMS::createPbBeta1, beta1, caller);
+        connect(registry, "pbBeta2", &MODEL_PARAMS::createPbBeta2, beta2, caller);
+      }
+      if (any_psc) connect(registry, "pbCorrosionThreshold", &MODEL_PARAMS::createPbCorrosionThreshold, sigma_a, caller);
+      if (any_ageing) connect(registry, "pbBeta3", &MODEL_PARAMS::createPbBeta3, beta3, caller);
+      for (int a = 1; a <= nt; ++a)
+        for (int b = 1; b <= nt; ++b) {
+          const int d = has_degr ? (int) degradation[a][b] : 0;
+          if (d == bdeg::DEGRADE_NONE) continue;
+          if (!(beta1[a][b] >= 0.0)) param_error("pbBeta1", "must be >= 0", a, b);
+          if (!(beta2[a][b] >= 0.0)) param_error("pbBeta2", "must be >= 0", a, b);
+          if (d == bdeg::DEGRADE_PSC) {
+            if (!(sigma_a[a][b] >= 0.0)) param_error("pbCorrosionThreshold", "must be >= 0", a, b);
+            if (!(sigma_a[a][b] < sc_mean[a][b]))
+              param_error("pbCorrosionThreshold", "must be below pbTensileStrength (sigma_a < sigma_c)", a, b);
+          } else {
+            if (!(beta3[a][b] >= 0.0)) param_error("pbBeta3", "must be >= 0", a, b);
+            if (!(beta1[a][b] < 1.0)) param_error("pbBeta1", "(ageing activation ratio) must be < 1", a, b);
+          }
+        }
+
+      fix_ = static_cast<LAMMPS_NS::FixParallelBond*>(modify->find_fix_style("parallel/bond", 0));
+      if (!fix_)
+        error->all(FLERR, "cohesion model parallel/bond requires a fix parallel/bond (bond creation, creep clock, crack log)");
+      neighbor->register_contact_dist_factor(kMinContactDistanceFactor);
+    }
+
+    inline void endSurfacesIntersect(SurfacesIntersectData &, ForceData&, ForceData&) {}
+    void beginPass(SurfacesIntersectData&, ForceData&, ForceData&) { if (!is_wall_) fix_->begin_pass(); }
+    void endPass(SurfacesIntersectData&, ForceData&, ForceData&) {}
+
+    void surfacesIntersect(SurfacesIntersectData & sidata, ForceData & i_forces, ForceData & j_forces)
+    {
+      if (is_wall_) return;
+      if (act(sidata, i_forces, j_forces)) {
+        // forces are applied by pair gran anyway in the touching branch
+      }
+    }
+
+    void surfacesClose(SurfacesCloseData & scdata, ForceData & i_forces, ForceData & j_forces)
+    {
+      if (is_wall_) return;
+      if (act(scdata, i_forces, j_forces)) scdata.has_force_update = true;
+    }
+
+  private:
+    template<typename CREATOR>
+    void connect(PropertyRegistry & registry, const char *name, CREATOR c, double ** & var, const char *caller)
+    {
+      registry.registerProperty(name, c);
+      registry.connect(name, var, caller);
+    }
+    template<typename CREATOR>
+    bool optional(PropertyRegistry & registry, const char *name, CREATOR c, double ** & var, const char *caller)
+    {
+      if (!modify->find_fix_property(name, "property/global", "peratomtypepair", 0, 0, caller, false)) return false;
+      connect(registry, name, c, var, caller);
+      return true;
+    }
+    void param_error(const char *name, const char *what, int a, int b)
+    {
+      char msg[320];
+      snprintf(msg, sizeof(msg), "cohesion model parallel/bond: %s %s (type pair %d %d)", name, what, a, b);
+      errbuf_ = msg;                 // error->all may use the text after this frame is gone
+      error->all(FLERR, errbuf_.c_str());
+    }
+
+    // the bond of one pair: create / update / degrade / break / apply. true if it added loads.
+    bool act(SurfacesCloseData & d, ForceData & i_forces, ForceData & j_forces)
+    {
+      if (!d.contact_history)
+        error->one(FLERR, "cohesion model parallel/bond: the pair has no contact history (pair gran without history?)");
+      double * const h = &d.contact_history[history_offset];
+      const int state = (int) h[H_STATE];
+      const int i = d.i, j = d.j;
+      const int itype = d.itype, jtype = d.jtype;
+      int * const tag = atom->tag;
+      double ** const x = atom->x;
+      const int nlocal = atom->nlocal;
+      const bool counts_here = force->newton_pair || j < nlocal || tag[i] < tag[j];
+      const double r = std::sqrt(d.rsq);
+      const double Ri = d.radi, Rj = d.radj;
+
+      if (state == STATE_BROKEN) {
+        if (d.contact_flags) *d.contact_flags |= CONTACT_COHESION_MODEL;   // keep "broken" record
+        return false;
+      }
+      if (state == STATE_NONE) {
+        if (!fix_->create_now()) {
+          if (d.contact_flags) *d.contact_flags &= ~CONTACT_COHESION_MODEL;
+          return false;
+        }
+        const int gb = fix_->bond_groupbit();
+        const int *mask = atom->mask;
+        if (!(mask[i] & gb) || !(mask[j] & gb) || r - (Ri + Rj) > fix_->gap()
+            || (bondable && bondable[itype][jtype] == 0.0)) {
+          if (d.contact_flags) *d.contact_flags &= ~CONTACT_COHESION_MODEL;
+          return false;
+        }
+        create(h, tag[i], tag[j], itype, jtype, Ri, Rj);
+        if (counts_here) fix_->note_created();
+      }
+      if (d.contact_flags) *d.contact_flags |= CONTACT_COHESION_MODEL;
+
+      double n[3] = {(x[i][0] - x[j][0]) / r, (x[i][1] - x[j][1]) / r, (x[i][2] - x[j][2]) / r};
+      const double di = r * Ri / (Ri + Rj), dj = r * Rj / (Ri + Rj);
+      double xc[3] = {x[i][0] - di * n[0], x[i][1] - di * n[1], x[i][2] - di * n[2]};
+
+      pbond::State s;
+      s.Fn = h[H_FN]; s.Mt = h[H_MT];
+      for (int c = 0; c < 3; ++c) { s.Fs[c] = h[H_FS + c]; s.Mb[c] = h[H_MB + c]; }
+      pbond::Geometry g = pbond::geometry_from_radius(h[H_R]);
+      const pbond::Stiffness k = {kn[itype][jtype], ks[itype][jtype]};
+      double * const vi = atom->v[i], * const vj = atom->v[j];
+      double * const wi = atom->omega[i], * const wj = atom->omega[j];
+      const double dt = update->dt;
+
+      if (d.shearupdate && d.computeflag) {
+        double vrel[3];
+        pbond::rotate_with_bond_plane(s, n, wi, wj, dt);
+        pbond::contact_velocity(n, di, dj, vi, vj, wi, wj, vrel);
+        pbond::increment(s, g, k, n, vrel, wi, wj, dt);
+      }
+
+      // time-dependent degradation over the creep increment of this force evaluation
+      pbond::Stress st = pbond::max_stress(s, g);
+      const int mode_d = degradation ? (int) degradation[itype][jtype] : bdeg::DEGRADE_NONE;
+      const double cdt = fix_->creep_dt_now();
+      double max_cdt = bdeg::unlimited();
+      if (mode_d == bdeg::DEGRADE_PSC) {
+        const bdeg::PscParams p = {sigma_a[itype][jtype], beta1[itype][jtype], beta2[itype][jtype]};
+        if (cdt > 0.0 && st.sigma < h[H_SC]) {
+          const double D = bdeg::psc_advance(2.0 * h[H_R], st.sigma, h[H_SC], p, cdt);
+          h[H_R] = 0.5 * D;
+          g = pbond::geometry_from_radius(h[H_R]);
+          st = pbond::max_stress(s, g);
+        }
+        max_cdt = bdeg::psc_max_dt(2.0 * h[H_R], st.sigma, h[H_SC], p, fix_->creep_fraction());
+      } else if (mode_d == bdeg::DEGRADE_AGEING) {
+        const bdeg::AgeingParams p = {beta1[itype][jtype], beta2[itype][jtype], beta3[itype][jtype]};
+        if (cdt > 0.0 && st.sigma < h[H_SC]) {
+          h[H_G] = bdeg::ageing_advance(h[H_G], st.sigma, h[H_SC0], p, cdt);
+          const double f = bdeg::ageing_factor(h[H_G], p);
+          h[H_SC] = h[H_SC0] * f;
+          h[H_TC] = h[H_TC0] * f;
+        }
+        max_cdt = bdeg::ageing_max_dt(h[H_G], st.sigma, h[H_SC0], p, fix_->creep_fraction());
+      }
+
+      int mode = (h[H_R] > 0.0) ? pbond::break_mode(st, h[H_SC], h[H_TC]) : pbond::BREAK_TENSILE;
+      if (mode == pbond::BREAK_NONE && r > kSeparationBreakRatio * neighbor->contactDistanceFactor * (Ri + Rj))
+        mode = pbond::BREAK_TENSILE;
+      if (mode != pbond::BREAK_NONE) {
+        if (counts_here) fix_->record_break(mode, tag[i], tag[j], xc, st.sigma, st.tau, h[H_SC], h[H_TC]);
+        for (int c = H_R; c < H_N; ++c) h[c] = 0.0;
+        h[H_STATE] = STATE_BROKEN;
+        return false;
+      }
+      if (counts_here) fix_->note_bond(max_cdt);
+
+      h[H_FN] = s.Fn; h[H_MT] = s.Mt;
+      for (int c = 0; c < 3; ++c) { h[H_FS + c] = s.Fs[c]; h[H_MB + c] = s.Mb[c]; }
+
+      double Fi[3], Ti[3], Tj[3];
+      pbond::loads(s, n, di, dj, Fi, Ti, Tj);
+      for (int c = 0; c < 3; ++c) {
+        i_forces.delta_F[c] += Fi[c];
+        i_forces.delta_torque[c] += Ti[c];
+        j_forces.delta_F[c] -= Fi[c];
+        j_forces.delta_torque[c] += Tj[c];
+      }
+      return true;
+    }
+
+    void create(double *h, int tag_i, int tag_j, int itype, int jtype, double Ri, double Rj)
+    {
+      const long seed = fix_->seed();
+      h[H_STATE] = STATE_BONDED;
+      h[H_R] = pbond::bond_radius(lambda[itype][jtype], Ri, Rj);
+      h[H_SC0] = h[H_SC] = pbond::draw_strength(sc_mean[itype][jtype], sc_sd[itype][jtype], tag_i, tag_j, seed, kStreamTensile);
+      h[H_TC0] = h[H_TC] = pbond::draw_strength(tc_mean[itype][jtype], tc_sd[itype][jtype], tag_i, tag_j, seed, kStreamShear);
+      h[H_G] = 0.0;
+      for (int c = H_FN; c < H_N; ++c) h[c] = 0.0;
+    }
+
+    std::string errbuf_;
+    bool is_wall_;
+    int history_offset;
+    LAMMPS_NS::FixParallelBond *fix_;
+    double **lambda, **kn, **ks, **sc_mean, **sc_sd, **tc_mean, **tc_sd;
+    double **bondable, **degradation, **sigma_a, **beta1, **beta2, **beta3;
+  };
+
+}
+}
+
+#endif
+#endif

@@ -1,0 +1,253 @@
+/* ----------------------------------------------------------------------
+   geomech-dem extension of LIGGGHTS-PUBLIC 3.8.0 (GPL v2 or later, as LIGGGHTS)
+   fix parallel/bond: see fix_parallel_bond.h and src_ext/doc/fix_parallel_bond.txt
+------------------------------------------------------------------------- */
+
+#include "fix_parallel_bond.h"
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "force.h"
+#include "input.h"
+#include "update.h"
+#include "variable.h"
+#include "memory.h"
+#include <cstring>
+#include <cstdlib>
+#include <cmath>
+#include <limits>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+namespace {
+// layout of one crack record: step creep_time x y z mode id_i id_j sigma tau sigma_c tau_c
+const int NREC = 12;
+// global vector: 1 tensile breaks, 2 shear breaks, 3 intact bonds, 4 creep time,
+//                5 largest safe creep increment (fraction creep_fraction), 6 bonds created
+const int NVEC = 6;
+const double kDefaultCreepFraction = 0.01;
+}
+
+FixParallelBond::FixParallelBond(LAMMPS *lmp, int narg, char **arg) :
+  Fix(lmp, narg, arg),
+  seed_(0), gap_(0.0), create_step_(-1), creep_dt_const_(0.0), creep_dt_var_(NULL),
+  creep_dt_ivar_(-1), creep_fraction_(kDefaultCreepFraction), logname_(NULL), logfp_(NULL),
+  creep_time_(0.0), creep_dt_now_(0.0), pending_creep_dt_(0.0),
+  n_tensile_(0.0), n_shear_(0.0), n_created_(0.0), n_intact_(0.0), max_creep_dt_(0.0),
+  pass_intact_(0), pass_created_(0), pass_min_dt_(0.0)
+{
+  create_step_ = update->ntimestep;   // default: the next force evaluation (setup of next run)
+  bool have_seed = false;
+  int iarg = 3;
+  while (iarg < narg) {
+    if (iarg + 1 >= narg) error->fix_error(FLERR, this, "missing value after a keyword");
+    if (strcmp(arg[iarg], "seed") == 0) {
+      seed_ = atol(arg[iarg+1]); have_seed = true;
+    } else if (strcmp(arg[iarg], "gap") == 0) {
+      gap_ = force->numeric(FLERR, arg[iarg+1]);
+      if (gap_ < 0.0) error->fix_error(FLERR, this, "gap must be >= 0");
+    } else if (strcmp(arg[iarg], "create_at") == 0) {
+      if (strcmp(arg[iarg+1], "none") == 0) create_step_ = -1;
+      else if (strcmp(arg[iarg+1], "next") == 0) create_step_ = update->ntimestep;
+      else {
+        create_step_ = atol(arg[iarg+1]);
+        if (create_step_ < 0) error->fix_error(FLERR, this, "create_at must be >= 0, next or none");
+      }
+    } else if (strcmp(arg[iarg], "creep_dt") == 0) {
+      if (strncmp(arg[iarg+1], "v_", 2) == 0) {
+        int n = strlen(&arg[iarg+1][2]) + 1;
+        creep_dt_var_ = new char[n];
+        strcpy(creep_dt_var_, &arg[iarg+1][2]);
+      } else {
+        creep_dt_const_ = force->numeric(FLERR, arg[iarg+1]);
+        if (creep_dt_const_ < 0.0) error->fix_error(FLERR, this, "creep_dt must be >= 0");
+      }
+    } else if (strcmp(arg[iarg], "creep_fraction") == 0) {
+      creep_fraction_ = force->numeric(FLERR, arg[iarg+1]);
+      if (creep_fraction_ <= 0.0 || creep_fraction_ >= 1.0)
+        error->fix_error(FLERR, this, "creep_fraction must be in (0,1)");
+    } else if (strcmp(arg[iarg], "file") == 0) {
+      int n = strlen(arg[iarg+1]) + 1;
+      logname_ = new char[n];
+      strcpy(logname_, arg[iarg+1]);
+    } else {
+      char msg[256];
+      snprintf(msg, sizeof(msg), "unknown keyword %s", arg[iarg]);
+      error->fix_error(FLERR, this, msg);
+    }
+    iarg += 2;
+  }
+  if (!have_seed) error->fix_error(FLERR, this, "keyword seed is required (bond strength draws)");
+  if (seed_ <= 0) error->fix_error(FLERR, this, "seed must be > 0");
+
+  if (logname_ && comm->me == 0) {
+    logfp_ = fopen(logname_, "w");
+    if (!logfp_) error->one(FLERR, "fix parallel/bond: cannot open crack log file");
+    fprintf(logfp_, "# crack log of fix %s parallel/bond: mode 1 = tensile, 2 = shear; stresses in Pa, + tension\n", id);
+    fprintf(logfp_, "# step creep_time x y z mode id1 id2 sigma_max tau_max sigma_c tau_c\n");
+    fflush(logfp_);
+  }
+
+  scalar_flag = 1;
+  vector_flag = 1;
+  size_vector = NVEC;
+  global_freq = 1;
+  extscalar = 1;
+  extvector = 0;
+  restart_global = 1;
+}
+
+FixParallelBond::~FixParallelBond()
+{
+  delete [] creep_dt_var_;
+  delete [] logname_;
+  if (logfp_) fclose(logfp_);
+}
+
+int FixParallelBond::setmask()
+{
+  return PRE_FORCE | END_OF_STEP;
+}
+
+void FixParallelBond::init()
+{
+  if (creep_dt_var_) {
+    creep_dt_ivar_ = input->variable->find(creep_dt_var_);
+    if (creep_dt_ivar_ < 0) error->fix_error(FLERR, this, "variable of creep_dt does not exist");
+    if (!input->variable->equalstyle(creep_dt_ivar_))
+      error->fix_error(FLERR, this, "variable of creep_dt must be equal-style");
+  }
+}
+
+void FixParallelBond::setup_pre_force(int)
+{
+  creep_dt_now_ = 0.0;   // the setup force evaluation advances no creep time
+}
+
+void FixParallelBond::setup(int)
+{
+  reduce_and_log();
+}
+
+void FixParallelBond::pre_force(int)
+{
+  double dt = creep_dt_const_;
+  if (creep_dt_var_) {
+    dt = input->variable->compute_equal(creep_dt_ivar_);
+    if (!(dt >= 0.0)) error->fix_error(FLERR, this, "creep_dt variable gave a negative or NaN value");
+  }
+  creep_dt_now_ = dt + pending_creep_dt_;
+  pending_creep_dt_ = 0.0;
+}
+
+void FixParallelBond::end_of_step()
+{
+  creep_time_ += creep_dt_now_;
+  creep_dt_now_ = 0.0;
+  reduce_and_log();
+}
+
+void FixParallelBond::begin_pass()
+{
+  pass_intact_ = 0;
+  pass_created_ = 0;
+  pass_min_dt_ = std::numeric_limits<double>::infinity();
+}
+
+void FixParallelBond::note_bond(double max_creep_dt)
+{
+  ++pass_intact_;
+  if (max_creep_dt < pass_min_dt_) pass_min_dt_ = max_creep_dt;
+}
+
+void FixParallelBond::record_break(int mode, int tag_i, int tag_j, const double *xc,
+                                   double sigma, double tau, double sigma_c, double tau_c)
+{
+  const double rec[NREC] = {(double) update->ntimestep, creep_time_now(), xc[0], xc[1], xc[2],
+                            (double) mode, (double) (tag_i < tag_j ? tag_i : tag_j),
+                            (double) (tag_i < tag_j ? tag_j : tag_i), sigma, tau, sigma_c, tau_c};
+  breaks_.insert(breaks_.end(), rec, rec + NREC);
+}
+
+// collective: sum counts, gather new crack records to rank 0 and write them
+void FixParallelBond::reduce_and_log()
+{
+  double loc[2] = {(double) pass_intact_, (double) pass_created_}, glob[2];
+  MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_SUM, world);
+  n_intact_ = glob[0];
+  n_created_ += glob[1];
+  pass_created_ = 0;
+  double mdt = pass_min_dt_, gmdt;
+  MPI_Allreduce(&mdt, &gmdt, 1, MPI_DOUBLE, MPI_MIN, world);
+  // no degrading bond: report a huge but finite number so variables stay usable
+  max_creep_dt_ = std::isinf(gmdt) ? std::numeric_limits<double>::max() : gmdt;
+
+  int nloc = (int) breaks_.size();
+  int nprocs = comm->nprocs;
+  std::vector<int> counts(nprocs), displs(nprocs);
+  MPI_Gather(&nloc, 1, MPI_INT, &counts[0], 1, MPI_INT, 0, world);
+  int ntot = 0;
+  if (comm->me == 0) for (int p = 0; p < nprocs; ++p) { displs[p] = ntot; ntot += counts[p]; }
+  MPI_Bcast(&ntot, 1, MPI_INT, 0, world);
+  if (ntot > 0) {
+    std::vector<double> all(comm->me == 0 ? ntot : 1);
+    MPI_Gatherv(nloc ? &breaks_[0] : NULL, nloc, MPI_DOUBLE, &all[0], &counts[0], &displs[0],
+                MPI_DOUBLE, 0, world);
+    double nt = 0.0, ns = 0.0;
+    if (comm->me == 0) {
+      for (int r = 0; r < ntot / NREC; ++r) {
+        const double *c = &all[r * NREC];
+        if ((int) c[5] == 1) nt += 1.0; else ns += 1.0;
+        if (logfp_)
+          fprintf(logfp_, "%ld %.10g %.10g %.10g %.10g %d %d %d %.8g %.8g %.8g %.8g\n",
+                  (long) c[0], c[1], c[2], c[3], c[4], (int) c[5], (int) c[6], (int) c[7],
+                  c[8], c[9], c[10], c[11]);
+      }
+      if (logfp_) fflush(logfp_);
+    }
+    double cnt[2] = {nt, ns};
+    MPI_Bcast(cnt, 2, MPI_DOUBLE, 0, world);
+    n_tensile_ += cnt[0];
+    n_shear_ += cnt[1];
+  }
+  breaks_.clear();
+}
+
+double FixParallelBond::compute_scalar()
+{
+  return n_tensile_ + n_shear_;
+}
+
+double FixParallelBond::compute_vector(int n)
+{
+  switch (n) {
+    case 0: return n_tensile_;
+    case 1: return n_shear_;
+    case 2: return n_intact_;
+    case 3: return creep_time_;
+    case 4: return max_creep_dt_;
+    case 5: return n_created_;
+  }
+  return 0.0;
+}
+
+void FixParallelBond::write_restart(FILE *fp)
+{
+  const int n = 4;
+  double list[n] = {creep_time_, n_tensile_, n_shear_, n_created_};
+  if (comm->me == 0) {
+    int size = n * sizeof(double);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list, sizeof(double), n, fp);
+  }
+}
+
+void FixParallelBond::restart(char *buf)
+{
+  double *list = (double *) buf;
+  creep_time_ = list[0];
+  n_tensile_ = list[1];
+  n_shear_ = list[2];
+  n_created_ = list[3];
+}

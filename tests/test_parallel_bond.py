@@ -1,0 +1,433 @@
+"""Binary tests of cohesion model parallel/bond + fix parallel/bond against closed forms.
+
+One bond: axial k̄n·A, shear k̄s·A, bending k̄n·I, twisting k̄s·J; breaks at σ̄c (tension) and τ̄c
+(shear); a bonded chain as a cantilever (F·L³/(3EI)); PSC and ageing under constant load against
+the integrals of their rate laws; 1 vs 2 ranks; restart; no re-bonding; crack-log counts.
+"""
+import math
+import re
+import subprocess
+
+import pytest
+
+from tools.runner import mpi_env
+
+pytestmark = pytest.mark.slow
+
+R = 1e-3            # particle radius [m]
+KN, KS = 1e12, 4e11  # bond stiffness per area [Pa/m]
+SC, TC = 1e7, 1.5e7  # tensile / shear strength [Pa]
+A = math.pi * R**2
+I = math.pi * R**4 / 4
+J = math.pi * R**4 / 2
+GAP = 1e-6          # initial surface gap of bonded neighbours [m]
+DT = 1e-7
+
+
+def header(ntypes=1, extra_props="", box=0.01, boundary="f f f", procs=""):
+    return f"""
+atom_style sphere
+atom_modify map array
+boundary {boundary}
+newton off
+communicate single vel yes
+units si
+{procs}
+region box block -{box} {box} -{box} {box} -{box} {box} units box
+create_box {ntypes} box
+neighbor 0.0002 bin
+neigh_modify delay 0 every 1 check no
+fix m1 all property/global youngsModulus peratomtype 1e8
+fix m2 all property/global poissonsRatio peratomtype 0.25
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
+fix p1 all property/global pbRadiusMultiplier peratomtypepair 1 1.0
+fix p2 all property/global pbNormalStiffness peratomtypepair 1 {KN}
+fix p3 all property/global pbShearStiffness peratomtypepair 1 {KS}
+fix p4 all property/global pbTensileStrength peratomtypepair 1 {SC}
+fix p5 all property/global pbTensileStrengthSD peratomtypepair 1 0
+fix p6 all property/global pbShearStrength peratomtypepair 1 {TC}
+fix p7 all property/global pbShearStrengthSD peratomtypepair 1 0
+{extra_props}
+pair_style gran model hertz tangential history cohesion parallel/bond
+pair_coeff * *
+timestep {DT}
+"""
+
+
+def pair_deck(moves, nsteps, extra="", fixpb="fix pb all parallel/bond seed 1 gap 1e-5 file cracks.txt"):
+    """Two atoms along x: 1 at the origin (not integrated), 2 at 2R+GAP; `moves` = fix move lines."""
+    return header() + f"""
+create_atoms 1 single 0 0 0 units box
+create_atoms 1 single {2*R+GAP} 0 0 units box
+set atom * diameter {2*R} density 2500
+group a1 id 1
+group a2 id 2
+{fixpb}
+{moves}
+compute pa all property/atom fx fy fz tqx tqy tqz
+variable f2x equal c_pa[2][1]
+variable f2y equal c_pa[2][2]
+variable t2x equal c_pa[2][4]
+variable t2y equal c_pa[2][5]
+{extra}
+thermo_style custom step v_f2x v_f2y v_t2x v_t2y f_pb[1] f_pb[2] f_pb[3] f_pb[4] f_pb[6]
+thermo_modify format float %.12g
+thermo {nsteps}
+run {nsteps}
+"""
+
+
+def last_thermo(log_text, ncols=None):
+    rows = []
+    for ln in log_text.splitlines():
+        p = ln.split()
+        if not p:
+            continue
+        try:
+            vals = [float(v) for v in p]
+        except ValueError:
+            continue
+        if ncols is None or len(vals) == ncols:
+            rows.append(vals)
+    return rows
+
+
+def thermo_rows(res, ncols):
+    return last_thermo(res.log.read_text(), ncols)
+
+
+def cracks(res):
+    path = res.workdir / "cracks.txt"
+    return [ln.split() for ln in path.read_text().splitlines() if ln and not ln.startswith("#")]
+
+
+# ---------------------------------------------------------------- stiffness of one bond
+N_STIFF = 1000
+
+
+@pytest.mark.parametrize("case", ["axial", "shear", "bending", "twisting"])
+def test_single_bond_stiffness(run_deck, case):
+    v, w = 1e-3, 1.0          # [m/s], [rad/s]
+    period = 2 * math.pi / w
+    x2 = 2 * R + GAP
+    d = x2 / 2
+    if case == "axial":
+        moves = "fix mv a2 move linear 1e-3 0 0"
+    elif case == "shear":
+        moves = "fix mv a2 move linear 0 1e-3 0"
+    elif case == "bending":   # opposite spins about y: relative rotation 2θ, no shear at the centre
+        moves = (f"fix mv1 a1 move rotate 0 0 0 0 -1 0 {period}\n"
+                 f"fix mv2 a2 move rotate {x2} 0 0 0 1 0 {period}")
+    else:
+        moves = f"fix mv a2 move rotate {x2} 0 0 1 0 0 {period}"
+    res = run_deck(pair_deck(moves, N_STIFF), subdir=case)
+    step, f2x, f2y, t2x, t2y, nt, ns, nb, ct, nc = thermo_rows(res, 10)[-1]
+    assert nb == 1 and nc == 1 and nt == 0 and ns == 0
+    t = N_STIFF * DT
+    if case == "axial":
+        measured, expected = -f2x / (v * t), KN * A
+    elif case == "shear":
+        measured, expected = -f2y / (v * t), KS * A
+    elif case == "bending":
+        measured, expected = -t2y / (2 * w * t), KN * I
+    else:
+        measured, expected = -t2x / (w * t), KS * J
+    print(f"{case}: measured {measured:.6g} expected {expected:.6g}")
+    assert measured == pytest.approx(expected, rel=0.01)
+
+
+# ---------------------------------------------------------------- strength of one bond
+@pytest.mark.parametrize("case", ["tension", "shear"])
+def test_single_bond_breaks_at_strength(run_deck, case):
+    v = 1e-2
+    moves = "fix mv a2 move linear 1e-2 0 0" if case == "tension" else "fix mv a2 move linear 0 1e-2 0"
+    strength, k = (SC, KN) if case == "tension" else (TC, KS)
+    n_break = strength / (k * v * DT)          # steps to reach the strength
+    nsteps = int(n_break * 1.2)
+    res = run_deck(pair_deck(moves, nsteps), subdir=case)
+    step, f2x, f2y, t2x, t2y, nt, ns, nb, ct, nc = thermo_rows(res, 10)[-1]
+    assert nb == 0 and f2x == 0 and f2y == 0
+    rec = cracks(res)
+    assert len(rec) == 1
+    st, ctime, x, y, z, mode, id1, id2, sig, tau, sc, tc = rec[0]
+    assert (int(id1), int(id2)) == (1, 2)
+    if case == "tension":
+        assert (nt, ns, int(mode)) == (1, 0, 1)
+        assert float(sig) == pytest.approx(SC, rel=0.01)
+    else:
+        assert (nt, ns, int(mode)) == (0, 1, 2)
+        assert float(tau) == pytest.approx(TC, rel=0.01)
+    assert int(st) == pytest.approx(n_break, rel=0.01)
+    assert float(x) == pytest.approx(R + GAP / 2, rel=0.02)
+
+
+# ---------------------------------------------------------------- cantilever
+def test_cantilever_tip_deflection(run_deck):
+    nb = 10
+    L = 2 * R + GAP
+    E = KN * L                 # equivalent beam modulus of a bond segment of length L
+    EI = E * I
+    Ltot = nb * L
+    delta_target = 2e-5
+    F = 3 * EI * delta_target / Ltot**3
+    mass = 2500 * 4 / 3 * math.pi * R**3
+    omega1 = 1.875**2 * math.sqrt(EI / (mass / L * Ltot**4))
+    gamma = 2 * omega1 * mass           # viscous damping ~ critical for mode 1
+    atoms = "\n".join(f"create_atoms 1 single {k*L} 0 0 units box" for k in range(nb + 1))
+    deck = header(box=0.03) + f"""
+{atoms}
+set atom * diameter {2*R} density 2500
+group clamp id 1
+group free subtract all clamp
+group tip id {nb+1}
+fix pb all parallel/bond seed 1 gap 1e-5
+fix nve free nve/sphere
+fix visc free viscous {gamma}
+fix load tip addforce 0 {F} 0
+variable dy equal y[{nb+1}]
+thermo_style custom step v_dy f_pb[3]
+thermo_modify format float %.12g
+thermo 10000
+run 60000
+"""
+    res = run_deck(deck, subdir="cantilever")
+    rows = thermo_rows(res, 3)
+    step, dy, nbond = rows[-1]
+    assert nbond == nb
+    expected = F * Ltot**3 / (3 * EI)
+    print(f"cantilever: tip deflection {dy:.6g} m, F L^3/(3EI) = {expected:.6g} m, ratio {dy/expected:.4f}")
+    assert abs(rows[-2][1] - dy) < 1e-3 * abs(dy)      # static
+    assert dy == pytest.approx(expected, rel=0.05)
+
+
+# ---------------------------------------------------------------- degradation under constant load
+def creep_deck(load_frac, degr_props, n_load=4000, n_creep=6000, creep_fraction=1e-4):
+    F = load_frac * SC * A
+    mass = 2500 * 4 / 3 * math.pi * R**3
+    gamma = 3 * 2 * math.sqrt(KN * A * mass)       # overdamped loading (3x critical): no overshoot
+    return header(extra_props=degr_props) + f"""
+create_atoms 1 single 0 0 0 units box
+create_atoms 1 single {2*R+GAP} 0 0 units box
+set atom * diameter {2*R} density 2500
+group a2 id 2
+variable on equal 0
+fix pb all parallel/bond seed 1 gap 1e-5 file cracks.txt creep_dt v_cdt creep_fraction {creep_fraction}
+variable cdt equal v_on*f_pb[5]
+fix nve a2 nve/sphere
+fix visc a2 viscous {gamma}
+fix load a2 addforce {F} 0 0
+compute pa all property/atom fx fy
+variable f2x equal c_pa[2][1]
+thermo_style custom step v_f2x f_pb[1] f_pb[3] f_pb[4] f_pb[5]
+thermo_modify format float %.12g
+thermo 1000
+run {n_load}
+variable on equal 1
+run {n_creep}
+""", F
+
+
+def psc_props(sigma_a, beta1, beta2):
+    return f"""fix p8 all property/global pbDegradation peratomtypepair 1 1
+fix p9 all property/global pbCorrosionThreshold peratomtypepair 1 {sigma_a}
+fix p10 all property/global pbBeta1 peratomtypepair 1 {beta1}
+fix p11 all property/global pbBeta2 peratomtypepair 1 {beta2}"""
+
+
+def test_psc_time_to_failure_matches_integral(run_deck):
+    beta1, beta2, sigma_a = 1e-9, 4.0, 0.3 * SC
+    deck, F = creep_deck(0.6, psc_props(sigma_a, beta1, beta2))
+    res = run_deck(deck, subdir="psc")
+    rec = cracks(res)
+    assert len(rec) == 1 and int(rec[0][5]) == 1
+    t_fail = float(rec[0][1])
+    D0 = 2 * R
+    Dc = math.sqrt(4 * F / (math.pi * SC))
+    nq = 20000
+    T = sum((D0 - Dc) / nq / (beta1 * math.exp(beta2 * 4 * F / (math.pi * (Dc + (q + 0.5) * (D0 - Dc) / nq)**2) / SC))
+            for q in range(nq))
+    print(f"PSC: creep time to failure {t_fail:.6g} s, integral of Eq 1 {T:.6g} s")
+    assert t_fail == pytest.approx(T, rel=0.02)
+
+
+def test_psc_nothing_below_threshold(run_deck):
+    deck, F = creep_deck(0.25, psc_props(0.3 * SC, 1e-9, 4.0), n_creep=2000)
+    deck = deck.replace("variable cdt equal v_on*f_pb[5]", "variable cdt equal v_on*1e6")
+    res = run_deck(deck, subdir="psc_below")
+    rows = thermo_rows(res, 6)
+    step, f2x, nt, nb, ct, maxdt = rows[-1]
+    assert nt == 0 and nb == 1 and ct == pytest.approx(2000 * 1e6)   # 2e9 s of creep time
+    assert cracks(res) == []
+    assert abs(f2x) < 1e-6 * F                        # static: the bond still carries the load
+    assert maxdt > 1e300                              # no bond degrades (rate exactly 0)
+
+
+def test_ageing_time_to_failure_matches_integral(run_deck):
+    b1, b2, b3, s = 0.4, 40.0, 5e-11, 0.73          # seed 004 Table I
+    props = f"""fix p8 all property/global pbDegradation peratomtypepair 1 2
+fix p10 all property/global pbBeta1 peratomtypepair 1 {b1}
+fix p11 all property/global pbBeta2 peratomtypepair 1 {b2}
+fix p12 all property/global pbBeta3 peratomtypepair 1 {b3}"""
+    deck, F = creep_deck(s, props, n_creep=3000, creep_fraction=1e-3)
+    res = run_deck(deck, subdir="ageing")
+    rec = cracks(res)
+    assert len(rec) == 1
+    t_fail = float(rec[0][1])
+    tf = (1 - s) / (b3 * math.exp(b2 * (s - b1)))
+    print(f"ageing: creep time to failure {t_fail:.6g} s, closed form {tf:.6g} s")
+    assert t_fail == pytest.approx(tf, rel=0.01)
+
+
+# ---------------------------------------------------------------- parallel, restart, no re-bonding
+def moving_chain_deck(nsteps, procs="", restart_write=None):
+    n = 5
+    L = 2 * R + GAP
+    atoms = "\n".join(f"create_atoms 1 single {-0.006 + k*L} 0 0 units box" for k in range(n))
+    return header(procs=procs, box=0.012) + f"""
+{atoms}
+set atom * diameter {2*R} density 2500
+fix pb all parallel/bond seed 7 gap 1e-5 file cracks.txt
+velocity all set 3.0 0 0 units box
+set atom 1 vy -0.3
+set atom 5 vy 0.5 omegaz 200
+fix nve all nve/sphere
+variable out equal x[1]
+thermo_style custom step f_pb[1] f_pb[2] f_pb[3] v_out
+thermo_modify format float %.15g
+thermo 1000
+run {nsteps}
+{'write_restart ' + restart_write if restart_write else ''}
+write_dump all custom final.dump id x y z vx vy vz omegax omegay omegaz modify format "%d %.15g %.15g %.15g %.15g %.15g %.15g %.15g %.15g %.15g"
+"""
+
+
+def read_dump(res):
+    lines = (res.workdir / "final.dump").read_text().splitlines()
+    k = lines.index(next(l for l in lines if l.startswith("ITEM: ATOMS")))
+    return {int(p[0]): [float(v) for v in p[1:]] for p in (l.split() for l in lines[k+1:])}
+
+
+def test_one_vs_two_ranks(run_deck):
+    nsteps = 40000      # the chain crosses x = 0, the boundary between the two sub-domains
+    r1 = run_deck(moving_chain_deck(nsteps), np=1, subdir="np1")
+    r2 = run_deck(moving_chain_deck(nsteps, procs="processors 2 1 1"), np=2, subdir="np2")
+    d1, d2 = read_dump(r1), read_dump(r2)
+    assert all(v[0] > 0.002 for v in d1.values())        # crossed
+    for a in d1:
+        for c in range(9):
+            assert d2[a][c] == pytest.approx(d1[a][c], rel=1e-9, abs=1e-12), (a, c)
+    row1, row2 = thermo_rows(r1, 5)[-1], thermo_rows(r2, 5)[-1]
+    assert row1[1:4] == row2[1:4]
+    assert row1[3] > 0             # bonds survived the migration
+
+
+def test_restart_continues_identically(run_deck):
+    full = run_deck(moving_chain_deck(20000), subdir="full")
+    first = run_deck(moving_chain_deck(10000, restart_write="pb.restart"), subdir="part")
+    cont = f"""
+read_restart {first.workdir / 'pb.restart'}
+newton off
+communicate single vel yes
+neighbor 0.0002 bin
+neigh_modify delay 0 every 1 check no
+""" + "\n".join(l for l in header().splitlines() if l.startswith("fix ") or l.startswith("pair_")
+               or l.startswith("timestep")) + """
+fix pb all parallel/bond seed 7 gap 1e-5 create_at none file cracks.txt
+fix nve all nve/sphere
+thermo_style custom step f_pb[1] f_pb[2] f_pb[3]
+run 10000
+write_dump all custom final.dump id x y z vx vy vz omegax omegay omegaz modify format "%d %.15g %.15g %.15g %.15g %.15g %.15g %.15g %.15g %.15g"
+"""
+    second = run_deck(cont, subdir="cont")
+    d1, d2 = read_dump(full), read_dump(second)
+    for a in d1:
+        for c in range(9):
+            assert d2[a][c] == pytest.approx(d1[a][c], rel=1e-9, abs=1e-12), (a, c)
+
+
+def test_broken_bonds_never_reform_and_log_counts(run_deck):
+    # pull a 4-atom chain apart at both ends, then push it back into contact, then pull again
+    n = 4
+    L = 2 * R + GAP
+    atoms = "\n".join(f"create_atoms 1 single {k*L} 0 0 units box" for k in range(n))
+    deck = header(box=0.02) + f"""
+{atoms}
+set atom * diameter {2*R} density 2500
+group left id 1
+group right id {n}
+group mid id 2 3
+fix pb all parallel/bond seed 3 gap 1e-5 file cracks.txt
+fix nve mid nve/sphere
+fix visc mid viscous 0.05
+fix ml left move linear -0.5 0 0
+fix mr right move linear 0.5 0 0
+thermo_style custom step f_pb[1] f_pb[2] f_pb[3] f_pb[6]
+thermo_modify format float %.12g
+thermo 500
+run 3000
+unfix ml
+unfix mr
+fix ml left move linear 0.5 0 0
+fix mr right move linear -0.5 0 0
+run 3000
+unfix ml
+unfix mr
+fix ml left move linear -0.5 0 0
+fix mr right move linear 0.5 0 0
+run 3000
+"""
+    res = run_deck(deck, subdir="reform")
+    rows = thermo_rows(res, 5)
+    created = rows[-1][4]
+    assert created == n - 1
+    intact = [r[3] for r in rows]
+    first_zero = intact.index(min(intact))
+    assert all(b <= intact[k - 1] for k, b in enumerate(intact) if k > 0)   # never increases
+    nt, ns, nb = rows[-1][1:4]
+    assert nt + ns == created - nb and nt + ns > 0
+    assert len(cracks(res)) == nt + ns
+    assert first_zero < len(rows)
+
+
+# ---------------------------------------------------------------- parameter checks
+def error_lines(liggghts_bin, deck, workdir):
+    """Run a deck that must fail; decode leniently (LIGGGHTS 3.8.0's Error::all may print a
+    dangling 'tip of the day' pointer, i.e. random bytes, after the ERROR line)."""
+    workdir.mkdir(parents=True, exist_ok=True)
+    (workdir / "in.deck").write_text(deck)
+    p = subprocess.run(["mpirun", "-np", "1", str(liggghts_bin), "-in", "in.deck", "-echo", "none"],
+                       cwd=workdir, env=mpi_env(), capture_output=True, timeout=120)
+    out = (p.stdout + p.stderr).decode("utf-8", errors="replace")
+    assert p.returncode != 0
+    return [ln.strip() for ln in out.splitlines() if ln.strip().startswith("ERROR")]
+
+
+@pytest.mark.parametrize("prop,value,needle", [
+    ("pbRadiusMultiplier", "0", "pbRadiusMultiplier must be > 0"),
+    ("pbNormalStiffness", "-1", "pbNormalStiffness must be >= 0"),
+    ("pbTensileStrength", "-5", "pbTensileStrength must be >= 0"),
+])
+def test_parameter_errors(liggghts_bin, tmp_path, prop, value, needle):
+    deck = pair_deck("", 10)
+    deck = re.sub(rf"(fix p\d+ all property/global {prop} peratomtypepair 1) \S+", rf"\1 {value}", deck)
+    errors = error_lines(liggghts_bin, deck, tmp_path / prop)
+    assert any(needle in e and "cohesion model parallel/bond" in e for e in errors), errors
+
+
+def test_psc_threshold_above_strength_is_an_error(liggghts_bin, tmp_path):
+    deck = pair_deck("", 10).replace("pair_style gran", psc_props(2 * SC, 1e-9, 4.0) + "\npair_style gran")
+    errors = error_lines(liggghts_bin, deck, tmp_path / "sa")
+    assert any("pbCorrosionThreshold must be below pbTensileStrength" in e for e in errors), errors
+
+
+def test_missing_fix_is_an_error(liggghts_bin, tmp_path):
+    deck = re.sub(r"thermo_style.*", "thermo_style custom step", pair_deck("", 10, fixpb=""))
+    errors = error_lines(liggghts_bin, deck, tmp_path / "nofix")
+    assert any("requires a fix parallel/bond" in e for e in errors), errors
+
+
+def test_missing_atom_style_sphere_is_an_error(liggghts_bin, tmp_path):
+    deck = pair_deck("", 10).replace("atom_style sphere", "atom_style atomic")
+    errors = error_lines(liggghts_bin, deck, tmp_path / "atomic")
+    assert errors, "atom_style atomic must be refused"
