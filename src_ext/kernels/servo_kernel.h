@@ -11,6 +11,15 @@
 // With a purely elastic wall contact (total stiffness K = kn_w*Nc) the stress error after one
 // step is e1 = (1 - alpha*K_true/K_est) * e0: monotone (no overshoot) for alpha*K_true/K_est <= 1,
 // stable for < 2.
+//
+// Viscous contact dashpots (LIGGGHTS hertz/hooke damping from the coefficient of restitution)
+// add C*v_wall to the measured force at once, C = sum of the normal damping coefficients of the
+// wall's contacts. The sampled loop then reads (a = G K dt/A, b = G C/A)
+//   e_{n+1} = (1 - a - b) e_n + b e_{n-1},
+// which is stable iff a + 2b < 2 and b < 1; Eq. 9 alone (C ignored) gives b >> 1 for stiff
+// dashpots and a period-2 chatter at the velocity cap. The gain used here extends Eq. 9 to
+//   G = alpha A / (K dt + 2 C)          (reduces to Eq. 9 for C = 0)
+// so that a + 2b = alpha <= 1 (stable, the alternating root -b/(1-a-b+...) decays fast).
 #pragma once
 #include <cmath>
 
@@ -19,12 +28,14 @@ namespace servo_kernel {
 // relaxation factor alpha must lie in (0, 1] (Eq. 8: the wall may remove at most the whole error)
 inline bool alpha_valid(double alpha) { return alpha > 0.0 && alpha <= 1.0; }
 
-// Eq. 9 with the total wall-contact stiffness k_sum = kn_w * Nc (force/length).
+// Eq. 9 with the total wall-contact stiffness k_sum = kn_w * Nc (force/length) and the total
+// normal damping c_sum of those contacts (force*time/length, 0 = pure Eq. 9).
 // Returns 0 when k_sum <= 0 (gain undefined: caller must use the velocity cap instead).
-inline double gain(double alpha, double area, double k_sum, double dt)
+inline double gain(double alpha, double area, double k_sum, double dt, double c_sum = 0.0)
 {
   if (!(k_sum > 0.0) || !(dt > 0.0)) return 0.0;
-  return alpha * area / (k_sum * dt);
+  const double c = c_sum > 0.0 ? c_sum : 0.0;
+  return alpha * area / (k_sum * dt + 2.0 * c);
 }
 
 inline double clamp_abs(double v, double vmax)
@@ -41,11 +52,11 @@ inline double clamp_abs(double v, double vmax)
 //  finite inputs.
 inline double inward_velocity(double alpha, double area, double k_sum, double dt,
                               double sigma_measured, double sigma_target, double vmax,
-                              long n_contacts)
+                              long n_contacts, double c_sum = 0.0)
 {
   if (n_contacts <= 0) return vmax;
   const double err = sigma_target - sigma_measured;
-  const double g = gain(alpha, area, k_sum, dt);
+  const double g = gain(alpha, area, k_sum, dt, c_sum);
   if (g <= 0.0) {
     if (err > 0.0) return vmax;
     if (err < 0.0) return -vmax;
@@ -74,6 +85,23 @@ inline double hertz_tangent_stiffness(double E_star, double radius, double overl
 {
   if (!(overlap > 0.0) || !(radius > 0.0)) return 0.0;
   return 2.0 * E_star * std::sqrt(radius * overlap);
+}
+
+// damping ratio term of LIGGGHTS' hertz/hooke models: |beta| = |ln e| / sqrt(ln^2 e + pi^2)
+inline double beta_from_restitution(double e)
+{
+  if (!(e > 0.0) || e >= 1.0) return 0.0;
+  const double le = std::log(e);
+  const double pi = 3.14159265358979323846;
+  return std::fabs(le) / std::sqrt(le * le + pi * pi);
+}
+
+// normal dashpot of a sphere-wall contact (wall mass infinite, m_eff = particle mass):
+// c = 2 sqrt(5/6) |beta| sqrt(S_n m), S_n the Hertz tangent stiffness
+inline double hertz_damping(double beta, double k_tangent, double mass)
+{
+  if (!(k_tangent > 0.0) || !(mass > 0.0)) return 0.0;
+  return 2.0 * std::sqrt(5.0 / 6.0) * std::fabs(beta) * std::sqrt(k_tangent * mass);
 }
 
 inline double hertz_force(double E_star, double radius, double overlap)

@@ -61,6 +61,30 @@ int main()
     CHECK_REL(sm, st, 1e-9);
   }
 
+  // viscous dashpot: G = alpha A/(K dt + 2C); sampled loop e' = (1-a-b)e + b e_prev stays stable
+  {
+    const double csum = 40.0 * ksum * dt;   // dashpot-dominated, as for e = 0.5 Hertz contacts
+    CHECK_REL(gain(0.5, area, ksum, dt, csum), 0.5 * area / (ksum * dt + 2 * csum), 1e-14);
+    CHECK_REL(gain(0.5, area, ksum, dt, 0.0), gain(0.5, area, ksum, dt), 1e-15);
+    // simulate sigma_{n+1} = sigma_n + K v_n dt/A + C (v_n - v_{n-1})/A
+    for (int withC = 0; withC < 2; ++withC) {
+      double sm = 0.0, vprev = 0.0, peak = 0.0;
+      for (int n = 0; n < 4000; ++n) {
+        const double vin = inward_velocity(0.5, area, ksum, dt, sm, st, 1e9, nc, withC ? csum : 0.0);
+        sm += (ksum * vin * dt + csum * (vin - vprev)) / area;
+        vprev = vin;
+        if (std::fabs(sm) > peak) peak = std::fabs(sm);
+        if (peak > 1e3 * st) break;
+      }
+      if (withC) { CHECK_REL(sm, st, 1e-6); CHECK(peak < 1.05 * st); }
+      else CHECK(peak > 10.0 * st);          // Eq. 9 alone diverges against a stiff dashpot
+    }
+    // restitution -> beta, dashpot of a contact
+    CHECK_REL(beta_from_restitution(0.5), std::log(2.0) / std::sqrt(std::log(2.0) * std::log(2.0) + M_PI * M_PI), 1e-14);
+    CHECK(beta_from_restitution(1.0) == 0.0);
+    CHECK_REL(hertz_damping(0.2, 1e4, 1e-5), 2.0 * std::sqrt(5.0 / 6.0) * 0.2 * std::sqrt(0.1), 1e-14);
+  }
+
   // velocity cap
   v = inward_velocity(1.0, area, ksum, dt, 0.0, 1e12, 0.05, nc);
   CHECK_REL(v, 0.05, 1e-15);

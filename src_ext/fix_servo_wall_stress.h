@@ -1,0 +1,100 @@
+/* ----------------------------------------------------------------------
+   geomech src_ext for LIGGGHTS-PUBLIC 3.8.0 (GPL v2 or later, as LIGGGHTS)
+
+   fix servo/wall/stress: stress servo for one or more mesh walls
+   (fix mesh/surface/stress + fix wall/gran ... mesh). The inward wall velocity
+   follows seed 001 Eq. 6-9 with the automatic gain G = alpha*A/(kn_w*Nc*dt);
+   see src_ext/doc/fix_servo_wall_stress.md and src_ext/kernels/servo_kernel.h.
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+
+FixStyle(servo/wall/stress,FixServoWallStress)
+
+#else
+
+#ifndef LMP_FIX_SERVO_WALL_STRESS_H
+#define LMP_FIX_SERVO_WALL_STRESS_H
+
+#include "fix.h"
+#include <string>
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class FixServoWallStress : public Fix {
+ public:
+  FixServoWallStress(class LAMMPS *, int, char **);
+  ~FixServoWallStress();
+
+  int setmask();
+  void post_create();
+  void pre_delete(bool unfixflag);
+  void init();
+  void setup(int);
+  void initial_integrate(int);
+  void end_of_step();
+  double compute_vector(int);
+  void write_restart(FILE *);
+  void restart(char *);
+
+  // number of global-vector entries per wall (see doc: sigma, target, v, Nc, pos, kn, area, cn)
+  static const int N_OUT_PER_WALL = 8;
+
+ private:
+  enum ValueStyle { CONSTANT, EQUAL_VAR, MESH_AREA };
+  enum DampingStyle { DAMP_HERTZ, DAMP_OFF, DAMP_CONSTANT };
+
+  struct Wall {
+    std::string mesh_id;
+    class FixMeshSurface *fix_mesh;
+    class MeshModuleStress *stress;
+    double n[3];            // inward unit normal (direction of compression)
+    double e_pos[3];        // unit axis for the reported position (largest component > 0)
+    int target_style;       // CONSTANT or EQUAL_VAR
+    double target_const;
+    std::string target_var;
+    int target_ivar;
+    int area_style;         // CONSTANT, EQUAL_VAR or MESH_AREA
+    double area_const;
+    std::string area_var;
+    int area_ivar;
+    std::vector<double> E_star;  // per particle type (index type-1), Hertz option
+    std::vector<double> beta;    // per particle type, |beta| of the particle-wall restitution
+    // state
+    double v_in;            // inward velocity for the next step (restart)
+    double disp_in;         // accumulated inward displacement (restart)
+    double pos;             // centroid position along e_pos
+    double sigma_meas, sigma_target, area, kn_mean, cn_mean;
+    double n_contacts;
+    int warned_no_contact;  // warning about Nc = 0 already issued (restart)
+    bool registered;        // this fix registered a translation on the mesh
+  };
+
+  std::vector<Wall> walls_;
+  double alpha_;
+  double vmax_;
+  bool kn_hertz_;
+  double kn_const_;
+  int damping_style_;       // DAMP_HERTZ, DAMP_OFF or DAMP_CONSTANT
+  bool damping_given_;
+  double cn_const_;
+  double *overlap_max_;     // per-atom scratch: largest overlap with the current wall
+  int nmax_;
+  bool restarted_;
+
+  void parse_wall(int &iarg, int narg, char **arg);
+  double parse_positive(const char *kw, const char *str);
+  void lookup_wall(Wall &w, bool in_constructor);
+  double eval_value(int style, double cval, int ivar, const std::string &name, const char *kw);
+  double mesh_area(Wall &w);
+  double centroid_along(Wall &w, const double *e);
+  void hertz_sums(Wall &w, long &n_overlap, double &k_sum, double &c_sum);
+  void set_mesh_velocity(Wall &w);
+  void die(const char *kw, const std::string &msg);
+};
+
+}  // namespace LAMMPS_NS
+
+#endif
+#endif
