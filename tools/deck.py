@@ -203,6 +203,9 @@ def render(name: str, scale: str = "ci", overrides: dict | None = None,
     deck.write_text(text)
     from . import meshgen
     for asset in ps.meta.get("assets", []):
+        if isinstance(asset, dict):   # "$key" arguments take the parameter's value
+            asset = {k: (vals[v[1:]] if isinstance(v, str) and v.startswith("$") else v)
+                     for k, v in asset.items()}
         meshgen.write_asset(asset, case_dir)
     return deck
 

@@ -46,10 +46,43 @@ def unit_cylinder(path: Path, segments: int = CYLINDER_SEGMENTS, rings: int = 4)
         f.write("endsolid unit_cylinder\n")
 
 
-ASSETS = {"unit_plate.stl": unit_plate, "unit_cylinder.stl": unit_cylinder}
+def cylinder_quarter(path: Path, half_height: float = 2.5, segments: int = CYLINDER_SEGMENTS // 4,
+                     rings: int = 8):
+    """Quarter of a cylinder mantle, radius 1, angles -45..+45 deg (bisector +x), z in +-half_height.
+
+    Four rotated copies close the mantle. The net force on one quarter under a uniform pressure p
+    over a contact height h is p*sqrt(2)*R*h along its bisector -- exact also for the facetted
+    sector, whose edge normals integrate to the chord between its end points -- so decks recover
+    the lateral wall stress from the quarters' net forces.
+    """
+    with open(path, "w") as f:
+        f.write("solid cylinder_quarter\n")
+        for k in range(rings):
+            z0 = -half_height + 2 * half_height * k / rings
+            z1 = -half_height + 2 * half_height * (k + 1) / rings
+            for i in range(segments):
+                t0 = -math.pi / 4 + (math.pi / 2) * i / segments
+                t1 = -math.pi / 4 + (math.pi / 2) * (i + 1) / segments
+                p00 = (math.cos(t0), math.sin(t0), z0)
+                p10 = (math.cos(t1), math.sin(t1), z0)
+                p01 = (math.cos(t0), math.sin(t0), z1)
+                p11 = (math.cos(t1), math.sin(t1), z1)
+                _facet(f, p00, p11, p10)   # normals point to the axis (towards the particles)
+                _facet(f, p00, p01, p11)
+        f.write("endsolid cylinder_quarter\n")
 
 
-def write_asset(name: str, folder: Path):
+ASSETS = {"unit_plate.stl": unit_plate, "unit_cylinder.stl": unit_cylinder,
+          "cylinder_quarter.stl": cylinder_quarter}
+
+
+def write_asset(spec, folder: Path):
+    """spec: an asset name, or a table {name = "...", <keyword arguments of its generator>}."""
+    if isinstance(spec, dict):
+        kwargs = dict(spec)
+        name = kwargs.pop("name")
+    else:
+        name, kwargs = spec, {}
     if name not in ASSETS:
         raise ValueError(f"unknown deck asset '{name}' (known: {', '.join(ASSETS)})")
-    ASSETS[name](Path(folder) / name)
+    ASSETS[name](Path(folder) / name, **kwargs)
