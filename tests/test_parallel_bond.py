@@ -431,3 +431,25 @@ def test_missing_atom_style_sphere_is_an_error(liggghts_bin, tmp_path):
     deck = pair_deck("", 10).replace("atom_style sphere", "atom_style atomic")
     errors = error_lines(liggghts_bin, deck, tmp_path / "atomic")
     assert errors, "atom_style atomic must be refused"
+
+
+# ---------------------------------------------------------------- creation restricted by type pair and group
+def test_creation_restricted_by_type_pair_and_group(run_deck):
+    L = 2 * R + GAP
+    deck = header(ntypes=2, extra_props="fix p13 all property/global pbBondable peratomtypepair 1 1")
+    deck = re.sub(r"peratomtypepair 1 (\S+)", r"peratomtypepair 2 \1 \1 \1 \1", deck)
+    deck = deck.replace("pbBondable peratomtypepair 2 1 1 1 1", "pbBondable peratomtypepair 2 1 1 1 0")
+    deck = deck.replace("peratomtype 1e8", "peratomtype 1e8 1e8").replace("peratomtype 0.25", "peratomtype 0.25 0.25")
+    # atoms 1(t1) 2(t2) 3(t2) 4(t1) 5(t1): 1-2 bond, 2-3 not (2-2 not bondable), 3-4 bond, 4-5 not (5 outside group)
+    types = [1, 2, 2, 1, 1]
+    deck += "\n".join(f"create_atoms {t} single {k*L} 0 0 units box" for k, t in enumerate(types)) + f"""
+set atom * diameter {2*R} density 2500
+group bondable id 1 2 3 4
+fix pb bondable parallel/bond seed 1 gap 1e-5
+thermo_style custom step f_pb[3] f_pb[6]
+thermo 10
+run 10
+"""
+    res = run_deck(deck, subdir="restrict")
+    step, nb, nc = thermo_rows(res, 3)[-1]
+    assert (nb, nc) == (2, 2)
