@@ -1,0 +1,304 @@
+"""The validation loop: baseline -> residual signature -> calibrate candidates -> held-out
+comparison (AIC/BIC) -> named cause and gain.
+
+``simulate(case, switches: dict, params: dict, seed: int) -> {"<dataset>.<observable>": array}``
+is pluggable: :func:`tools.validation.surrogate.simulate` for development, the DEM adaptor for
+real runs. The loop reads only the case (data, observables, split) and the catalogue; it never
+sees how a dataset was made.
+
+Residuals: for observable o at row i, z = (m - p) / sigma in the observable's space (log10 for
+'log' observables), with p the mean over replicas and
+sigma^2 = (noise_rel * |m|)^2 + noise_abs^2 + (replica sd of p)^2 (for log observables
+noise_rel enters as noise_rel / ln 10 decades).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import optimize, stats
+from scipy.stats import qmc
+
+from . import observables as OBS
+from .schema import Case, ParamSpec
+
+NO_DISCREPANCY = "no significant discrepancy"
+DEFAULT_LOOP = {"alpha": 0.01, "bic_threshold": 10.0, "n_presearch": 24, "n_starts": 2,
+                "max_nfev": 80, "calibration_replicas": 1, "ambiguity_margin": 2.0,
+                "screen_by_signature": False}
+
+
+@dataclass
+class Measured:
+    key: str                     # "<dataset>.<observable>"
+    name: str
+    values: np.ndarray           # SI (NaN: missing, withheld)
+    usable: np.ndarray           # finite and status == value
+    held_out: np.ndarray
+    noise_rel: float
+    noise_abs: float
+    conditions: dict
+
+
+def measured(case: Case) -> list:
+    out = []
+    for o in case.observables:
+        ds = case.datasets[o.dataset]
+        v = ds.data.si(o.column)
+        usable = np.isfinite(v) & (ds.data.status() == "value")
+        out.append(Measured(f"{o.dataset}.{o.name}", o.name, v, usable, ds.held_out.copy(),
+                            o.noise_rel, o.noise_abs, ds.conditions))
+    return out
+
+
+def predict(case, simulate, switches, params, seeds):
+    """Replica mean and sd of every observable, in residual space (log10 for 'log' ones)."""
+    runs = [simulate(case, switches, params, int(s)) for s in seeds]
+    mean, sd, per = {}, {}, {}
+    for m in measured(case):
+        arr = np.array([OBS.transform(m.name, r[m.key]) for r in runs])
+        per[m.key] = arr
+        mean[m.key] = arr.mean(axis=0)
+        sd[m.key] = arr.std(axis=0, ddof=1) if len(seeds) > 1 else np.zeros(arr.shape[1])
+    return mean, sd, per
+
+
+def zscores(meas: list, mean: dict, sd: dict, rows: str = "calibration"):
+    """z per observable key (NaN outside the selected rows); rows: calibration|held_out|all."""
+    out = {}
+    for m in meas:
+        sel = m.usable.copy()
+        if rows == "calibration":
+            sel &= ~m.held_out
+        elif rows == "held_out":
+            sel &= m.held_out
+        mt = OBS.transform(m.name, m.values)
+        p = mean[m.key]
+        if OBS.REGISTRY[m.name].space == "log":
+            sig2 = m.noise_abs ** 2 + (m.noise_rel / math.log(10)) ** 2 + sd[m.key] ** 2
+        else:
+            sig2 = (m.noise_rel * np.abs(m.values)) ** 2 + m.noise_abs ** 2 + sd[m.key] ** 2
+        z = (mt - p) / np.sqrt(sig2)
+        z = np.where(np.isfinite(z), z, np.where(sel, 1e3, np.nan))
+        out[m.key] = np.where(sel, z, np.nan)
+    return out
+
+
+def chi2(z: dict):
+    v = np.concatenate([a[np.isfinite(a)] for a in z.values()]) if z else np.array([])
+    return float(np.sum(v ** 2)), int(v.size)
+
+
+# ------------------------------------------------------------------ residual signatures
+def signature(meas: list, z: dict, mean: dict, alpha: float = 0.01):
+    """Labels describing how the data depart from the prediction (or NO_DISCREPANCY)."""
+    labels, details = [], {}
+    keys = [m for m in meas if np.isfinite(z[m.key]).any()]
+    a = alpha / max(len(keys), 1)
+    for m in keys:
+        zz = z[m.key]
+        sel = np.isfinite(zz)
+        c2 = float(np.sum(zz[sel] ** 2))
+        n = int(sel.sum())
+        p = float(stats.chi2.sf(c2, n))
+        det = {"chi2": c2, "n": n, "p": p, "mean_z": float(np.mean(zz[sel])), "significant": p < a}
+        details[m.key] = det
+        if p >= a:
+            continue
+        tag = OBS.REGISTRY[m.name].tag
+        mz = det["mean_z"]
+        if tag == "time_dependent":
+            labels.append("missing time-dependent strain" if mz > 0 else "too much time-dependent strain")
+        elif tag == "failure":
+            if mz < 0:
+                dur = m.conditions.get("duration")
+                capped = dur is not None and np.all(
+                    np.abs(mean[m.key][sel] - np.log10(np.asarray(dur)[sel])) < 1e-6)
+                labels.append("failure never comes" if capped else "failure too late")
+            else:
+                labels.append("failure too early")
+        elif tag == "strength":
+            labels.append("peak too low" if mz > 0 else "peak too high")
+        elif tag == "stiffness":
+            labels.append("too stiff" if mz > 0 else "too soft")
+        # stress dependence: trend of the residual with the first condition
+        x = np.asarray(next(iter(m.conditions.values())), dtype=float)[sel]
+        if n >= 3 and np.ptp(x) > 0:
+            res = stats.linregress(x, zz[sel])
+            tstat = res.slope / res.stderr if res.stderr > 0 else (np.inf if res.slope else 0.0)
+            det["trend_t"] = float(tstat)
+            if abs(tstat) > 3.0:
+                labels.append(f"stress-dependence too {'weak' if tstat > 0 else 'strong'} ({m.name})")
+    labels = list(dict.fromkeys(labels))
+    return (labels or [NO_DISCREPANCY]), details
+
+
+# ------------------------------------------------------------------ calibration
+@dataclass
+class Fit:
+    params: dict
+    cost: float
+    nfev: int
+    success: bool
+    free: list = field(default_factory=list)
+
+
+def calibrate(case, simulate, switches, fixed: dict, free: dict, seeds, opts, rng_seed=0,
+              search=None, extra_starts=()) -> Fit:
+    """Bounded least squares of the calibration z-scores over ``free`` (name -> ParamSpec).
+
+    Starts from each parameter's default (its start value), then from the best points of a
+    small quasi-random (Halton) pre-search over the bounds of the ``search`` parameters (default:
+    all free ones; the others stay at their start), plus ``extra_starts`` (dicts of start
+    values), and keeps the best result. Coordinates are scaled to [0, 1], log-scaled where
+    declared.
+    """
+    meas = measured(case)
+    names = list(free)
+    specs = [free[n] for n in names]
+    nfev = [0]
+
+    def params_of(u):
+        p = dict(fixed)
+        p.update({n: s.from_unit(x) for n, s, x in zip(names, specs, u)})
+        return p
+
+    def resid(u):
+        nfev[0] += 1
+        mean, sd, _ = predict(case, simulate, switches, params_of(u), seeds)
+        z = zscores(meas, mean, sd, "calibration")
+        v = np.concatenate([a[np.isfinite(a)] for a in z.values()])
+        return np.clip(v, -1e3, 1e3)
+
+    if not names:
+        r = resid(np.array([]))
+        return Fit(dict(fixed), float(np.sum(r ** 2)), nfev[0], True, [])
+    u0 = np.array([s.to_unit(s.default) for s in specs])
+    starts = [u0]
+    for st in extra_starts:
+        starts.append(np.array([s.to_unit(st.get(n, s.default)) for n, s in zip(names, specs)]))
+    dims = [i for i, n in enumerate(names) if search is None or n in search]
+    npre = int(opts["n_presearch"])
+    if npre > 0 and dims:
+        pts = qmc.Halton(d=len(dims), seed=rng_seed).random(npre)
+        full = np.tile(u0, (npre, 1))
+        full[:, dims] = pts
+        costs = [float(np.sum(resid(u) ** 2)) for u in full]
+        for k in np.argsort(costs)[: int(opts["n_starts"])]:
+            starts.append(full[k])
+    best = None
+    for u in starts:
+        try:
+            res = optimize.least_squares(resid, u, bounds=(0.0, 1.0), diff_step=1e-3,
+                                         max_nfev=int(opts["max_nfev"]), x_scale=1.0)
+        except ValueError:
+            continue
+        cost = float(np.sum(res.fun ** 2))
+        if best is None or cost < best[0]:
+            best = (cost, res)
+    cost, res = best
+    return Fit(params_of(res.x), cost, nfev[0], bool(res.success), names)
+
+
+# ------------------------------------------------------------------ the loop
+def _ic(c2, n, k):
+    return {"chi2": c2, "n": n, "k_added": k, "aic": c2 + 2 * k,
+            "bic": c2 + k * (math.log(n) if n > 0 else 0.0)}
+
+
+def _rms(z):
+    c2, n = chi2(z)
+    return math.sqrt(c2 / n) if n else float("nan")
+
+
+def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
+    """Run the loop on one case; returns the results dict the report writer consumes."""
+    opts = dict(DEFAULT_LOOP)
+    opts.update(case.loop)
+    n_rep = case.replicas if scale == "paper" else min(case.replicas, 2)
+    n_rep = max(n_rep, 1)
+    seeds = list(range(1, n_rep + 1))
+    cal_seeds = seeds[: max(1, min(int(opts["calibration_replicas"]), n_rep))]
+    meas = measured(case)
+    held_rows = sum(int((m.usable & m.held_out).sum()) for m in meas)
+    blind_rows = sum(int((~m.usable & m.held_out).sum()) for m in meas)
+
+    fixed = dict(case.fixed)
+    fixed.update({n: s.default for n, s in case.baseline_params.items() if not s.calibrate})
+    free_b = {n: s for n, s in case.baseline_params.items() if s.calibrate}
+    base_fit = calibrate(case, simulate, case.baseline_switches, fixed, free_b, cal_seeds, opts)
+    bmean, bsd, bper = predict(case, simulate, case.baseline_switches, base_fit.params, seeds)
+    zc, zh = zscores(meas, bmean, bsd, "calibration"), zscores(meas, bmean, bsd, "held_out")
+    sig_c, det_c = signature(meas, zc, bmean, opts["alpha"])
+    sig_h, det_h = signature(meas, zh, bmean, opts["alpha"]) if held_rows else ([NO_DISCREPANCY], {})
+    discrepancy = sig_c != [NO_DISCREPANCY] or sig_h != [NO_DISCREPANCY]
+    compare_on = "held_out" if held_rows else "calibration"
+    zb = zh if held_rows else zc
+    ic_base = _ic(*chi2(zb), 0)
+
+    def per_replica_rms(per, rows):
+        out = []
+        for r in range(len(seeds)):
+            mean_r = {k: v[r] for k, v in per.items()}
+            sd0 = {k: np.zeros_like(v[r]) for k, v in per.items()}
+            out.append(_rms(zscores(meas, mean_r, sd0, rows)))
+        return out
+
+    results = {"case": case.name, "title": case.title, "simulator": case.simulator,
+               "simulator_label": label, "scale": scale, "replicas": seeds,
+               "compare_on": compare_on, "held_out_points": held_rows, "blind_points": blind_rows,
+               "baseline": {"params": base_fit.params, "calibration_cost": base_fit.cost,
+                            "signature_calibration": sig_c, "signature_held_out": sig_h,
+                            "details_calibration": det_c, "details_held_out": det_h,
+                            "ic": ic_base, "rms_z": _rms(zb),
+                            "rms_z_replicas": per_replica_rms(bper, compare_on),
+                            "prediction": {k: v.tolist() for k, v in bmean.items()}},
+               "candidates": {}}
+    for cand in case.candidates:
+        prior = [lab for lab in cand.signature if any(lab in s for s in sig_c + sig_h)]
+        entry = {"title": cand.title, "switches": cand.switches, "prior_signature": cand.signature,
+                 "signature_match": prior}
+        if opts["screen_by_signature"] and discrepancy and not prior:
+            entry["skipped"] = "signature does not match"
+            results["candidates"][cand.name] = entry
+            continue
+        sw = dict(case.baseline_switches)
+        sw.update(cand.switches)
+        free = {n: ParamSpec(**{**s.__dict__, "default": base_fit.params[n]}) for n, s in free_b.items()}
+        free.update({n: s for n, s in cand.params.items() if s.calibrate})
+        fx = dict(fixed)
+        fx.update({n: s.default for n, s in cand.params.items() if not s.calibrate})
+        fit = calibrate(case, simulate, sw, fx, free, cal_seeds, opts,
+                        search=[n for n, s in cand.params.items() if s.calibrate],
+                        extra_starts=[{n: s.default for n, s in free_b.items()}])
+        mean, sd, per = predict(case, simulate, sw, fit.params, seeds)
+        z = zscores(meas, mean, sd, compare_on)
+        k = sum(1 for s in cand.params.values() if s.calibrate)
+        entry.update({"params": {n: fit.params[n] for n in cand.params}, "calibration_cost": fit.cost,
+                      "nfev": fit.nfev, "ic": _ic(*chi2(z), k), "rms_z": _rms(z),
+                      "rms_z_replicas": per_replica_rms(per, compare_on),
+                      "prediction": {kk: v.tolist() for kk, v in mean.items()}})
+        entry["delta_bic"] = entry["ic"]["bic"] - ic_base["bic"]
+        entry["delta_aic"] = entry["ic"]["aic"] - ic_base["aic"]
+        results["candidates"][cand.name] = entry
+    ranked = sorted((c for c in results["candidates"].values() if "ic" in c), key=lambda c: c["delta_bic"])
+    names = {id(v): k for k, v in results["candidates"].items()}
+    verdict = {"discrepancy": discrepancy, "cause": None, "ambiguous_with": [],
+               "statement": NO_DISCREPANCY}
+    if discrepancy and ranked and ranked[0]["delta_bic"] < -float(opts["bic_threshold"]):
+        best = ranked[0]
+        verdict["cause"] = names[id(best)]
+        verdict["ambiguous_with"] = [names[id(c)] for c in ranked[1:]
+                                     if c["delta_bic"] - best["delta_bic"] < float(opts["ambiguity_margin"])]
+        before, after = results["baseline"]["rms_z"], best["rms_z"]
+        verdict.update({"rms_z_before": before, "rms_z_after": after,
+                        "gain": (before - after) / before if before > 0 else 0.0,
+                        "rms_z_after_replicas": best["rms_z_replicas"],
+                        "delta_bic": best["delta_bic"], "delta_aic": best["delta_aic"]})
+        verdict["statement"] = (f"{verdict['cause']}: {compare_on} RMS z {before:.3g} -> {after:.3g}"
+                                f" (dBIC {best['delta_bic']:.1f})")
+    elif discrepancy:
+        verdict["statement"] = "discrepancy not explained by any candidate"
+    results["verdict"] = verdict
+    return results

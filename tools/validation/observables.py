@@ -1,0 +1,96 @@
+"""Observables: the same quantity computed from a simulation's raw output as was measured.
+
+A *test record* is what one simulated test (one dataset row) produces; its format depends on
+the test kind:
+
+``creep_stage``  single-level creep (after Chen's method, or a fresh specimen per level):
+    ``{"t": s array from load application, "strain": array, "duration": s,
+       "t_failure": s or inf}`` -- the record ends at failure when ``t_failure < duration``.
+``quick_shear``  monotonic shear to failure: ``{"strain": array, "stress": Pa array}``.
+
+Every observable has a name, the test it reads, its SI unit, a *tag* used by the residual
+signatures (``time_dependent``, ``failure``, ``strength``, ``stiffness``), the space in which
+residuals are taken (``linear`` or ``log``) and an absolute noise floor (SI). The real DEM
+adaptor must produce the same records from LIGGGHTS output (thermo/print tables) so that
+simulation and test are reduced by the same functions (tools.analysis.creep).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..analysis import creep as C
+
+
+@dataclass(frozen=True)
+class Observable:
+    name: str
+    test: str
+    unit: str
+    tag: str
+    space: str
+    floor: float
+    description: str
+    compute: Callable[[dict], float]
+
+
+def _metrics(rec):
+    key = "_metrics"
+    if key not in rec:
+        rec[key] = C.stage_metrics(rec["t"], rec["strain"])
+    return rec[key]
+
+
+def _ttf(rec):
+    tf = float(rec.get("t_failure", math.inf))
+    return max(min(tf, float(rec["duration"])), TTF_FLOOR)
+
+
+TTF_FLOOR = 1.0        # s: failure on loading counts as 1 s (keeps log10 finite)
+REGISTRY: dict[str, Observable] = {}
+
+
+def register(obs: Observable):
+    REGISTRY[obs.name] = obs
+    return obs
+
+
+for _name, _tag, _unit, _floor, _desc, _fn in [
+    ("instantaneous_strain", "stiffness", "1", 1e-6, "strain at load application",
+     lambda r: _metrics(r).instantaneous_strain),
+    ("creep_strain_after_decel", "time_dependent", "1", 1e-6,
+     "creep strain when decelerating creep ends (stage_metrics criterion)",
+     lambda r: _metrics(r).creep_strain_after_decel),
+    ("creep_strain_end", "time_dependent", "1", 1e-6, "creep strain at the end of the record",
+     lambda r: _metrics(r).creep_strain_end),
+    ("creep_share", "time_dependent", "1", 0.02, "creep / total strain after decelerating creep",
+     lambda r: _metrics(r).creep_share),
+    ("decel_duration", "time_dependent", "s", 3600.0, "duration of decelerating creep",
+     lambda r: _metrics(r).decel_duration),
+    ("steady_rate", "time_dependent", "1/s", 1e-12, "steady-stage strain rate (tail fit)",
+     lambda r: _metrics(r).steady_rate),
+]:
+    register(Observable(_name, "creep_stage", _unit, _tag, "linear", _floor, _desc, _fn))
+
+register(Observable("time_to_failure", "creep_stage", "s", "failure", "log", 0.05,
+                    "time to creep failure, capped at the stage duration (log10 residual; "
+                    "floor in decades)", _ttf))
+register(Observable("tau_peak", "quick_shear", "Pa", "strength", "linear", 1e3,
+                    "peak shear stress of a quick shear test",
+                    lambda r: float(np.max(r["stress"]))))
+
+
+def compute(name: str, record: dict) -> float:
+    return float(REGISTRY[name].compute(record))
+
+
+def transform(name: str, values):
+    """Values in the space residuals are taken in (log10 for 'log' observables)."""
+    v = np.asarray(values, dtype=float)
+    if REGISTRY[name].space == "log":
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.log10(np.maximum(v, 1e-300))
+    return v

@@ -1,0 +1,319 @@
+"""Case files and the mechanism catalogue (TOML): loading and schema validation.
+
+Everything is checked before any simulation runs; a problem raises :class:`SchemaError`
+naming the file and the field (e.g. ``cases/x.toml: observables[2].name: unknown observable``).
+The schema is documented in validation/README.md.
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import ROOT, TEMPLATES
+from . import observables as OBS
+from .datasets import Dataset, DatasetError, load_dataset, to_si
+
+TESTS = ("creep_stage", "quick_shear")
+UNIT_DIMENSION = {"1": "1", "-": "1", "pct": "1", "%": "1", "Pa": "Pa", "kPa": "Pa", "MPa": "Pa",
+                  "GPa": "Pa", "s": "s", "min": "s", "h": "s", "1/s": "1/s", "1/h": "1/s",
+                  "per_h": "1/s", "per_s": "1/s"}
+DEFAULT_CATALOGUE = ROOT / "validation" / "catalogue.toml"
+
+
+class SchemaError(ValueError):
+    def __init__(self, file, fieldname, msg):
+        self.file, self.field = str(file), fieldname
+        super().__init__(f"{file}: {fieldname}: {msg}")
+
+
+@dataclass
+class ParamSpec:
+    name: str
+    default: float
+    vmin: float
+    vmax: float
+    scale: str = "linear"        # "linear" | "log"
+    unit: str = "1"
+    doc: str = ""
+    calibrate: bool = True
+
+    def to_unit(self, x):        # physical -> optimizer coordinate in [0, 1]
+        if self.scale == "log":
+            return (math.log10(x) - math.log10(self.vmin)) / (math.log10(self.vmax) - math.log10(self.vmin))
+        return (x - self.vmin) / (self.vmax - self.vmin)
+
+    def from_unit(self, u):
+        u = min(max(float(u), 0.0), 1.0)
+        if self.scale == "log":
+            return 10 ** (math.log10(self.vmin) + u * (math.log10(self.vmax) - math.log10(self.vmin)))
+        return self.vmin + u * (self.vmax - self.vmin)
+
+
+@dataclass
+class Candidate:
+    name: str
+    title: str
+    switches: dict
+    params: dict                 # name -> ParamSpec
+    signature: list
+    source: str = ""
+    description: str = ""
+
+
+@dataclass
+class ObservableSpec:
+    name: str
+    dataset: str
+    column: str
+    noise_rel: float
+    noise_abs: float             # SI (converted from the column's unit); 0 -> observable floor
+
+
+@dataclass
+class DatasetSpec:
+    id: str
+    test: str
+    data: Dataset
+    conditions: dict             # simulator input -> SI array over rows
+    held_out: np.ndarray         # bool per row
+
+
+@dataclass
+class Case:
+    path: Path
+    name: str
+    title: str
+    deck_template: str
+    simulator: str
+    replicas: int
+    datasets: dict               # id -> DatasetSpec
+    observables: list            # ObservableSpec
+    baseline_switches: dict
+    baseline_params: dict        # name -> ParamSpec (calibrate flag)
+    fixed: dict
+    candidates: list             # Candidate
+    loop: dict = field(default_factory=dict)
+    raw: dict = field(default_factory=dict)
+
+
+def _param(file, where, name, spec, default_key="default"):
+    if not isinstance(spec, dict):
+        if isinstance(spec, (int, float)):
+            return ParamSpec(name, float(spec), float(spec), float(spec), calibrate=False)
+        raise SchemaError(file, where, "must be a table {default|value, min, max, scale, unit}")
+    dv = spec.get(default_key, spec.get("value"))
+    if dv is None:
+        raise SchemaError(file, where, f"needs '{default_key}'")
+    calibrate = bool(spec.get("calibrate", True))
+    lo, hi = spec.get("min", dv), spec.get("max", dv)
+    if calibrate and ("min" not in spec or "max" not in spec):
+        raise SchemaError(file, where, "a calibrated parameter needs 'min' and 'max'")
+    scale = spec.get("scale", "linear")
+    if scale not in ("linear", "log"):
+        raise SchemaError(file, where + ".scale", f"must be 'linear' or 'log', got {scale!r}")
+    if not (lo <= dv <= hi):
+        raise SchemaError(file, where, f"default {dv} outside [{lo}, {hi}]")
+    if scale == "log" and lo <= 0:
+        raise SchemaError(file, where, "log-scaled parameter needs min > 0")
+    if "unit" not in spec:
+        raise SchemaError(file, where + ".unit", "missing (SI unit of the parameter)")
+    return ParamSpec(name, float(dv), float(lo), float(hi), scale, spec["unit"], spec.get("doc", ""),
+                     calibrate and hi > lo)
+
+
+def load_catalogue(path=None) -> dict:
+    path = Path(path or DEFAULT_CATALOGUE)
+    if not path.exists():
+        raise SchemaError(path, "file", "catalogue not found")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise SchemaError(path, "toml", str(exc)) from exc
+    out = {}
+    for name, spec in data.get("candidates", {}).items():
+        where = f"candidates.{name}"
+        for key in ("switches", "params", "signature"):
+            if key not in spec:
+                raise SchemaError(path, f"{where}.{key}", "missing")
+        params = {p: _param(path, f"{where}.params.{p}", p, s) for p, s in spec["params"].items()}
+        out[name] = Candidate(name, spec.get("title", name), dict(spec["switches"]), params,
+                              list(spec["signature"]), spec.get("source", ""), spec.get("description", ""))
+    if not out:
+        raise SchemaError(path, "candidates", "no candidates")
+    return out
+
+
+def deck_declarations(template: str, simulator: str):
+    """(switches: name -> allowed values or None, params: set) that a deck template declares."""
+    if simulator == "surrogate" or template.startswith("surrogate"):
+        from . import surrogate
+        return surrogate.declarations(template)
+    from ..deck import ParamSet, DeckError
+    p = TEMPLATES / f"{template}.params.toml"
+    if not p.exists():
+        raise FileNotFoundError(f"templates/{template}.params.toml not found")
+    try:
+        ps = ParamSet(p)
+    except DeckError as exc:
+        raise FileNotFoundError(str(exc)) from exc
+    switches = {k: (list(v.choices) if v.choices else None) for k, v in ps.params.items()
+                if v.type in ("str", "bool")}
+    return switches, set(ps.params)
+
+
+def _resolve(case_path: Path, rel: str) -> Path:
+    p = Path(rel)
+    if p.is_absolute():
+        return p
+    for base in (case_path.parent, ROOT):
+        if (base / p).exists():
+            return (base / p).resolve()
+    return (case_path.parent / p).resolve()
+
+
+def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
+    """Load and validate a case file; ``simulator`` overrides [case].simulator."""
+    path = Path(path)
+    if not path.exists():
+        raise SchemaError(path, "file", "case file not found")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise SchemaError(path, "toml", str(exc)) from exc
+    c = data.get("case")
+    if not isinstance(c, dict):
+        raise SchemaError(path, "case", "missing [case] table")
+    for key in ("name", "deck_template", "simulator"):
+        if key not in c:
+            raise SchemaError(path, f"case.{key}", "missing")
+    sim = simulator or c["simulator"]
+    if sim not in ("surrogate", "dem"):
+        raise SchemaError(path, "case.simulator", f"must be 'surrogate' or 'dem', got {sim!r}")
+    # ---- datasets
+    dsets = {}
+    if not data.get("datasets"):
+        raise SchemaError(path, "datasets", "at least one [[datasets]] entry is needed")
+    for i, d in enumerate(data["datasets"]):
+        where = f"datasets[{i}]"
+        for key in ("id", "file", "test", "conditions"):
+            if key not in d:
+                raise SchemaError(path, f"{where}.{key}", "missing")
+        if d["test"] not in TESTS:
+            raise SchemaError(path, f"{where}.test", f"unknown test {d['test']!r} (known: {TESTS})")
+        try:
+            ds = load_dataset(_resolve(path, d["file"]))
+        except DatasetError as exc:
+            raise SchemaError(path, f"{where}.file", str(exc)) from exc
+        conds = {}
+        for k, col in d["conditions"].items():
+            if col not in ds.raw.columns:
+                raise SchemaError(path, f"{where}.conditions.{k}", f"no column {col!r} in {ds.path.name}")
+            if ds.units.get(col) is None:
+                raise SchemaError(path, f"{where}.conditions.{k}", f"column {col!r} has no unit")
+            conds[k] = ds.si(col)
+        dsets[d["id"]] = DatasetSpec(d["id"], d["test"], ds, conds, np.zeros(len(ds), dtype=bool))
+    # ---- observables
+    obs = []
+    if not data.get("observables"):
+        raise SchemaError(path, "observables", "at least one [[observables]] entry is needed")
+    for i, o in enumerate(data["observables"]):
+        where = f"observables[{i}]"
+        for key in ("name", "dataset", "column"):
+            if key not in o:
+                raise SchemaError(path, f"{where}.{key}", "missing")
+        if o["name"] not in OBS.REGISTRY:
+            raise SchemaError(path, f"{where}.name", f"unknown observable {o['name']!r} "
+                              f"(known: {', '.join(sorted(OBS.REGISTRY))})")
+        if o["dataset"] not in dsets:
+            raise SchemaError(path, f"{where}.dataset", f"no dataset {o['dataset']!r}")
+        spec = OBS.REGISTRY[o["name"]]
+        ds = dsets[o["dataset"]]
+        if spec.test != ds.test:
+            raise SchemaError(path, f"{where}.name", f"observable {o['name']!r} reads a "
+                              f"{spec.test!r} test, dataset {o['dataset']!r} is {ds.test!r}")
+        col = o["column"]
+        if col not in ds.data.raw.columns:
+            raise SchemaError(path, f"{where}.column", f"no column {col!r} in {ds.data.path.name}")
+        unit = ds.data.units.get(col)
+        if unit is None:
+            raise SchemaError(path, f"{where}.column", f"column {col!r} has no unit")
+        if col in ds.data.ambiguous:
+            raise SchemaError(path, f"{where}.column", f"column {col!r} has an ambiguous unit")
+        if UNIT_DIMENSION.get(unit) != UNIT_DIMENSION.get(spec.unit):
+            raise SchemaError(path, f"{where}.column", f"unit {unit!r} of {col!r} does not match "
+                              f"observable unit {spec.unit!r}")
+        nabs = o.get("noise_abs")
+        nabs_si = None
+        if nabs is not None:   # in the column's unit (decades for log observables)
+            nabs_si = float(to_si(nabs, unit)) if spec.space == "linear" else float(nabs)
+        obs.append(ObservableSpec(o["name"], o["dataset"], col, float(o.get("noise_rel", 0.05)),
+                                  nabs_si if nabs_si is not None else spec.floor))
+    # ---- split
+    split = data.get("split", {})
+    for i, sel in enumerate(split.get("held_out", [])):
+        where = f"split.held_out[{i}]"
+        if sel.get("dataset") not in dsets:
+            raise SchemaError(path, f"{where}.dataset", f"no dataset {sel.get('dataset')!r}")
+        ds = dsets[sel["dataset"]]
+        col = sel.get("column")
+        if col not in ds.data.raw.columns:
+            raise SchemaError(path, f"{where}.column", f"no column {col!r}")
+        vals = np.asarray(sel.get("values", []), dtype=float)
+        colv = ds.data.raw[col].to_numpy(dtype=float)
+        ds.held_out |= np.isin(colv, vals)
+    for ds in dsets.values():
+        if "split" in ds.data.raw.columns:
+            ds.held_out |= ds.data.raw["split"].astype(str).str.strip().eq("held_out").to_numpy()
+    # ---- deck declarations, baseline, candidates
+    try:
+        decl_sw, decl_params = deck_declarations(c["deck_template"], sim)
+    except (FileNotFoundError, KeyError) as exc:
+        raise SchemaError(path, "case.deck_template", str(exc)) from exc
+    base = data.get("baseline", {})
+    bsw = dict(base.get("switches", {}))
+    _check_switches(path, "baseline.switches", bsw, decl_sw)
+    bparams = {}
+    for p, s in base.get("params", {}).items():
+        if p not in decl_params:
+            raise SchemaError(path, f"baseline.params.{p}", f"deck template {c['deck_template']!r} "
+                              "does not declare this parameter")
+        bparams[p] = _param(path, f"baseline.params.{p}", p, s, default_key="value")
+    fixed = dict(base.get("fixed", {}))
+    for p in fixed:
+        if p not in decl_params:
+            raise SchemaError(path, f"baseline.fixed.{p}", f"deck template {c['deck_template']!r} "
+                              "does not declare this parameter")
+    cat_path = _resolve(path, c["catalogue"]) if "catalogue" in c else catalogue_path
+    catalogue = load_catalogue(cat_path)
+    names = c.get("candidates", list(catalogue))
+    cands = []
+    for i, n in enumerate(names):
+        if n not in catalogue:
+            raise SchemaError(path, f"case.candidates[{i}]", f"unknown candidate {n!r} "
+                              f"(catalogue: {', '.join(catalogue)})")
+        cand = catalogue[n]
+        _check_switches(path, f"candidates.{n}.switches (catalogue)", cand.switches, decl_sw,
+                        template=c["deck_template"])
+        for p in cand.params:
+            if p not in decl_params:
+                raise SchemaError(path, f"candidates.{n}.params.{p} (catalogue)",
+                                  f"deck template {c['deck_template']!r} does not declare this parameter")
+        cands.append(cand)
+    return Case(path=path, name=c["name"], title=c.get("title", c["name"]),
+                deck_template=c["deck_template"], simulator=sim, replicas=int(c.get("replicas", 3)),
+                datasets=dsets, observables=obs, baseline_switches=bsw, baseline_params=bparams,
+                fixed=fixed, candidates=cands, loop=dict(data.get("loop", {})), raw=data)
+
+
+def _check_switches(path, where, switches, declared, template=None):
+    for k, v in switches.items():
+        if k not in declared:
+            raise SchemaError(path, f"{where}.{k}", f"deck template {template or ''!r} does not "
+                              f"declare switch {k!r} (declared: {', '.join(sorted(declared))})")
+        allowed = declared[k]
+        if allowed is not None and v not in allowed:
+            raise SchemaError(path, f"{where}.{k}", f"value {v!r} not among the declared {allowed}")
