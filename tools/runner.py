@@ -67,8 +67,9 @@ def run_liggghts(deck, workdir, np: int = 1, variables: dict | None = None,
         cmd += ["-var", str(k), str(v)]
     t0 = time.time()
     try:
+        # errors="replace": pristine 3.8.0 sometimes prints freed memory after an ERROR line
         proc = subprocess.run(cmd, cwd=workdir, env=mpi_env(), capture_output=True,
-                              text=True, timeout=timeout)
+                              text=True, errors="replace", timeout=timeout)
     except subprocess.TimeoutExpired as exc:
         raise LiggghtsError(f"LIGGGHTS timed out after {timeout} s on {deck_path}") from exc
     wall = time.time() - t0

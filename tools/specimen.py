@@ -1,0 +1,148 @@
+"""Specimen run: render the specimen deck, run it with MPI, analyse porosity and coordination.
+
+The analysis reads what the deck wrote: ``specimen.summary`` (wall stresses, specimen size),
+``dump.specimen`` (final per-atom state) and ``contacts.specimen`` (pair/gran/local contact
+list), and places three measurement spheres on the specimen axis (bottom, middle, top third),
+each of radius ``MEASUREMENT_SPHERE_FRACTION`` x the smallest specimen dimension.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from . import RUNS
+from .deck import ParamSet, params_file, render, deck_hash
+from .runner import run_liggghts
+
+# radius of each measurement sphere as a fraction of the smallest specimen dimension
+MEASUREMENT_SPHERE_FRACTION = 0.25
+CONTACT_KEYWORDS = ["pos", "id", "force", "delta"]   # as in templates/specimen.in.j2
+
+
+def read_summary(path) -> dict:
+    """specimen.summary: 'key v1 v2 ...' lines -> {key: float | list | str}."""
+    out = {}
+    for line in Path(path).read_text().splitlines():
+        parts = line.split()
+        if not parts:
+            continue
+        vals = parts[1:]
+        try:
+            nums = [float(v) for v in vals]
+            out[parts[0]] = nums[0] if len(nums) == 1 else nums
+        except ValueError:
+            out[parts[0]] = vals[0] if len(vals) == 1 else vals
+    return out
+
+
+def specimen_region(summary: dict):
+    from .analysis.packing import BoxRegion, CylinderRegion
+    b = np.asarray(summary["bounds_m"], dtype=float)   # wall positions xlo xhi ylo yhi zlo zhi
+    lo, hi = b[0::2], b[1::2]
+    if summary["geometry"] == "box":
+        return BoxRegion(lo, hi), float((hi - lo).min())
+    D, H = summary["size_m"]
+    return CylinderRegion((0.0, 0.0), 0.5 * D, lo[2], hi[2], axis="z"), min(D, H)
+
+
+def analyse(run_dir) -> dict:
+    """Porosity and coordination of a finished specimen run; writes report.json/report.md/PNG."""
+    from .analysis.packing import CoordinationNumber, MeasurementSphere, Porosity
+    from .readers import read_atom_dump, read_pair_local, read_print
+    run_dir = Path(run_dir)
+    summary = read_summary(run_dir / "specimen.summary")
+    region, lmin = specimen_region(summary)
+    b = np.asarray(summary["bounds_m"], dtype=float)
+    mid = 0.5 * (b[0::2] + b[1::2])
+    quarter = 0.25 * (b[5] - b[4])
+    rs = MEASUREMENT_SPHERE_FRACTION * lmin
+    centers = [(mid[0], mid[1], mid[2] + dz) for dz in (-quarter, 0.0, quarter)]
+    spheres = [MeasurementSphere(c, rs) for c in centers]
+    dump = read_atom_dump(run_dir / "dump.specimen")
+    contacts = read_pair_local(run_dir / "contacts.specimen", keywords=CONTACT_KEYWORDS)
+    por = Porosity(dump, region=region, spheres=spheres).run()
+    coo = CoordinationNumber(dump, contacts, spheres=spheres).run()
+    sp = por.results.specimen.iloc[-1]
+    cs = coo.results.specimen.iloc[-1]
+    target = summary["sigma_target_Pa"]
+    stresses = np.atleast_1d(summary["wall_stress_Pa"])
+    names = summary["walls"]
+    if summary["geometry"] == "cylinder":
+        names, stresses = names[:3], stresses[:3]          # platens + the lateral mean
+    wall_err = {n: float(s / target - 1.0) for n, s in zip(names, stresses)}
+    result = {
+        "geometry": summary["geometry"],
+        "n_particles": int(summary["natoms"]),
+        "sigma_target_Pa": target,
+        "wall_stress_Pa": dict(zip(names, map(float, stresses))),
+        "wall_rel_error": wall_err,
+        "max_wall_rel_error": max(abs(v) for v in wall_err.values()),
+        "porosity_walls": summary["porosity"],
+        "porosity_region": float(sp["porosity"]),
+        "void_ratio_region": float(sp["void_ratio"]),
+        "coordination_Z": float(cs["Z"]),
+        "coordination_Z_mech": float(cs["Z_mech"]),
+        "rattler_fraction": float(cs["n_rattlers"] / cs["n_particles"]),
+        "n_contacts": int(cs["n_contacts"]),
+        "measurement_spheres": [
+            {"center_m": list(c), "radius_m": rs,
+             "porosity": float(p), "Z": float(z), "Z_mech": float(zm)}
+            for c, p, z, zm in zip(centers, por.results.spheres["porosity"],
+                                   coo.results.spheres["Z"], coo.results.spheres["Z_mech"])],
+    }
+    (run_dir / "report.json").write_text(json.dumps(result, indent=2))
+    lines = [f"# Specimen report ({result['geometry']})", "",
+             f"- particles: {result['n_particles']}, contacts: {result['n_contacts']}",
+             f"- target stress: {target/1e3:.1f} kPa; wall stresses (kPa): " +
+             ", ".join(f"{n} {s/1e3:.1f}" for n, s in result["wall_stress_Pa"].items()),
+             f"- largest wall stress error: {100*result['max_wall_rel_error']:.2f} %",
+             f"- porosity (region, exact sphere caps): {result['porosity_region']:.4f} "
+             f"(void ratio {result['void_ratio_region']:.3f}); from the wall volume: {result['porosity_walls']:.4f}",
+             f"- coordination Z = {result['coordination_Z']:.3f}, mechanical Z (no rattlers) = "
+             f"{result['coordination_Z_mech']:.3f}, rattlers {100*result['rattler_fraction']:.1f} %",
+             "", "| sphere | centre z (mm) | radius (mm) | porosity | Z | Z_mech |", "|---|---|---|---|---|---|"]
+    for k, m in enumerate(result["measurement_spheres"]):
+        lines.append(f"| {k} | {1e3*m['center_m'][2]:.2f} | {1e3*m['radius_m']:.2f} | {m['porosity']:.4f} | "
+                     f"{m['Z']:.2f} | {m['Z_mech']:.2f} |")
+    (run_dir / "report.md").write_text("\n".join(lines) + "\n")
+    _plot(run_dir, summary, target)
+    return result
+
+
+def _plot(run_dir: Path, summary: dict, target: float):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from .readers import read_print
+    pr = read_print(run_dir / "prep.print")
+    cols = [c for c in pr.columns if c.endswith("_Pa") and not c.startswith("sq")]
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for c in cols:
+        ax.plot(np.arange(len(pr)), pr[c] / 1e3, label=c[:-3])
+    ax.axhline(target / 1e3, color="k", ls="--", lw=0.8, label="target")
+    ax.set_xlabel("consolidation chunk")
+    ax.set_ylabel("wall stress (kPa)")
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title(f"specimen ({summary['geometry']}): consolidation")
+    fig.tight_layout()
+    fig.savefig(run_dir / "consolidation.png", dpi=120)
+    plt.close(fig)
+
+
+def run_specimen(geometry="box", scale="ci", np_=1, overrides=None, run_root=None, timeout=3600):
+    """Render + run + analyse; returns (run_dir, result dict)."""
+    name = f"specimen_{geometry}"
+    params_file(name)
+    tmp = Path(run_root or RUNS) / name / "_render"
+    deck = render(name, scale, overrides, outdir=tmp)
+    h = deck_hash(deck)
+    run_dir = Path(run_root or RUNS) / name / f"{scale}-{h}"
+    run_dir.mkdir(parents=True, exist_ok=True)
+    for f in tmp.iterdir():
+        (run_dir / f.name).write_bytes(f.read_bytes())
+    print(f"specimen: running {run_dir / deck.name} on {np_} rank(s) ...", flush=True)
+    res = run_liggghts(run_dir / deck.name, run_dir, np=np_, timeout=timeout)
+    print(f"specimen: LIGGGHTS finished in {res.wall_s:.1f} s", flush=True)
+    return run_dir, analyse(run_dir)
