@@ -200,7 +200,8 @@ def stage_metrics(t, strain, t_instant: float = 0.0, steady_fraction: float = 0.
     * creep strain after decelerating creep = ``eps(t_d) - eps_0``; creep share = that / total
       at t_d (eps_0 + creep), i.e. the "creep accounts for N % of the total strain" of seed 000.
 
-    If the curve has no creep (c_end <= 0), t_d = 0 and the creep strain and share are 0.
+    If the curve has no creep (c_end <= 1e-9 |eps_0|: round-off), t_d = 0 and the creep strain
+    and share are 0.
     """
     t = _arr(t, "t")
     eps = _arr(strain, "strain") - float(eps_before)
@@ -218,7 +219,7 @@ def stage_metrics(t, strain, t_instant: float = 0.0, steady_fraction: float = 0.
     rate = float(np.polyfit(tt[tail], ee[tail], 1)[0]) if np.ptp(tt[tail]) > 0 else 0.0
     c = ee - eps0 - rate * tt
     c_end = float(c[-1])
-    if c_end <= 0 or not np.isfinite(c_end):
+    if not np.isfinite(c_end) or c_end <= 1e-9 * max(abs(eps0), 1e-300):
         td_idx = 0
     elif criterion == "transient":
         below = c < (1.0 - decel_fraction) * c_end

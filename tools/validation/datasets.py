@@ -18,7 +18,7 @@ import pandas as pd
 
 from .. import units as U
 
-KINDS = ("measured", "digitized", "published simulation", "model input")
+KINDS = ("measured", "digitized", "published simulation", "model input", "synthetic")
 PROVENANCE = ("seed", "source", "kind")
 TEXT_COLUMNS = {"seed", "source", "kind", "note", "status", "split"}
 

@@ -254,6 +254,13 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
                             "ic": ic_base, "rms_z": _rms(zb),
                             "rms_z_replicas": per_replica_rms(bper, compare_on),
                             "prediction": {k: v.tolist() for k, v in bmean.items()}},
+               "observables": {m.key: {"name": m.name, "unit": OBS.REGISTRY[m.name].unit,
+                                       "space": OBS.REGISTRY[m.name].space,
+                                       "measured": [None if not np.isfinite(x) else float(x) for x in m.values],
+                                       "usable": m.usable.tolist(), "held_out": m.held_out.tolist(),
+                                       "x_name": next(iter(m.conditions)),
+                                       "x": np.asarray(next(iter(m.conditions.values())), float).tolist()}
+                               for m in meas},
                "candidates": {}}
     for cand in case.candidates:
         prior = [lab for lab in cand.signature if any(lab in s for s in sig_c + sig_h)]

@@ -1,0 +1,136 @@
+"""Validation framework: schema errors before any simulation, datasets, report, CLI."""
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from tools import ROOT
+from tools.validation import load_case, load_catalogue, load_dataset, run_case, SchemaError, DatasetError
+from tools.validation import surrogate
+from tools.validation.cli import main_validate
+from tools.validation.report import write_report
+
+CASES = ROOT / "validation" / "cases"
+DATA = ROOT / "validation" / "data"
+
+
+def test_every_dataset_loads_with_units_and_provenance():
+    files = sorted(DATA.glob("*.csv"))
+    assert len(files) >= 15
+    for f in files:
+        ds = load_dataset(f)
+        assert (f.with_name(f.stem + ".meta.json")).exists()
+        for col, unit in ds.units.items():
+            if col not in ("seed", "source", "kind", "note", "status") and col in ds.meta.get("columns", {}):
+                assert "unit" in ds.meta["columns"][col]
+        for i in range(len(ds)):
+            prov = ds.provenance(i)
+            assert prov["seed"] and prov["source"] and prov["kind"]
+
+
+def test_withheld_values_are_null():
+    ds = load_dataset(DATA / "mudstone_creep_stages.csv")
+    st = ds.status()
+    w = st == "withheld"
+    assert w.sum() == 2
+    for col in ("decel_duration_h", "creep_strain_after_decel_1", "creep_share_1"):
+        assert all(v != v for v in ds.si(col)[w])          # NaN
+    assert list(ds.si("creep_strain_after_decel_1")[:2]) == [8.95e-4, 40.91e-4]
+    assert list(ds.si("decel_duration_h")[:2]) == [40 * 3600.0, 90 * 3600.0]
+
+
+def _copy_example(tmp_path):
+    for f in CASES.glob("example_user_*"):
+        shutil.copy(f, tmp_path / f.name)
+    return tmp_path / "example_user_case.toml"
+
+
+def test_example_case_loads():
+    case = load_case(CASES / "example_user_case.toml")
+    assert case.simulator == "surrogate" and len(case.candidates) == 5
+    assert case.datasets["creep"].held_out.sum() == 1
+
+
+def test_seed000_case_needs_its_deck_template_but_loads_on_surrogate():
+    with pytest.raises(SchemaError) as e:
+        load_case(CASES / "mudstone_shear_creep.toml")
+    assert "mudstone_shear_creep.toml" in str(e.value) and "case.deck_template" in str(e.value)
+    case = load_case(CASES / "mudstone_shear_creep.toml", simulator="surrogate")
+    assert case.datasets["creep"].held_out.sum() == 3
+
+
+def test_dataset_without_units_is_a_schema_error(tmp_path):
+    case = _copy_example(tmp_path)
+    (tmp_path / "example_user_shear.meta.json").unlink()
+    (tmp_path / "example_user_shear.csv").write_text(
+        "sigma_n,tau_peak_kPa,seed,source,kind\n100,340,x,y,measured\n")
+    with pytest.raises(SchemaError) as e:
+        load_case(case)
+    assert "datasets[1].file" in str(e.value) and "'sigma_n' has no unit" in str(e.value)
+
+
+def test_dataset_without_provenance_is_a_schema_error(tmp_path):
+    case = _copy_example(tmp_path)
+    (tmp_path / "example_user_shear.csv").write_text("sigma_n_kPa,tau_peak_kPa\n100,340\n")
+    with pytest.raises(SchemaError) as e:
+        load_case(case)
+    assert "example_user_case.toml: datasets[1].file" in str(e.value) and "provenance" in str(e.value)
+
+
+def test_unknown_observable_is_a_schema_error(tmp_path):
+    case = _copy_example(tmp_path)
+    case.write_text(case.read_text().replace('name = "tau_peak"', 'name = "tau_peek"'))
+    with pytest.raises(SchemaError) as e:
+        load_case(case)
+    assert "observables[3].name" in str(e.value) and "tau_peek" in str(e.value)
+
+
+def test_candidate_switch_not_declared_is_a_schema_error(tmp_path):
+    case = _copy_example(tmp_path)
+    cat = (ROOT / "validation" / "catalogue.toml").read_text().replace(
+        'switches = { boundary = "flexible" }', 'switches = { membrane = "shell" }')
+    (tmp_path / "cat.toml").write_text(cat)
+    case.write_text(case.read_text().replace('# catalogue = "../catalogue.toml"', 'catalogue = "cat.toml"'))
+    with pytest.raises(SchemaError) as e:
+        load_case(case)
+    assert "candidates.boundary_type.switches" in str(e.value) and "membrane" in str(e.value)
+
+
+def test_dataset_kind_must_be_known(tmp_path):
+    (tmp_path / "d.csv").write_text("x_kPa,seed,source,kind\n1,a,b,guessed\n")
+    with pytest.raises(DatasetError):
+        load_dataset(tmp_path / "d.csv")
+
+
+def test_catalogue_has_the_required_candidates():
+    cat = load_catalogue()
+    for name in ("burgers_contact_creep", "rolling_resistance", "bond_stress_corrosion",
+                 "bond_ageing", "boundary_type"):
+        c = cat[name]
+        assert c.switches and c.signature and c.params
+        for p in c.params.values():
+            assert p.vmin <= p.default <= p.vmax
+
+
+def test_cli_check_and_run_write_report(tmp_path, capsys):
+    out = tmp_path / "report"
+    assert main_validate(["--case", str(CASES / "example_user_case.toml"), "--check"]) == 0
+    assert main_validate(["--case", str(CASES / "mudstone_shear_creep.toml")]) == 2
+    assert main_validate(["--case", str(CASES / "example_user_case.toml"), "--out", str(out)]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert res[0]["simulator"] == "surrogate"
+    assert res[0]["verdict"]["cause"] == "burgers_contact_creep"
+    md = (out / "example_user_case.md").read_text()
+    assert "SURROGATE" in md
+    assert len(list(out.glob("*.png"))) == 4 and (out / "index.md").exists()
+
+
+def test_blind_points_reported_as_predictions(tmp_path):
+    case = load_case(CASES / "mudstone_shear_creep.toml", simulator="surrogate")
+    case.loop.update({"n_presearch": 8, "n_starts": 1, "max_nfev": 30})
+    case.candidates = [c for c in case.candidates if c.name == "burgers_contact_creep"]
+    res = run_case(case, surrogate.simulate)
+    assert res["compare_on"] == "calibration" and res["blind_points"] == 9
+    write_report([res], tmp_path)
+    assert "Blind predictions" in (tmp_path / "mudstone_shear_creep.md").read_text()
