@@ -453,9 +453,9 @@ double FixServoWallStress::centroid_along(Wall &w, const double *e)
 }
 
 /* ----------------------------------------------------------------------
-   sums over the wall's contacts of the Hertz tangent stiffness 2 E* sqrt(R delta) and of the
-   normal dashpot at the current overlap; a particle touching several triangles of the mesh
-   counts once, with its largest overlap
+   local (this process's atoms) sums over the wall's contacts of the Hertz tangent stiffness
+   2 E* sqrt(R delta) and of the normal dashpot at the current overlap; a particle touching
+   several triangles of the mesh counts once, with its largest overlap
 ------------------------------------------------------------------------- */
 
 void FixServoWallStress::hertz_sums(Wall &w, long &n_overlap, double &k_sum, double &c_sum)
@@ -497,11 +497,9 @@ void FixServoWallStress::hertz_sums(Wall &w, long &n_overlap, double &k_sum, dou
     if (damp) cs += servo_kernel::hertz_damping(w.beta[type[i] - 1], k, rmass[i]);
     ++n;
   }
-  double loc[3] = {ks, cs, static_cast<double>(n)}, all[3];
-  MPI_Allreduce(loc, all, 3, MPI_DOUBLE, MPI_SUM, world);
-  k_sum = all[0];
-  c_sum = all[1];
-  n_overlap = static_cast<long>(all[2]);
+  k_sum = ks;
+  c_sum = cs;
+  n_overlap = n;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -545,7 +543,12 @@ void FixServoWallStress::initial_integrate(int)
 void FixServoWallStress::end_of_step()
 {
   const double dt = update->dt;
-  for (size_t iw = 0; iw < walls_.size(); ++iw) {
+  const int nw = static_cast<int>(walls_.size());
+  // per wall: contacts with overlap (history), overlaps found, stiffness sum, dashpot sum
+  const int NRED = 4;
+  std::vector<double> loc(NRED * nw, 0.0), all(NRED * nw, 0.0);
+
+  for (int iw = 0; iw < nw; ++iw) {
     Wall &w = walls_[iw];
 
     w.sigma_target = eval_value(w.target_style, w.target_const, w.target_ivar, w.target_var, "target");
@@ -563,25 +566,35 @@ void FixServoWallStress::end_of_step()
       die("area", s.str());
     }
 
-    const double *f = w.stress->f_total_ptr();
-    w.sigma_meas = -vectorDot3D(f, w.n) / w.area + 0.0;  // + 0.0: no "-0" in the output
-
     int n_intersect = 0;
     w.fix_mesh->contactHistory()->n_contacts(groupbit, n_intersect);
-    int nc_all = 0;
-    MPI_Allreduce(&n_intersect, &nc_all, 1, MPI_INT, MPI_SUM, world);
-    w.n_contacts = nc_all;
+    loc[NRED * iw] = n_intersect;
+    if (kn_hertz_) {
+      long n_ov = 0;
+      double ks = 0.0, cs = 0.0;
+      hertz_sums(w, n_ov, ks, cs);
+      loc[NRED * iw + 1] = static_cast<double>(n_ov);
+      loc[NRED * iw + 2] = ks;
+      loc[NRED * iw + 3] = cs;
+    }
+  }
+  MPI_Allreduce(&loc[0], &all[0], NRED * nw, MPI_DOUBLE, MPI_SUM, world);
+
+  for (int iw = 0; iw < nw; ++iw) {
+    Wall &w = walls_[iw];
+    const double *f = w.stress->f_total_ptr();
+    w.sigma_meas = -vectorDot3D(f, w.n) / w.area + 0.0;  // + 0.0: no "-0" in the output
+    const long nc_all = static_cast<long>(all[NRED * iw] + 0.5);
+    const double n_ov = all[NRED * iw + 1];
+    w.n_contacts = static_cast<double>(nc_all);
 
     double ksum = 0.0, csum = 0.0;
     w.kn_mean = w.cn_mean = 0.0;
     if (nc_all > 0) {
       if (kn_hertz_) {
-        long n_ov = 0;
-        double kov = 0.0, cov = 0.0;
-        hertz_sums(w, n_ov, kov, cov);
-        if (n_ov > 0) {
-          w.kn_mean = kov / static_cast<double>(n_ov);
-          w.cn_mean = cov / static_cast<double>(n_ov);
+        if (n_ov > 0.0) {
+          w.kn_mean = all[NRED * iw + 2] / n_ov;
+          w.cn_mean = all[NRED * iw + 3] / n_ov;
         }
       } else {
         w.kn_mean = kn_const_;

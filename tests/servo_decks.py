@@ -139,43 +139,59 @@ fix sv all servo/wall/stress {' '.join(walls)} vmax {VMAX} alpha {alpha} {extra}
 
 
 # ---- one platen on a bed (oedometer: primitive side walls and bottom, top mesh platen) ----
-OED_HALF = 0.008            # half width of the square cell (m)
-OED_HEIGHT = 0.030          # initial platen height (m)
+OED_HALF = 0.009            # half width of the square cell (m)
+OED_HEIGHT = 0.034          # height of the insertion region = cell height (m)
 OED_AREA = (2 * OED_HALF) ** 2
+SETTLE_GRAVITY = 50.0       # pluviation gravity (m/s^2), raised so the bed settles in ~0.03 s
+SETTLE_STEPS = 15000
+PLATEN_GAP = 0.001          # platen placed this far above the highest particle (m)
+PID_KP = 5.0                # LIGGGHTS doc example gain of mesh/surface/stress/servo
 
 
-def platen_bed_deck(servo: str, target: float, steps: int, platen_z: float = OED_HEIGHT,
-                    n=N_PARTICLES, stages=None, fill_height: float | None = None) -> str:
-    """servo: 'own' (fix servo/wall/stress) or 'pid' (LIGGGHTS fix mesh/surface/stress/servo)."""
+def platen_bed_deck(servo: str, target: float, steps: int, n=N_PARTICLES, stages=None,
+                    settle_steps: int = SETTLE_STEPS, gap: float = PLATEN_GAP, kp: float = PID_KP,
+                    alpha: float = 0.5, extra: str = "") -> str:
+    """A bed pluviated under gravity, then a top platen placed `gap` above it is servo-controlled.
+
+    servo: 'own' (fix servo/wall/stress) or 'pid' (LIGGGHTS fix mesh/surface/stress/servo with a
+    force target sigma*A). stages = ((sigma, steps), ...) change the target (own servo only)."""
     margin = 2 * R_LARGE
     deck = header(((-OED_HALF - margin, OED_HALF + margin), (-OED_HALF - margin, OED_HALF + margin),
-                   (-margin, platen_z + margin)))
+                   (-margin, OED_HEIGHT + 2 * margin)))
     deck += f"""fix side all wall/gran model hertz tangential history primitive type 1 xplane -{OED_HALF}
 fix side2 all wall/gran model hertz tangential history primitive type 1 xplane {OED_HALF}
 fix side3 all wall/gran model hertz tangential history primitive type 1 yplane -{OED_HALF}
 fix side4 all wall/gran model hertz tangential history primitive type 1 yplane {OED_HALF}
 fix bottom all wall/gran model hertz tangential history primitive type 1 zplane 0.0
 """
-    fill = platen_z if fill_height is None else fill_height
-    hz = 0.5 * fill - R_LARGE
+    hz = 0.5 * OED_HEIGHT - R_LARGE
     deck += insert_block(OED_HALF - R_LARGE, OED_HALF - R_LARGE, hz, z0=R_LARGE + hz, n=n)
+    deck += f"""fix grav all gravity {SETTLE_GRAVITY} vector 0.0 0.0 -1.0
+compute zmax all reduce max z
+thermo_style custom step atoms ke c_zmax
+thermo 1000
+run {settle_steps}
+variable ztop equal c_zmax+{R_LARGE + gap}
+variable z0 equal ${{ztop}}
+"""
     if servo == "own":
-        deck += "fix top all mesh/surface/stress file top.stl type 1\n"
+        deck += "fix top all mesh/surface/stress file top.stl type 1 move 0. 0. ${z0}\n"
         deck += "fix wtop all wall/gran model hertz tangential history mesh n_meshes 1 meshes top\n"
         deck += f"variable sig equal {target}\n"
-        deck += f"fix sv all servo/wall/stress wall top axis 0 0 -1 target v_sig area {OED_AREA} vmax {VMAX}\n"
+        deck += (f"fix sv all servo/wall/stress wall top axis 0 0 -1 target v_sig area {OED_AREA} "
+                 f"vmax {VMAX} alpha {alpha} {extra}\n")
         deck += ("variable tm equal time\nvariable s equal f_sv[1]\nvariable v equal f_sv[3]\n"
                  "variable nc equal f_sv[4]\nvariable z equal f_sv[5]\n")
     else:
         force = target * OED_AREA
-        deck += (f"fix top all mesh/surface/stress/servo file top.stl type 1 com 0. 0. {platen_z} "
-                 f"ctrlPV force axis 0. 0. 1. target_val -{force} vel_max {VMAX} kp 5.\n")
+        deck += (f"fix top all mesh/surface/stress/servo file top.stl type 1 move 0. 0. ${{z0}} com 0. 0. ${{z0}} "
+                 f"ctrlPV force axis 0. 0. 1. target_val -{force} vel_max {VMAX} kp {kp}\n")
         deck += "fix wtop all wall/gran model hertz tangential history mesh n_meshes 1 meshes top\n"
         deck += ("variable tm equal time\nvariable s equal f_top[3]/" + f"{OED_AREA}\n"
                  "variable v equal 0\nvariable nc equal 0\nvariable z equal f_top[12]\n")
     deck += (f'fix out all print {PRINT_EVERY} "${{tm}} ${{s}} ${{v}} ${{nc}} ${{z}}" '
              "file servo.txt screen no title none\n")
-    deck += "thermo 1000\nthermo_style custom step atoms ke\n"
+    deck += "thermo_style custom step atoms ke v_s v_z\n"
     if stages:
         for k, (sig, st) in enumerate(stages):
             if k > 0:
@@ -186,9 +202,10 @@ fix bottom all wall/gran model hertz tangential history primitive type 1 zplane 
     return deck
 
 
-def write_platen(folder: Path, platen_z: float = OED_HEIGHT):
+def write_platen(folder: Path):
+    """top platen at z = 0 (the deck moves it above the settled bed)."""
     folder.mkdir(parents=True, exist_ok=True)
-    write_plate(folder / "top.stl", 2, platen_z, OED_HALF + R_LARGE)
+    write_plate(folder / "top.stl", 2, 0.0, OED_HALF + R_LARGE)
 
 
 def read_series(path: Path):
@@ -218,3 +235,33 @@ def settle_metrics(t, s, target, band=0.01, t_from=0.0):
     tail = idx[int(0.8 * len(idx)):]
     final_err = max(abs(s[i] / target - 1.0) for i in tail) if tail else float("nan")
     return ts, overshoot, final_err
+
+
+def restart_deck(target: float, steps: int) -> str:
+    """Continue the platen_bed_deck('own', ...) state from servo.restart with a new target."""
+    h = header().splitlines()
+    keep = [ln for ln in h if not ln.startswith(("atom_style", "atom_modify", "boundary", "region dom",
+                                                 "create_box", "units"))]
+    deck = "atom_style granular\natom_modify map array\nboundary f f f\nunits si\nread_restart servo.restart\n"
+    deck += "\n".join(keep) + "\n"
+    deck += f"""fix side all wall/gran model hertz tangential history primitive type 1 xplane -{OED_HALF}
+fix side2 all wall/gran model hertz tangential history primitive type 1 xplane {OED_HALF}
+fix side3 all wall/gran model hertz tangential history primitive type 1 yplane -{OED_HALF}
+fix side4 all wall/gran model hertz tangential history primitive type 1 yplane {OED_HALF}
+fix bottom all wall/gran model hertz tangential history primitive type 1 zplane 0.0
+fix grav all gravity {SETTLE_GRAVITY} vector 0.0 0.0 -1.0
+fix top all mesh/surface/stress file top.stl type 1
+fix wtop all wall/gran model hertz tangential history mesh n_meshes 1 meshes top
+variable sig equal {target}
+fix sv all servo/wall/stress wall top axis 0 0 -1 target v_sig area {OED_AREA} vmax {VMAX}
+variable tm equal time
+variable s equal f_sv[1]
+variable v equal f_sv[3]
+variable nc equal f_sv[4]
+variable z equal f_sv[5]
+fix out all print {PRINT_EVERY} "${{tm}} ${{s}} ${{v}} ${{nc}} ${{z}}" file servo_b.txt screen no title none
+thermo_style custom step atoms ke v_s v_z
+thermo 1000
+run {steps}
+"""
+    return deck
