@@ -1,0 +1,376 @@
+/* ----------------------------------------------------------------------
+   tangential_model burgers -- Burgers contact creep (geomech src_ext for LIGGGHTS-PUBLIC 3.8.0)
+
+   Seed 003: Wang, Lau & Gao (2014), "Examining the mechanisms of sand creep using DEM simulations",
+   Granular Matter 16, DOI 10.1007/s10035-014-0514-4, §2.1.1-2.1.2 (Eq 2-8) and §2.2.3.
+
+   Two phases, chosen per run by the global scalar property burgersCreep (re-read at every run):
+
+   burgersCreep 0 (default) -- Hertz-Mindlin phase, identical to `tangential history`:
+       s += vt*dt (projected on the contact plane), Ft = -kt*s - gammat*vt,
+       |kt*s| <= mu*|Fn| (slider, s rescaled), kt = 8*G*sqrt(R*delta) from `model hertz`
+       (= seed 003 Eq 2 with R~ = 2*R1*R2/(R1+R2)).
+   burgersCreep 1 -- Burgers creep (Maxwell Km-Cm in series with Kelvin Kk||Ck and a Coulomb slider):
+       F = Km*a = Cm*dc/dt = Kk*k + Ck*dk/dt,  u = a + c + k                       (Eq 3-6)
+       constant T: u(t) = T/Km + T*t/Cm + T/Kk*(1 - exp(-Kk*t/Ck))                   (Eq 7)
+       Ft = -F - gammat*vt (no gammat while sliding), |F| <= mu*|Fn|.
+     A contact is converted at the first step it is seen in creep mode (§2.2.3):
+       Km = fm*kt, Kk = fk*kt with that contact's current kt (defaults fm = fk = 2, so the series
+       stiffness is kt: equivalent stiffness and equilibrium unchanged), a = F/Km, k = F/Kk, c = 0.
+     The springs keep these per-contact values for the rest of the contact's life (paper: "quantified
+     by the Hertz-Mindlin model at the end of stage two"). Contacts created during creep are converted
+     with their kt at creation. Switching back to burgersCreep 0 turns a converted contact into the
+     Hertz-Mindlin spring carrying the same force (s = F/kt).
+   Integration per step (src_ext/kernels/burgers_kernel.h): Kelvin exact (exponential), Maxwell dashpot
+   implicit in F; exact for constant force at any dt, unconditionally stable. Slip beyond mu*|Fn| goes
+   into the Maxwell dashpot/slider displacement c.
+
+   Units: LIGGGHTS units (SI: Km, Kk in N/m; Cm, Ck in N*s/m).
+
+   Parameters (fix property/global ... peratomtypepair n ...):
+     coefficientFriction            mu >= 0                   required
+     burgersViscosityMaxwell        Cm > 0 [N s/m]            default 3.8e8 (seed 003 Table 1, SI only)
+     burgersViscosityKelvin         Ck > 0 [N s/m]            default 3.8e7 (seed 003 Table 1, SI only)
+     burgersStiffnessFactorMaxwell  fm > 0  (Km = fm*kt)      default 2
+     burgersStiffnessFactorKelvin   fk > 0  (Kk = fk*kt)      default 2
+   and (fix property/global burgersCreep scalar 0|1)           default 0.
+
+   History slots (per contact, in this order):
+     shearx sheary shearz   Hertz-Mindlin phase: spring displacement s; creep phase: Maxwell spring
+                            elongation a (so F = Km*a)
+     burgers_kelvinx/y/z    Kelvin displacement k
+     burgers_dashpotx/y/z   Maxwell dashpot displacement + slider slip c (irreversible displacement)
+     burgers_Km             Maxwell stiffness of this contact (0 = not converted)
+     burgers_Kk             Kelvin stiffness of this contact
+
+   Requires `model hertz` (the stiffness kt is taken from it). Works in pair_style gran and in
+   fix wall/gran.
+------------------------------------------------------------------------- */
+
+#ifdef TANGENTIAL_MODEL
+TANGENTIAL_MODEL(TANGENTIAL_BURGERS,burgers,12)
+#else
+#ifndef TANGENTIAL_MODEL_BURGERS_H_
+#define TANGENTIAL_MODEL_BURGERS_H_
+#include "contact_models.h"
+#include "tangential_model_base.h"
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+#include "update.h"
+#include "global_properties.h"
+#include "atom.h"
+#include "modify.h"
+#include "comm.h"
+#include "error.h"
+#include "fix_property_global.h"
+#include "pair_gran.h"
+#include "fix_wall_gran.h"
+#include "burgers_kernel.h"
+
+namespace LIGGGHTS {
+namespace ContactModels
+{
+  namespace BurgersDefaults {
+    // seed 003 Table 1 (SI units)
+    static const double VISCOSITY_MAXWELL_SI = 3.8e8;   // N s/m
+    static const double VISCOSITY_KELVIN_SI = 3.8e7;    // N s/m
+    // seed 003 §2.2.3: Km = Kk = 2 x Hertz-Mindlin tangential stiffness
+    static const double STIFFNESS_FACTOR = 2.0;
+  }
+
+  template<>
+  class TangentialModel<TANGENTIAL_BURGERS> : public TangentialModelBase
+  {
+    double ** coeffFrict;
+    int history_offset;
+    IContactHistorySetup * hsetup_;
+    ContactModelBase * cmb_;
+    int ntypes_;
+    std::vector<double> Cm_, Ck_, fm_, fk_;   // (ntypes+1)^2, index itype*(ntypes+1)+jtype
+    bool creep_;
+    bool creep_checked_;
+    long n_creep_contacts_;
+
+    // optional peratomtypepair property: values > 0 required; default used when absent (or error)
+    void read_positive_pair_property(const char *name, std::vector<double> &out, double default_value,
+                                     bool has_default, PropertyRegistry &registry)
+    {
+      char msg[512];
+      const int n = registry.max_type();
+      ntypes_ = n;
+      out.assign((n+1)*(n+1), default_value);
+      FixPropertyGlobal * fp = static_cast<FixPropertyGlobal*>(
+          modify->find_fix_property(name, "property/global", "peratomtypepair", n, n,
+                                    "tangential_model burgers", false));
+      if (!fp)
+      {
+        if (!has_default)
+        {
+          snprintf(msg, sizeof(msg), "tangential_model burgers: parameter %s must be given with "
+                   "fix property/global %s peratomtypepair %d ... (no default in unit style '%s'; "
+                   "the defaults of seed 003 are SI)", name, name, n, update->unit_style);
+          error->all(FLERR, msg);
+        }
+        return;
+      }
+      for (int i = 1; i <= n; i++)
+        for (int j = 1; j <= n; j++)
+        {
+          const double v = fp->compute_array(i-1, j-1);
+          if (!(v > 0.0))
+          {
+            snprintf(msg, sizeof(msg), "tangential_model burgers: parameter %s must be > 0 "
+                     "(got %g for types %d %d)", name, v, i, j);
+            error->all(FLERR, msg);
+          }
+          out[i*(n+1)+j] = v;
+        }
+    }
+
+    bool normal_model_is_hertz()
+    {
+      PairGran * pg = dynamic_cast<PairGran*>(hsetup_);
+      if (pg) return pg->contact_match("normal", "hertz");
+      FixWallGran * fwg = dynamic_cast<FixWallGran*>(hsetup_);
+      if (fwg) return fwg->contact_match("normal", "hertz");
+      return false;
+    }
+
+  public:
+    TangentialModel(LAMMPS * lmp, IContactHistorySetup * hsetup, class ContactModelBase *c) :
+        TangentialModelBase(lmp, hsetup, c),
+        coeffFrict(NULL),
+        hsetup_(hsetup),
+        cmb_(c),
+        ntypes_(0),
+        creep_(false),
+        creep_checked_(false),
+        n_creep_contacts_(0)
+    {
+        history_offset = hsetup->add_history_value("shearx", "1");
+        hsetup->add_history_value("sheary", "1");
+        hsetup->add_history_value("shearz", "1");
+        hsetup->add_history_value("burgers_kelvinx", "1");
+        hsetup->add_history_value("burgers_kelviny", "1");
+        hsetup->add_history_value("burgers_kelvinz", "1");
+        hsetup->add_history_value("burgers_dashpotx", "1");
+        hsetup->add_history_value("burgers_dashpoty", "1");
+        hsetup->add_history_value("burgers_dashpotz", "1");
+        hsetup->add_history_value("burgers_Km", "0");
+        hsetup->add_history_value("burgers_Kk", "0");
+        c->add_history_offset("burgers", history_offset);
+    }
+
+    inline void registerSettings(Settings&) {}
+    inline void postSettings(IContactHistorySetup *, ContactModelBase *) {}
+
+    inline void connectToProperties(PropertyRegistry & registry)
+    {
+        registry.registerProperty("coeffFrict", &MODEL_PARAMS::createCoeffFrict);
+        registry.connect("coeffFrict", coeffFrict, "tangential_model burgers");
+
+        if (!normal_model_is_hertz())
+            error->all(FLERR, "tangential_model burgers: requires 'model hertz' (the Maxwell and Kelvin "
+                       "stiffnesses are taken from its Hertz-Mindlin tangential stiffness kt)");
+
+        const int n = registry.max_type();
+        for (int i = 1; i <= n; i++)
+          for (int j = 1; j <= n; j++)
+            if (coeffFrict[i][j] < 0.0)
+              error->all(FLERR, "tangential_model burgers: parameter coefficientFriction must be >= 0");
+
+        const bool si = strcmp(update->unit_style, "si") == 0;
+        read_positive_pair_property("burgersViscosityMaxwell", Cm_, BurgersDefaults::VISCOSITY_MAXWELL_SI, si, registry);
+        read_positive_pair_property("burgersViscosityKelvin", Ck_, BurgersDefaults::VISCOSITY_KELVIN_SI, si, registry);
+        read_positive_pair_property("burgersStiffnessFactorMaxwell", fm_, BurgersDefaults::STIFFNESS_FACTOR, true, registry);
+        read_positive_pair_property("burgersStiffnessFactorKelvin", fk_, BurgersDefaults::STIFFNESS_FACTOR, true, registry);
+
+        creep_ = false;
+        FixPropertyGlobal * fc = static_cast<FixPropertyGlobal*>(
+            modify->find_fix_property("burgersCreep", "property/global", "scalar", 0, 0,
+                                      "tangential_model burgers", false));
+        if (fc)
+        {
+          const double v = fc->compute_scalar();
+          if (v != 0.0 && v != 1.0)
+            error->all(FLERR, "tangential_model burgers: parameter burgersCreep must be 0 (Hertz-Mindlin) or 1 (creep)");
+          creep_ = (v == 1.0);
+        }
+        creep_checked_ = false;
+        n_creep_contacts_ = 0;
+    }
+
+    inline void surfacesIntersect(const SurfacesIntersectData & sidata, ForceData & i_forces, ForceData & j_forces)
+    {
+        using namespace geomech::burgers;
+        const double * const en = sidata.en;
+
+        if(sidata.contact_flags)
+            *sidata.contact_flags |= CONTACT_TANGENTIAL_MODEL;
+
+        double * const hist = &sidata.contact_history[history_offset];
+        double * const shear = &hist[0];
+        double * const kel = &hist[3];
+        double * const dash = &hist[6];
+        double & Km_c = hist[9];
+        double & Kk_c = hist[10];
+
+        const bool update_history = sidata.computeflag && sidata.shearupdate;
+        const double dt = update->dt;
+        const double kt = sidata.kt;
+        const int itype = sidata.itype, jtype = sidata.jtype;
+        const double xmu = coeffFrict[itype][jtype];
+        const double Fmax = xmu * fabs(sidata.Fn);
+        const double du[3] = { sidata.vtr1 * dt, sidata.vtr2 * dt, sidata.vtr3 * dt };
+
+        double F[3];
+        bool sliding = false;
+
+        if (!creep_ && Km_c > 0.0 && !update_history)
+        {
+          // converted contact seen in a pass that must not update history: its current force
+          for (int d = 0; d < 3; d++) F[d] = Km_c * shear[d];
+          const double Fm = vectorMag3D(F);
+          if (Fm > Fmax) { for (int d = 0; d < 3; d++) F[d] *= Fmax / Fm; sliding = true; }
+        }
+        else if (!creep_)
+        {
+          if (Km_c > 0.0)
+          {
+            // creep switched off again: Hertz-Mindlin spring displacement carrying the same force
+            Params p; p.Km = Km_c; p.Kk = Kk_c; p.Cm = 1.0; p.Ck = 1.0;
+            State st;
+            for (int d = 0; d < 3; d++) { st.a[d] = shear[d]; st.k[d] = kel[d]; st.c[d] = dash[d]; }
+            to_elastic(st, p, kt, shear);
+            for (int d = 0; d < 3; d++) { kel[d] = 0.0; dash[d] = 0.0; }
+            Km_c = Kk_c = 0.0;
+          }
+          if (update_history)
+          {
+            // same operations, in the same order, as tangential history
+            shear[0] += du[0]; shear[1] += du[1]; shear[2] += du[2];
+            const double rsht = shear[0]*en[0] + shear[1]*en[1] + shear[2]*en[2];
+            shear[0] -= rsht*en[0]; shear[1] -= rsht*en[1]; shear[2] -= rsht*en[2];
+          }
+          const double shrmag = vectorMag3D(shear);
+          for (int d = 0; d < 3; d++) F[d] = kt * shear[d];
+          const double Ft_shear = kt * shrmag;
+          if (Ft_shear > Fmax)
+          {
+            sliding = true;
+            if (shrmag != 0.0)
+            {
+              const double ratio = Fmax / Ft_shear;
+              for (int d = 0; d < 3; d++) F[d] *= ratio;
+              if (update_history)
+                for (int d = 0; d < 3; d++) shear[d] = F[d] / kt;
+            }
+            else F[0] = F[1] = F[2] = 0.0;
+          }
+        }
+        else
+        {
+          const double Cm = Cm_[itype*(ntypes_+1)+jtype];
+          const double Ck = Ck_[itype*(ntypes_+1)+jtype];
+          if (update_history)
+          {
+            n_creep_contacts_++;
+            if (!(Km_c > 0.0))
+            {
+              if (!(kt > 0.0))
+                error->one(FLERR, "tangential_model burgers: Hertz-Mindlin stiffness kt <= 0 at creep switch-on");
+              // conversion at switch-on (seed 003 §2.2.3): same force, Km = fm*kt, Kk = fk*kt
+              State st; Params p;
+              from_elastic(shear, kt, fm_[itype*(ntypes_+1)+jtype], fk_[itype*(ntypes_+1)+jtype], st, p);
+              for (int d = 0; d < 3; d++) { shear[d] = st.a[d]; kel[d] = st.k[d]; dash[d] = st.c[d]; }
+              Km_c = p.Km; Kk_c = p.Kk;
+            }
+            Params p; p.Km = Km_c; p.Kk = Kk_c; p.Cm = Cm; p.Ck = Ck;
+            State st;
+            for (int d = 0; d < 3; d++) { st.a[d] = shear[d]; st.k[d] = kel[d]; st.c[d] = dash[d]; }
+            rotate_state(st, en);
+            StepResult r = step(st, p, du, dt, Fmax);
+            for (int d = 0; d < 3; d++) { shear[d] = st.a[d]; kel[d] = st.k[d]; dash[d] = st.c[d]; F[d] = r.F[d]; }
+            sliding = r.sliding;
+          }
+          else
+          {
+            // pass without history update (e.g. setup): force of the current state, re-capped
+            if (Km_c > 0.0) for (int d = 0; d < 3; d++) F[d] = Km_c * shear[d];
+            else            for (int d = 0; d < 3; d++) F[d] = kt * shear[d];
+            const double Fm = vectorMag3D(F);
+            if (Fm > Fmax) { for (int d = 0; d < 3; d++) F[d] *= Fmax / Fm; sliding = true; }
+          }
+        }
+
+        double Ft1 = -F[0], Ft2 = -F[1], Ft3 = -F[2];
+        if (!sliding)
+        {
+          const double gammat = sidata.gammat;
+          Ft1 -= gammat*sidata.vtr1;
+          Ft2 -= gammat*sidata.vtr2;
+          Ft3 -= gammat*sidata.vtr3;
+        }
+
+        const double tor1 = en[1] * Ft3 - en[2] * Ft2;
+        const double tor2 = en[2] * Ft1 - en[0] * Ft3;
+        const double tor3 = en[0] * Ft2 - en[1] * Ft1;
+
+        if(sidata.is_wall)
+        {
+            const double area_ratio = sidata.area_ratio;
+            i_forces.delta_F[0] += Ft1 * area_ratio;
+            i_forces.delta_F[1] += Ft2 * area_ratio;
+            i_forces.delta_F[2] += Ft3 * area_ratio;
+            i_forces.delta_torque[0] += -sidata.cri * tor1 * area_ratio;
+            i_forces.delta_torque[1] += -sidata.cri * tor2 * area_ratio;
+            i_forces.delta_torque[2] += -sidata.cri * tor3 * area_ratio;
+        }
+        else
+        {
+            i_forces.delta_F[0] += Ft1;
+            i_forces.delta_F[1] += Ft2;
+            i_forces.delta_F[2] += Ft3;
+            j_forces.delta_F[0] += -Ft1;
+            j_forces.delta_F[1] += -Ft2;
+            j_forces.delta_F[2] += -Ft3;
+            i_forces.delta_torque[0] += -sidata.cri * tor1;
+            i_forces.delta_torque[1] += -sidata.cri * tor2;
+            i_forces.delta_torque[2] += -sidata.cri * tor3;
+            j_forces.delta_torque[0] += -sidata.crj * tor1;
+            j_forces.delta_torque[1] += -sidata.crj * tor2;
+            j_forces.delta_torque[2] += -sidata.crj * tor3;
+        }
+    }
+
+    inline void surfacesClose(SurfacesCloseData & scdata, ForceData&, ForceData&)
+    {
+        if(scdata.contact_flags) *scdata.contact_flags &= ~CONTACT_TANGENTIAL_MODEL;
+        if(!scdata.contact_history)
+          return;
+        double * const hist = &scdata.contact_history[history_offset];
+        for (int d = 0; d < 11; d++) hist[d] = 0.0;
+    }
+
+    inline void beginPass(SurfacesIntersectData&, ForceData&, ForceData&) {}
+
+    // pair_style gran only (fix wall/gran has no passes): on the first updating pass in creep mode
+    // of a run, check that creep acts on at least one contact.
+    inline void endPass(SurfacesIntersectData& sidata, ForceData&, ForceData&)
+    {
+        if (!creep_ || creep_checked_ || !(sidata.computeflag && sidata.shearupdate))
+          return;
+        creep_checked_ = true;
+        double mine = static_cast<double>(n_creep_contacts_), all = 0.0;
+        MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+        if (all == 0.0)
+          error->all(FLERR, "tangential_model burgers: creep switched on (burgersCreep = 1) before any "
+                     "particle-particle contact exists; switch it on after the assembly has contacts");
+    }
+  };
+}
+}
+#endif // TANGENTIAL_MODEL_BURGERS_H_
+#endif

@@ -1,0 +1,394 @@
+"""Binary tests of `tangential burgers` and `rolling_friction iwashita_oda` (seed 003 Eq 2-12).
+
+Tiny decks (two spheres, or a small assembly) run by the built LIGGGHTS; closed forms from seed 003
+and shared/design/verification-anchors.md.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from tools.runner import LiggghtsError
+
+pytestmark = pytest.mark.slow
+
+# material (seed 003 Table 1: G = 3 GPa, nu = 0.2) and geometry of the two-sphere decks
+G_SHEAR = 3e9
+NU = 0.2
+YOUNG = 2 * G_SHEAR * (1 + NU)
+DENSITY = 2650.0
+MU = 0.5              # particle-particle friction (Table 1)
+JN = 0.8              # rolling coefficient (Table 1)
+ETA = 0.15            # coefficient of rotational sliding (Table 1)
+RAD = 1e-3            # sphere radius [m]
+N_LOAD = 1.0          # normal force [N]
+# viscosities scaled down from Table 1 so that the Kelvin time Ck/Kk is ~2 ms (short decks)
+CM_TEST = 12400.0
+CK_TEST = 1240.0
+DT = 1e-7
+
+YEFF = YOUNG / (2 * (1 - NU ** 2))          # LIGGGHTS Yeff for identical materials
+GEFF = G_SHEAR / (2 * (2 - NU))             # LIGGGHTS Geff for identical materials
+
+
+def hertz_normal_force(reff, delta):
+    return 4.0 / 3.0 * YEFF * math.sqrt(reff) * delta ** 1.5
+
+
+def hertz_mindlin_kt(reff, delta):
+    """LIGGGHTS `model hertz` kt = 8 G* sqrt(R* delta) (= seed 003 Eq 2 with R~ = 2 R*)."""
+    return 8.0 * GEFF * math.sqrt(reff * delta)
+
+
+def burgers_creep(T, t, Km, Kk, Cm, Ck):
+    return T / Km + T * t / Cm + T / Kk * (1 - np.exp(-Kk * t / Ck))
+
+
+def burgers_relaxation_modulus(t, Km, Kk, Cm, Ck):
+    """F(t)/u0 for a displacement step u0 (verification-anchors.md)."""
+    p1 = Cm / Km + Cm / Kk + Ck / Kk
+    p2 = Cm * Ck / (Km * Kk)
+    q1, q2 = Cm, Cm * Ck / Kk
+    A = math.sqrt(p1 * p1 - 4 * p2)
+    r1, r2 = (p1 - A) / (2 * p2), (p1 + A) / (2 * p2)
+    return (r1, r2, (q1 - q2 * r1) / A, -(q1 - q2 * r2) / A)
+
+
+def header(tangential="burgers", rolling="off", extra_model="", ntypes=1, creep=None,
+           cm=CM_TEST, ck=CK_TEST, box=0.01):
+    """Deck head; extra_model: model keywords appended to pair_style (e.g. tangential_damping off)."""
+    roll = "" if rolling == "off" else f"rolling_friction {rolling}"
+    lines = f"""
+atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+hard_particles yes
+region reg block -{box} {box} -{box} {box} -{box} {box} units box
+create_box {ntypes} reg
+neighbor 0.0002 bin
+neigh_modify delay 0
+fix m1 all property/global youngsModulus peratomtype {' '.join([str(YOUNG)] * ntypes)}
+fix m2 all property/global poissonsRatio peratomtype {' '.join([str(NU)] * ntypes)}
+fix m3 all property/global coefficientRestitution peratomtypepair {ntypes} {' '.join(['0.3'] * ntypes ** 2)}
+fix m4 all property/global coefficientFriction peratomtypepair {ntypes} {' '.join([str(MU)] * ntypes ** 2)}
+fix m5 all property/global burgersViscosityMaxwell peratomtypepair {ntypes} {' '.join([str(cm)] * ntypes ** 2)}
+fix m6 all property/global burgersViscosityKelvin peratomtypepair {ntypes} {' '.join([str(ck)] * ntypes ** 2)}
+fix m7 all property/global coefficientRollingJn peratomtypepair {ntypes} {' '.join([str(JN)] * ntypes ** 2)}
+fix m8 all property/global coefficientRotationalSliding peratomtypepair {ntypes} {' '.join([str(ETA)] * ntypes ** 2)}
+pair_style gran model hertz tangential {tangential} {roll} {extra_model}
+pair_coeff * *
+timestep {DT}
+"""
+    if creep is not None:
+        lines += f"fix creep all property/global burgersCreep scalar {creep}\n"
+    return lines
+
+
+def read_table(path):
+    return np.atleast_2d(np.loadtxt(path, comments="#"))
+
+
+# ---------------------------------------------------------------- creep under constant force
+CREEP_DELTA0 = 4.31e-6   # close to the Hertz overlap under N_LOAD, so that stage 1 settles fast
+
+
+def creep_deck(T_before, T_after, n_before=20000, n_after=100000, every=1000):
+    return header() + f"""
+create_atoms 1 single 0 0 0
+create_atoms 1 single 0 0 {2 * RAD - CREEP_DELTA0}
+set atom * diameter {2 * RAD} density {DENSITY}
+group p2 id 2
+fix int p2 nve
+fix load p2 addforce {T_before} 0 -{N_LOAD}
+variable x2 equal x[2]
+variable z2 equal z[2]
+variable fx1 equal fx[1]
+variable fz1 equal fz[1]
+fix out0 all print {every} "$(step) ${{x2}} ${{z2}} ${{fx1}} ${{fz1}}" file before.txt screen no
+run {n_before}
+unfix out0
+fix creep all property/global burgersCreep scalar 1
+unfix load
+fix load p2 addforce {T_after} 0 -{N_LOAD}
+fix out all print {every} "$(step) ${{x2}} ${{z2}} ${{fx1}} ${{fz1}}" file creep.txt screen no
+run {n_after}
+"""
+
+
+def test_creep_constant_force_eq7(run_deck):
+    """Force applied after switch-on: u(t) = T/Km + T t/Cm + T/Kk (1 - exp(-Kk t/Ck)) (Eq 7)."""
+    T = 0.3
+    res = run_deck(creep_deck(0.0, T))
+    assert res.wall_s < 20
+    d = read_table(res.workdir / "creep.txt")
+    delta = 2 * RAD - d[0, 2]
+    kt = hertz_mindlin_kt(RAD / 2, delta)
+    Km = Kk = 2 * kt
+    t = (d[:, 0] - 20000) * DT
+    u = burgers_creep(T, t, Km, Kk, CM_TEST, CK_TEST)
+    err = np.abs(d[:, 1] - u) / u
+    print(f"Eq 7 creep: kt = {kt:.6g} N/m, Kelvin time {CK_TEST / Kk:.4g} s, max rel err {err.max():.3g}"
+          f" (first sample at {t[0]:.2g} s), at t = {t[-1]:.3g} s: {err[-1]:.3g}")
+    assert err.max() < 0.01
+    # Eq 8: creep rate late in the run
+    rate = np.gradient(d[:, 1], t)
+    rate_exact = T / CM_TEST + T / CK_TEST * np.exp(-Kk * t / CK_TEST)
+    assert abs(rate[-10] / rate_exact[-10] - 1) < 0.01
+
+
+def test_creep_switch_on_keeps_equilibrium(run_deck):
+    """Force applied in the Hertz-Mindlin phase, then creep switched on: no jump (Km = Kk = 2 kt keeps
+    the equivalent stiffness); the Kelvin element starts in equilibrium, so u - u_switch = T t/Cm."""
+    T = 0.3
+    res = run_deck(creep_deck(T, T, n_before=40000, n_after=50000))
+    before = read_table(res.workdir / "before.txt")
+    d = read_table(res.workdir / "creep.txt")
+    u_sw = before[-1, 1]
+    # HM equilibrium displacement T/kt
+    kt = hertz_mindlin_kt(RAD / 2, 2 * RAD - before[-1, 2])
+    assert abs(u_sw / (T / kt) - 1) < 0.01
+    t = (d[:, 0] - 40000) * DT
+    creep = d[:, 1] - u_sw
+    expected = T * t / CM_TEST
+    rel = np.abs(creep[10:] - expected[10:]) / expected[10:]
+    print(f"switch-on: u_switch = {u_sw:.6g} m (T/kt = {T / kt:.6g}); Maxwell creep rel err {rel.max():.3g}")
+    assert rel.max() < 0.01
+    # the first sample after the switch: displacement continuous (creep only, no elastic jump)
+    assert abs(d[0, 1] - u_sw) < 0.01 * T / kt
+
+
+# ---------------------------------------------------------------- relaxation at fixed displacement
+def test_relaxation_closed_form(run_deck):
+    """Kinematic ramp u0 = v*t0 (positions fixed, velocity drives the contact), then held."""
+    v, n_load, n_hold, every = 1e-3, 100, 200000, 2000
+    delta = 4.0e-6
+    deck = header(creep=1) + f"""
+create_atoms 1 single 0 0 0
+create_atoms 1 single 0 0 {2 * RAD - delta}
+set atom * diameter {2 * RAD} density {DENSITY}
+set atom 2 vx {v}
+variable fx1 equal fx[1]
+variable fz1 equal fz[1]
+run {n_load}
+set atom 2 vx 0
+fix out all print {every} "$(step) ${{fx1}} ${{fz1}}" file relax.txt screen no
+run {n_hold}
+"""
+    res = run_deck(deck)
+    assert res.wall_s < 20
+    d = read_table(res.workdir / "relax.txt")
+    kt = hertz_mindlin_kt(RAD / 2, delta)
+    Km = Kk = 2 * kt
+    r1, r2, c1, c2 = burgers_relaxation_modulus(0, Km, Kk, CM_TEST, CK_TEST)
+    t0 = n_load * DT
+    t = d[:, 0] * DT
+    # response to the ramp: v * int_0^t0 G(t - s) ds, G = c1 e^(-r1 t) + c2 e^(-r2 t)
+    F = v * sum(c * np.exp(-r * t) * (np.exp(r * t0) - 1) / r for r, c in ((r1, c1), (r2, c2)))
+    err = np.abs(d[1:, 1] - F[1:]) / F[1:]
+    print(f"relaxation: F(t) from {d[1, 1]:.6g} to {d[-1, 1]:.6g} N, max rel err {err.max():.3g}")
+    assert err.max() < 0.01
+    # normal Hertz force unchanged by the tangential model
+    assert abs(d[-1, 2] / -hertz_normal_force(RAD / 2, delta) - 1) < 1e-9
+
+
+# ---------------------------------------------------------------- Coulomb slider
+@pytest.mark.parametrize("creep", [0, 1])
+def test_sliding_cap(run_deck, creep):
+    T = 0.8  # > mu N
+    deck = header(creep=creep) + f"""
+create_atoms 1 single 0 0 0
+create_atoms 1 single 0 0 {2 * RAD - CREEP_DELTA0}
+set atom * diameter {2 * RAD} density {DENSITY}
+group p2 id 2
+fix int p2 nve
+fix load p2 addforce 0 0 -{N_LOAD}
+run 20000
+unfix load
+fix load p2 addforce {T} 0 -{N_LOAD}
+variable x2 equal x[2]
+variable z2 equal z[2]
+variable fx1 equal fx[1]
+variable fy1 equal fy[1]
+variable fz1 equal fz[1]
+fix out all print 20 "$(step) ${{x2}} ${{z2}} ${{fx1}} ${{fy1}} ${{fz1}}" file slide.txt screen no
+run 400
+"""
+    res = run_deck(deck)
+    d = read_table(res.workdir / "slide.txt")[-5:]
+    ratios = []
+    for step, x2, z2, fx, fy, fz in d:
+        n = np.array([x2, 0.0, z2]) / math.hypot(x2, z2)  # from 1 to 2
+        f = np.array([fx, fy, fz])                        # contact force on 1
+        fn = abs(f @ n)
+        ft = np.linalg.norm(f - (f @ n) * n)
+        ratios.append(ft / fn)
+    print(f"sliding (burgersCreep {creep}): |Ft|/Fn = {ratios}")
+    assert np.allclose(ratios, MU, rtol=1e-8)
+
+
+# ---------------------------------------------------------------- rolling resistance
+def test_rolling_stiffness_and_cap(run_deck):
+    """Both spheres held; sphere 2 (R2) spins at w about y. M1 = 2 Jn N R2 w t until eta min(R1,R2) N."""
+    R1, R2, delta, w, dt = 0.6e-3, 1.0e-3, 3e-6, 10.0, 1e-6
+    # no friction and no tangential damping: the only torque is the rolling moment
+    deck = header(tangential="history", rolling="iwashita_oda", extra_model="tangential_damping off") \
+        .replace(f"timestep {DT}", f"timestep {dt}") \
+        .replace(f"coefficientFriction peratomtypepair 1 {MU}", "coefficientFriction peratomtypepair 1 0.0") + f"""
+create_atoms 1 single 0 0 0
+create_atoms 1 single 0 0 {R1 + R2 - delta}
+set atom 1 diameter {2 * R1} density {DENSITY}
+set atom 2 diameter {2 * R2} density {DENSITY}
+set atom 2 omegay {w}
+variable tq1 equal tqy[1]
+variable tq2 equal tqy[2]
+variable tx1 equal tqx[1]
+variable fz1 equal fz[1]
+fix out all print 100 "$(step) ${{tq1}} ${{tq2}} ${{tx1}} ${{fz1}}" file roll.txt screen no
+run 10000
+"""
+    res = run_deck(deck)
+    d = read_table(res.workdir / "roll.txt")
+    reff = R1 * R2 / (R1 + R2)
+    N = hertz_normal_force(reff, delta)
+    assert abs(-d[-1, 4] / N - 1) < 1e-9            # normal Hertz force unchanged
+    t = d[:, 0] * dt
+    k_roll = 2 * JN * N * R2                         # Eq 9/10: moment per radian of sphere 2
+    cap = ETA * min(R1, R2) * N                      # Eq 12
+    elastic = t * w * k_roll < 0.9 * cap
+    slope = d[elastic, 1] / (t[elastic] * w)
+    print(f"rolling: stiffness {slope[-1]:.9g} N m/rad vs 2 Jn N R2 = {k_roll:.9g}; "
+          f"plateau {d[-1, 1]:.9g} vs eta min(R1,R2) N = {cap:.9g}")
+    assert np.allclose(slope, k_roll, rtol=1e-6)
+    assert abs(d[-1, 1] / cap - 1) < 1e-9
+    assert np.allclose(d[:, 2], -d[:, 1], rtol=1e-12, atol=1e-20)   # M2 = -M1
+    assert np.all(np.abs(d[:, 3]) < 1e-12 * cap)
+
+
+# ---------------------------------------------------------------- assemblies: ranks, restart, HM identity
+def assembly_deck(tangential="burgers", rolling="iwashita_oda", n_hm=20000, n_creep=2000,
+                  restart_out=None, restart_in=None):
+    dt = 2e-7
+    if restart_in:
+        body = f"""
+hard_particles yes
+atom_modify map array
+read_restart {restart_in}
+newton off
+communicate single vel yes
+neighbor 0.0002 bin
+neigh_modify delay 0
+"""
+        body += "\n".join(ln for ln in header(tangential, rolling, ntypes=1).splitlines()
+                          if ln.startswith("fix m") or ln.startswith("pair_") or ln.startswith("timestep"))
+        body = body.replace(f"timestep {DT}", f"timestep {dt}")
+    else:
+        body = header(tangential, rolling, box=0.005).replace(f"timestep {DT}", f"timestep {dt}") + """
+lattice sc 0.0015999
+region fill block -0.0035 0.0035 -0.0035 0.0035 -0.0035 0.0008 units box
+create_atoms 1 region fill
+set atom * diameter 0.0016 density 2650
+velocity all ramp vx -0.005 0.005 z -0.0035 0.0005 units box
+velocity all ramp vy -0.003 0.003 x -0.0035 0.0035 sum yes units box
+"""
+    wall_t = "burgers" if tangential == "burgers" else "history"
+    body += f"""
+fix zlo all wall/gran model hertz tangential {wall_t} primitive type 1 zplane -0.00401
+fix xlo all wall/gran model hertz tangential {wall_t} primitive type 1 xplane -0.00401
+fix xhi all wall/gran model hertz tangential {wall_t} primitive type 1 xplane 0.00401
+fix ylo all wall/gran model hertz tangential {wall_t} primitive type 1 yplane -0.00401
+fix yhi all wall/gran model hertz tangential {wall_t} primitive type 1 yplane 0.00401
+fix grav all gravity 9.81 vector 0 0 -1
+fix int all nve/sphere
+compute rke all erotate/sphere
+thermo_style custom step atoms ke c_rke
+thermo 1000
+"""
+    if not restart_in:
+        body += f"fix creep all property/global burgersCreep scalar 0\nrun {n_hm}\n"
+    body += "fix creep all property/global burgersCreep scalar 1\n" if tangential == "burgers" else ""
+    if restart_out:
+        body += f"run {n_creep}\nwrite_restart {restart_out}\n"
+    body += f"""run {n_creep}
+write_dump all custom final.dump id x y z vx vy vz omegax omegay omegaz modify sort id format "%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
+"""
+    return body
+
+
+def read_dump(path):
+    lines = open(path).read().splitlines()
+    i = next(k for k, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS"))
+    return np.array([[float(v) for v in ln.split()] for ln in lines[i + 1:]])
+
+
+def test_assembly_mpi_ranks_agree(run_deck):
+    a = run_deck(assembly_deck(), np=1, subdir="np1")
+    b = run_deck(assembly_deck(), np=2, subdir="np2")
+    assert a.wall_s < 20 and b.wall_s < 20
+    da, db = read_dump(a.workdir / "final.dump"), read_dump(b.workdir / "final.dump")
+    assert da.shape == db.shape and len(da) > 50
+    dx = np.abs(da[:, 1:4] - db[:, 1:4]).max()
+    dv = np.abs(da[:, 4:] - db[:, 4:]).max() / max(np.abs(da[:, 4:]).max(), 1e-30)
+    print(f"1 vs 2 ranks: {len(da)} spheres, max |dx| = {dx:.3g} m, max rel dv/domega = {dv:.3g}")
+    # Round-off differences (summation order on 2 ranks) grow exponentially in a dense assembly, in the
+    # Hertz-Mindlin phase too (pristine `tangential history`): measured 2e-17 m after 10000 steps,
+    # 1e-15 m after 20000, 1e-13 m after 30000. The bound is that round-off level, far below any
+    # model error (a wrong ghost-side history sign gives differences of the order of the overlaps).
+    assert dx < 1e-11
+    assert dv < 1e-4
+
+
+def test_restart_continues_history(run_deck):
+    a = run_deck(assembly_deck(n_creep=1000, restart_out="mid.restart"), subdir="cont")
+    deck_b = assembly_deck(n_creep=1000, restart_in=str(a.workdir / "mid.restart"))
+    b = run_deck(deck_b, subdir="restarted")
+    da, db = read_dump(a.workdir / "final.dump"), read_dump(b.workdir / "final.dump")
+    dx = np.abs(da[:, 1:4] - db[:, 1:4]).max()
+    dv = np.abs(da[:, 4:] - db[:, 4:]).max() / max(np.abs(da[:, 4:]).max(), 1e-30)
+    print(f"restart: max |dx| = {dx:.3g} m, max rel dv/domega = {dv:.3g}")
+    assert dx < 1e-14
+    assert dv < 1e-9
+
+
+def test_hertz_mindlin_phase_equals_tangential_history(run_deck):
+    """burgersCreep 0: `tangential burgers` is `tangential history` (same operations, same order)."""
+    a = run_deck(assembly_deck("burgers", "iwashita_oda", n_hm=20000, n_creep=0).replace(
+        "fix creep all property/global burgersCreep scalar 1\n", ""), subdir="burgers")
+    b = run_deck(assembly_deck("history", "iwashita_oda", n_hm=20000, n_creep=0), subdir="history")
+    da, db = read_dump(a.workdir / "final.dump"), read_dump(b.workdir / "final.dump")
+    assert np.array_equal(da, db)
+
+
+# ---------------------------------------------------------------- error messages
+TWO_SPHERES = f"""
+create_atoms 1 single 0 0 0
+create_atoms 1 single 0 0 {2 * RAD - 1e-6}
+set atom * diameter {2 * RAD} density {DENSITY}
+run 10
+"""
+
+
+@pytest.mark.parametrize("deck, message", [
+    (header(cm=-1.0) + TWO_SPHERES, "burgersViscosityMaxwell must be > 0"),
+    (header(ck=0.0) + TWO_SPHERES, "burgersViscosityKelvin must be > 0"),
+    (header() + "fix f1 all property/global burgersStiffnessFactorKelvin peratomtypepair 1 -2\n"
+     + TWO_SPHERES, "burgersStiffnessFactorKelvin must be > 0"),
+    (header(rolling="iwashita_oda").replace(f"coefficientRollingJn peratomtypepair 1 {JN}",
+                                            "coefficientRollingJn peratomtypepair 1 -0.8") + TWO_SPHERES,
+     "coefficientRollingJn (Jn) must be >= 0"),
+    (header(rolling="iwashita_oda").replace(f"coefficientRotationalSliding peratomtypepair 1 {ETA}",
+                                            "coefficientRotationalSliding peratomtypepair 1 -1") + TWO_SPHERES,
+     "coefficientRotationalSliding (eta) must be >= 0"),
+    (header().replace("model hertz", "model hooke").replace(
+        "pair_coeff", "fix m9 all property/global characteristicVelocity scalar 1.0\npair_coeff") + TWO_SPHERES,
+     "requires 'model hertz'"),
+    (header(creep=2) + TWO_SPHERES, "burgersCreep must be 0"),
+    (header(creep=1) + TWO_SPHERES.replace(f"{2 * RAD - 1e-6}", f"{4 * RAD}"), "before any"),
+])
+def test_parameter_errors(run_deck, deck, message):
+    with pytest.raises(LiggghtsError) as exc:
+        run_deck(deck)
+    assert "burgers" in str(exc.value) or "iwashita_oda" in str(exc.value)
+    assert message in str(exc.value)
