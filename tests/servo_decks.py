@@ -195,7 +195,10 @@ variable z0 equal ${{ztop}}
     if stages:
         for k, (sig, st) in enumerate(stages):
             if k > 0:
-                deck += f"variable sig equal {sig}\n"
+                if servo == "own":
+                    deck += f"variable sig equal {sig}\n"
+                else:
+                    deck += f"fix_modify top servo/target_val -{sig * OED_AREA}\n"
             deck += f"run {st}\n"
     else:
         deck += f"run {steps}\n"
