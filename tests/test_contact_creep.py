@@ -267,6 +267,42 @@ run 10000
     assert np.all(np.abs(d[:, 3]) < 1e-12 * cap)
 
 
+@pytest.mark.parametrize("wall_rolling", ["iwashita_oda", "off"])
+def test_spinning_sphere_on_wall(run_deck, wall_rolling):
+    """A sphere spinning on a wall (no friction) under the capped rolling moment eta R N decelerates
+    linearly (verification-anchors.md); `rolling_friction off` in fix wall/gran switches it off.
+    (tangential_damping off: with mu = 0, `tangential history` applies its dashpot in the setup pass.)"""
+    N, w0 = 0.01, 1000.0
+    delta0 = (3 * N / (4 * YEFF * math.sqrt(RAD))) ** (2.0 / 3.0)
+    deck = header(tangential="history") \
+        .replace(f"coefficientFriction peratomtypepair 1 {MU}", "coefficientFriction peratomtypepair 1 0.0") + f"""
+create_atoms 1 single 0 0 {RAD - delta0}
+set atom * diameter {2 * RAD} density {DENSITY}
+fix wall all wall/gran model hertz tangential history rolling_friction {wall_rolling} primitive type 1 zplane 0.0 tangential_damping off
+fix int all nve/sphere
+fix load all addforce 0 0 -{N}
+run 20000
+set atom 1 omegay {w0}
+variable wy equal omegay[1]
+variable vx equal vx[1]
+fix out all print 1000 "$(step) ${{wy}} ${{vx}}" file spin.txt screen no
+run 20000
+"""
+    res = run_deck(deck)
+    d = read_table(res.workdir / "spin.txt")
+    t = (d[:, 0] - 20000) * DT
+    if wall_rolling == "off":
+        assert np.allclose(d[:, 1], w0, rtol=1e-12)
+        return
+    inertia = 0.4 * DENSITY * 4.0 / 3.0 * math.pi * RAD ** 3 * RAD ** 2
+    alpha = ETA * RAD * N / inertia          # cap eta*min(R1, R_wall)*N = eta*R*N (Eq 12)
+    capped = t > 2e-4                        # the moment reaches the cap after ~5e-5 s
+    slope = np.polyfit(t[capped], d[capped, 1], 1)[0]
+    print(f"spinning sphere on wall: dw/dt = {slope:.6g} vs -eta R N / I = {-alpha:.6g}")
+    assert abs(slope / -alpha - 1) < 0.01
+    assert np.all(np.abs(d[:, 2]) < 1e-9)    # no friction: no translation from the rolling moment
+
+
 # ---------------------------------------------------------------- assemblies: ranks, restart, HM identity
 def assembly_deck(tangential="burgers", rolling="iwashita_oda", n_hm=20000, n_creep=2000,
                   restart_out=None, restart_in=None):
@@ -386,7 +422,8 @@ run 10
      "requires 'model hertz'"),
     (header(creep=2) + TWO_SPHERES, "burgersCreep must be 0"),
     (header(creep=1) + TWO_SPHERES.replace(f"{2 * RAD - 1e-6}", f"{4 * RAD}"), "before any"),
-])
+], ids=["Cm_negative", "Ck_zero", "fk_negative", "Jn_negative", "eta_negative", "normal_hooke",
+        "burgersCreep_2", "creep_without_contacts"])
 def test_parameter_errors(run_deck, deck, message):
     with pytest.raises(LiggghtsError) as exc:
         run_deck(deck)
