@@ -244,6 +244,28 @@ static void test_plane_rotation() {
   CHECK(s.a[0] == 1.0 && s.k[1] == 2.0);
 }
 
+
+static void test_energy_balance() {
+  // constant force T: the work T*du of each step equals the change of the spring energies
+  // (Km a^2 + Kk k^2)/2 plus the dashpot dissipation reported by the kernel (exact for constant F)
+  const Params p = fig3();
+  const double T = 1.0, dt = 2e-3;
+  State s; zero_state(s);
+  double dv[3] = {du_for_force(s, p, 0.0, T), 0.0, 0.0};
+  step(s, p, dv, 0.0, NO_CAP);
+  double work = 0.0, diss = 0.0;
+  const double E0 = 0.5 * (p.Km * s.a[0] * s.a[0] + p.Kk * s.k[0] * s.k[0]);
+  for (int i = 0; i < 200; ++i) {
+    dv[0] = du_for_force(s, p, dt, T);
+    StepResult r = step(s, p, dv, dt, NO_CAP);
+    work += r.F[0] * dv[0];
+    diss += r.maxwell_work + r.kelvin_work + r.slider_work;
+  }
+  const double E1 = 0.5 * (p.Km * s.a[0] * s.a[0] + p.Kk * s.k[0] * s.k[0]);
+  std::printf("energy balance: work %.9g = stored %.9g + dissipated %.9g\n", work, E1 - E0, diss);
+  CHECK_REL(work, (E1 - E0) + diss, 1e-9);
+}
+
 int main() {
   test_creep_constant_force();
   test_creep_rate();
@@ -252,5 +274,6 @@ int main() {
   test_slider();
   test_conversion();
   test_plane_rotation();
+  test_energy_balance();
   return check_summary("test_burgers");
 }
