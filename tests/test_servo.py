@@ -160,3 +160,25 @@ def test_two_ranks_match_contract(run_deck, tmp_path, vmax):
         s = [r[sd.wall_index(iw, 0)] for r in rows]
         assert _hold_error(t, s, 1.0e5, 0.15) < TOL_HOLD
     assert res.returncode == 0
+
+
+MESH_BAD = [
+    ("fix top2 all mesh/surface file top.stl type 1 move 0. 0. 0.03\n", "top2", "needs the stress module"),
+    ("fix top3 all mesh/surface/stress file top.stl type 1 move 0. 0. 0.03\n", "top3",
+     "is not used by any fix wall/gran"),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("meshdef,mid,msg", MESH_BAD, ids=[m[1] for m in MESH_BAD])
+def test_bad_mesh_errors(run_deck, tmp_path, meshdef, mid, msg):
+    """a mesh without the stress module, or one no fix wall/gran uses, is refused by name."""
+    work = tmp_path / "badmesh"
+    sd.write_platen(work)
+    base = sd.platen_bed_deck("own", 1.0e5, 10, n=20, settle_steps=10)
+    head, _, _ = base.partition("fix sv all servo/wall/stress")
+    line = f"fix sv all servo/wall/stress wall {mid} axis 0 0 -1 target 1e5 area 1e-4 vmax 0.2\n"
+    res = run_deck(head + meshdef + line + "run 10\n", subdir="badmesh", check=False)
+    err = "\n".join(res.errors)
+    assert "servo/wall/stress (id sv)" in err and "keyword 'wall'" in err and mid in err, err
+    assert msg in err, err
