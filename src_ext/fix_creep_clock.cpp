@@ -31,7 +31,8 @@ const double kSecondsPerHour = 3600.0;
 //  1 stage creep time [s]   2 stage creep time [h]   3 last Δt_creep [s]   4 increments
 //  5 unbalanced-force ratio 6 done (0/1)             7 steps since the last increment
 //  8 bond breaks in this stage                        9 increments taken at the step cap
-const int NVEC = 9;
+// 10 mechanical steps of this stage (until done)
+const int NVEC = 10;
 const double kDefaultTol = 1e-3;           // unbalanced-force ratio
 const int kDefaultEvery = 10;              // steps between ratio checks
 const long kDefaultMaxSteps = 20000;       // step cap of one equilibration
@@ -342,6 +343,7 @@ double FixCreepClock::compute_vector(int n)
     case 6: return (double) steps_since_;
     case 7: return pb_ ? pb_->compute_scalar() - breaks_at_start_ : 0.0;
     case 8: return (double) n_capped_;
+    case 9: return (double) n_steps_;
   }
   return 0.0;
 }
