@@ -37,7 +37,7 @@ def hidden_params(effect, rng):
         steady = rng.uniform(0.2, 0.6)           # steady creep over a stage / elastic strain
         p["Cm"] = D * p["G"] / steady * surrogate.L_C
     elif effect == "rolling_resistance":
-        sw = {"rolling_model": "epsd2"}
+        sw = {"rolling_model": "iwashita_oda"}
         p["eta_r"] = rng.uniform(0.12, 0.3)
     elif effect == "bond_stress_corrosion":
         sw = {"bond_model": "psc"}

@@ -11,7 +11,7 @@ report. The mechanisms (each switched on by its deck switch):
 * ``tangential_model = "burgers"`` (Burgers contact creep, seed 003 Eq 7): a network of
   Burgers contacts, strain(t) = tau/G + tau/G_k (1 - exp(-t/T_k)) + tau t / eta_m with
   Kk = 2 k_c (seed 003 Section 2.2.3), k_c = G L_c, T_k = Ck/Kk, G_k = 2 G f_t, eta_m = Cm/L_c.
-* ``rolling_model = "epsd2"`` (rolling resistance, coefficient eta_r): tan(phi) += 1.2 eta_r.
+* ``rolling_model = "iwashita_oda"`` (rolling resistance, coefficient eta_r): tan(phi) += 1.2 eta_r.
 * ``bond_model = "psc"`` (parallel-bond stress corrosion, seed 000 Eq 1): with s = tau/tau_p,
   for s > psc_sigma_a_ratio the bond diameter shrinks, D/D0 = 1 - b1 exp(b2 s) t; bonds carry
   a share f_b of the stiffness, G(t) = G[(1 - f_b) + f_b (D/D0)^2]; failure when the bond stress
@@ -39,7 +39,7 @@ F_B = 0.5             # share of the stiffness carried by the bonds
 E_REF = 1.0e7         # membrane reference modulus, Pa
 REPLICA_CV = 0.02     # coefficient of variation between replicas
 
-SWITCHES = {"tangential_model": ["mindlin", "burgers"], "rolling_model": ["off", "epsd2"],
+SWITCHES = {"tangential_model": ["mindlin", "burgers"], "rolling_model": ["off", "iwashita_oda"],
             "bond_model": ["parallel", "psc", "ageing"], "boundary": ["rigid", "flexible"]}
 PARAMS = {"G", "c", "mu_p", "Ck", "Cm", "eta_r", "psc_beta1", "psc_beta2", "psc_sigma_a_ratio",
           "ageing_beta1", "ageing_beta2", "ageing_beta3", "membrane_E"}
@@ -61,7 +61,7 @@ def _replica(seed: int):
 
 def _tan_phi(sw, p):
     t = 0.2 + 0.8 * p["mu_p"]
-    if sw["rolling_model"] == "epsd2":
+    if sw["rolling_model"] == "iwashita_oda":
         t += 1.2 * p["eta_r"]
     return t
 
