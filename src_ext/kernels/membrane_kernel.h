@@ -155,7 +155,10 @@ inline double tet_volume(const double *O, const double *a, const double *b, cons
 inline int node_index(int nseg, int i, int k) { return k * nseg + ((i % nseg) + nseg) % nseg; }
 
 // Triangles of the mantle, outward-oriented (normal away from the axis for a right-handed
-// angle). The diagonal alternates with (i+k) parity so that the mesh has no preferred helix.
+// angle), one diagonal direction everywhere: every node then has 3 triangles on each side
+// (6 in all), so the lumped pressure loads of a uniformly inflated mantle are uniform (an
+// alternating diagonal gives nodes of 4 and 8 triangles, and a polygonal, non-circular
+// equilibrium under uniform pressure).
 // tri: 3 node indices per triangle, 2*nseg*nz triangles.
 inline void cylinder_triangles(int nseg, int nz, std::vector<int> &tri)
 {
@@ -165,13 +168,8 @@ inline void cylinder_triangles(int nseg, int nz, std::vector<int> &tri)
     for (int i = 0; i < nseg; ++i) {
       const int p00 = node_index(nseg, i, k), p10 = node_index(nseg, i + 1, k);
       const int p01 = node_index(nseg, i, k + 1), p11 = node_index(nseg, i + 1, k + 1);
-      if (((i + k) & 1) == 0) {
-        tri.push_back(p00); tri.push_back(p10); tri.push_back(p11);
-        tri.push_back(p00); tri.push_back(p11); tri.push_back(p01);
-      } else {
-        tri.push_back(p00); tri.push_back(p10); tri.push_back(p01);
-        tri.push_back(p10); tri.push_back(p11); tri.push_back(p01);
-      }
+      tri.push_back(p00); tri.push_back(p10); tri.push_back(p11);
+      tri.push_back(p00); tri.push_back(p11); tri.push_back(p01);
     }
 }
 
@@ -320,11 +318,12 @@ inline double local_damping(double f, double v, double alpha)
 // Thin cylinder, St. Venant-Kirchhoff CST membrane, follower pressure p from inside (p_in > 0),
 // axial stretch 1 (ends held at fixed height, free radially): equilibrium p r = t lam S_theta with
 // r = lam R gives the exact hoop stretch lam = sqrt(1 + 2 p_in R / (t D)); the small-strain limit
-// is the hoop strain p R (1 - nu^2) / (E t). Also exact for the regular polygon (chord tension
-// T = p r for any n).
-inline double hoop_stretch_plane_axial(double p_in, double R, double E, double nu, double t)
+// is the hoop strain p R (1 - nu^2) / (E t). For the regular n-gon of circumradius r (the mesh)
+// the chord tension is p times the apothem, T = p r cos(pi/n): pass n (0 = smooth cylinder).
+inline double hoop_stretch_plane_axial(double p_in, double R, double E, double nu, double t, int n = 0)
 {
-  return std::sqrt(1.0 + 2.0 * p_in * R / (t * plane_stress_modulus(E, nu)));
+  const double c = n > 0 ? std::cos(std::acos(-1.0) / n) : 1.0;
+  return std::sqrt(1.0 + 2.0 * p_in * R * c / (t * plane_stress_modulus(E, nu)));
 }
 
 // Axial force of an open cylinder (free radially, no pressure) stretched axially by lam:
@@ -338,5 +337,33 @@ inline double uniaxial_axial_force(double lam, double perimeter, double E, doubl
 // Membrane correction of the triaxial test (Henkel & Gilbert compression shell, lab practice):
 // delta sigma_1 = 4 Em tm eps1 / D
 inline double membrane_correction(double Em, double tm, double eps1, double D) { return 4.0 * Em * tm * eps1 / D; }
+
+}  // namespace membrane_kernel
+
+namespace membrane_kernel {
+
+// Intersection of the horizontal ray from (cx, cy, z) in the unit direction (dx, dy, 0) with
+// the triangle (a, b, c); returns the ray parameter s >= 0 (distance from the axis) or -1 when
+// the ray misses. Used to tell whether a particle centre lies inside the membrane.
+inline double radial_ray_hit(double cx, double cy, double z, double dx, double dy,
+                             const double *a, const double *b, const double *c)
+{
+  const double o[3] = {cx, cy, z}, d[3] = {dx, dy, 0.0};
+  double e1[3], e2[3], pv[3], tv[3], qv[3];
+  sub3(b, a, e1); sub3(c, a, e2);
+  cross3(d, e2, pv);
+  const double det = dot3(e1, pv);
+  const double scale = dot3(e1, e1) + dot3(e2, e2);
+  if (std::fabs(det) <= 1e-14 * scale) return -1.0;   // ray parallel to the plane
+  const double inv = 1.0 / det;
+  sub3(o, a, tv);
+  const double u = dot3(tv, pv) * inv;
+  if (u < 0.0 || u > 1.0) return -1.0;
+  cross3(tv, e1, qv);
+  const double v = dot3(d, qv) * inv;
+  if (v < 0.0 || u + v > 1.0) return -1.0;
+  const double s = dot3(e2, qv) * inv;
+  return s >= 0.0 ? s : -1.0;
+}
 
 }  // namespace membrane_kernel
