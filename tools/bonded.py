@@ -531,3 +531,207 @@ def count_bonds(asm, mat, gap, intra_only, workdir, np_=1):
         if ln.startswith("bonds_created"):
             return int(float(ln.split()[1]))
     raise RuntimeError(f"no bonds_created line in {res.log}")
+
+
+def envelope_slope(results):
+    """Least-squares slope and intercept of sigma1_peak vs sigma3 (Pa/Pa, Pa)."""
+    s3 = np.array([r["sigma3"] for r in results])
+    s1 = np.array([r["sigma1_peak_Pa"] for r in results])
+    if len(s3) < 2:
+        return float("nan"), float("nan")
+    k, c = np.polyfit(s3, s1, 1)
+    return float(k), float(c)
+
+
+def seed002_sweep(out_root="runs/seed002", sigma3s=(0.0, 2.5e6, 5e6), cases=None, core="5U-4",
+                  np_=1, log=print):
+    """Runs the seed-002 CI matrix: clustered (Table 1 cluster size) and unclustered, ratio 8 and
+    1, at the confining stresses; writes out_root/summary.json."""
+    out_root = Path(out_root)
+    p = rock_specimen(out_root / "packing")
+    gap = 1e-3 * 2 * float(p.r.mean())
+    row = SEED002[core]
+    mat = Material(young=row["E_b"], pb_modulus=row["E_b"])
+    cases = cases or [("clustered", row["cluster"], 8.0), ("unclustered", 1, 8.0),
+                      ("unclustered_r1", 1, 1.0)]
+    summary = {"core": core, "packing": p.meta, "box": list(p.box), "n": p.n, "gap": gap, "cases": {}}
+    for name, size, ratio in cases:
+        asm = C.cluster_packing(p, size, seed=11, gap=gap)
+        intra, inter = strengths(row["sigma_inter"], ratio)
+        res = []
+        for s3 in sigma3s:
+            if name.endswith("_r1") and s3 > 0:
+                continue
+            wd = out_root / f"{name}_s3_{s3 / 1e6:g}MPa"
+            r = run_biaxial(asm, mat, s3, intra, inter, size > 1, wd, gap, np_=np_)
+            log(f"{name} s3={s3 / 1e6:g} MPa: peak dev {r['peak_dev_Pa'] / 1e6:.3f} MPa, E {r['E_Pa'] / 1e9:.3f} GPa, "
+                f"nu {r['nu']:.3f}, band {r.get('shear_band')}, {r['wall_s']:.1f} s")
+            res.append(r)
+        k, c = envelope_slope(res)
+        summary["cases"][name] = {"cluster_size": size, "ratio": ratio, "cluster_meta": asm.meta,
+                                  "results": res, "envelope_slope": k, "envelope_intercept_Pa": c}
+    (out_root / "summary.json").write_text(json.dumps(summary, indent=1))
+    return summary
+
+
+# ----------------------------------------------------------------------------- seed 004 creep
+SEED004 = {   # Table I, section II (validation/data/rockfill_creep_parameters.csv)
+    "density": 2230.0, "contact_modulus": 4.0e9, "kratio": 0.4, "friction": 0.3,
+    "pb_lambda": 1.0, "pb_modulus": 4.0e9, "pb_kratio": 0.4,
+    "sigma": 10e6, "sigma_sd": 3e6, "tau": 10e6, "tau_sd": 3e6,
+    "beta1": 0.4, "beta2": 40.0, "beta3": 5e-11, "creep_step_s": 100.0,
+    "d_min": 6.82e-3, "d_max": 11.18e-3, "d_mean": 9.18e-3, "porosity": 0.3,
+}
+
+
+def oedometer_creep_deck(asm, sigma_v, sigma_prep=1e5, prep_steps=20000, load_steps=10000,
+                         n_increments=100, relax_steps=200, mass_scale=1e4, seed=4711,
+                         vmax=0.2) -> tuple[str, float]:
+    """Seed 004 1D compression creep: bonds inside the aggregates, isotropic servo compaction to
+    sigma_prep (4 walls), lateral + bottom walls then fixed, top platen servo to sigma_v, then
+    n_increments creep increments of creep_step_s (bond ageing, Eq 1), each followed by
+    relax_steps mechanical steps at constant sigma_v. creep.print: one line per increment."""
+    P = SEED004
+    mat = Material(young=P["contact_modulus"], poisson=0.25, friction=P["friction"], restitution=0.3,
+                   density=P["density"], pb_modulus=P["pb_modulus"], pb_kratio=P["pb_kratio"],
+                   pb_lambda=P["pb_lambda"])
+    rho = P["density"] * mass_scale
+    dt = time_step(asm, mat, rho, 0.1)
+    t = asm.thickness
+    intra = {"sigma": P["sigma"], "sigma_sd": P["sigma_sd"], "tau": P["tau"], "tau_sd": P["tau_sd"]}
+    head, pair = header(2, mat, dt, 0.4 * asm.r.min(), bonded=True)
+    deck = head + bond_block(1, mat, 2 * float(asm.r.mean()), intra, intra, False,
+                             ageing={k: P[k] for k in ("beta1", "beta2", "beta3")}) + pair
+    deck += f"set group all density {rho:.10g}\n" + _wall_lines(["xlo", "xhi", "zlo", "zhi"], 2)
+    gap = 1e-3 * 2 * float(asm.r.mean())
+    N = relax_steps
+    deck += f"""variable cdt equal {P['creep_step_s']:.10g}*v_creep_on*((step%{N})==0)
+variable creep_on equal 0
+fix pb all parallel/bond seed {seed} gap {gap:.10g} creep_dt v_cdt file cracks.txt
+variable Lx equal f_sx[{N_OUT + 5}]-f_sx[5]
+variable Lz equal f_sz[{N_OUT + 5}]-f_sz[5]
+variable Ax equal v_Lz*{t:.10g}
+variable Az equal v_Lx*{t:.10g}
+variable sp equal {sigma_prep:.10g}
+fix sx all servo/wall/stress wall xlo axis 1 0 0 target v_sp area v_Ax wall xhi axis -1 0 0 target v_sp area v_Ax vmax {vmax:.10g}
+fix sz all servo/wall/stress wall zlo axis 0 0 1 target v_sp area v_Az wall zhi axis 0 0 -1 target v_sp area v_Az vmax {vmax:.10g}
+variable ymax equal bound(all,ymax)
+thermo_style custom step ke v_Lx v_Lz f_sx[1] f_sz[1] f_pb[1] f_pb[2] f_pb[3] f_pb[6] v_ymax
+thermo 5000
+run {prep_steps}
+variable Lx0 equal ${{Lx}}
+variable Lz0 equal ${{Lz}}
+variable ztop equal f_sz[{N_OUT + 5}]
+print "prep Lx ${{Lx0}} Lz ${{Lz0}}" file prep.txt screen no
+unfix sx
+unfix sz
+variable sv equal {sigma_v:.10g}
+variable Ax2 equal {0.0}+${{Lx0}}*{t:.10g}
+fix st all servo/wall/stress wall zhi axis 0 0 -1 target v_sv area v_Ax2 vmax {vmax:.10g}
+variable z0 equal ${{ztop}}
+variable disp equal ${{z0}}-f_st[5]
+variable sig equal f_st[1]
+variable ct equal f_pb[4]
+variable nb equal f_pb[1]+f_pb[2]
+variable ni equal f_pb[3]
+thermo_style custom step ke v_disp v_sig f_pb[1] f_pb[2] f_pb[3] f_pb[4] v_ymax
+run {load_steps}
+variable zc equal f_st[5]
+variable zc0 equal ${{zc}}
+variable dcreep equal ${{zc0}}-f_st[5]
+variable nb0 equal ${{nb}}
+print "loaded disp_load ${{disp}} sigma ${{sig}} breaks ${{nb}} intact ${{ni}}" append prep.txt screen no
+variable creep_on equal 1
+fix out all print {N} "${{ct}} ${{dcreep}} ${{disp}} ${{sig}} ${{nb}} ${{ni}}" file creep.print screen no title "# creep_time_s creep_disp_m total_disp_m sigma_v_Pa breaks intact"
+run {n_increments * N}
+"""
+    return deck, dt
+
+
+def run_oedometer(asm, sigma_v, workdir, np_=1, **kw):
+    workdir = Path(workdir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    C.write_data(asm, workdir / "specimen.data", SEED004["density"], ntypes=2)
+    write_walls(workdir, asm.box, 2.0 * asm.r.max())
+    deck, dt = oedometer_creep_deck(asm, sigma_v, **kw)
+    res = run_liggghts(deck, workdir, np=np_)
+    a = read_print(workdir / "creep.print")
+    prep = (workdir / "prep.txt").read_text().split()
+    Lx0, Lz0 = float(prep[2]), float(prep[4])
+    outline = asm.meta["outline_area_m2"]
+    rec = [ln.split() for ln in (workdir / "cracks.txt").read_text().splitlines()
+           if ln.strip() and not ln.startswith("#")]
+    agg_cracked = len({asm.cluster[int(r[6]) - 1] for r in rec})
+    return {"sigma_v": sigma_v, "creep_time_s": a[:, 0].tolist(), "creep_disp_m": a[:, 1].tolist(),
+            "sigma_meas_Pa": a[:, 3].tolist(), "breaks": a[:, 4].tolist(),
+            "creep_disp_end_m": float(a[-1, 1]), "breaks_total": int(a[-1, 4]),
+            "breaks_creep": int(a[-1, 4] - a[0, 4]), "aggregates_cracked": agg_cracked,
+            "n_aggregates": asm.meta["n_aggregates"], "porosity_outline_prep": 1 - outline / (Lx0 * Lz0),
+            "Lx0_m": Lx0, "Lz0_m": Lz0, "dt": dt, "wall_s": res.wall_s}
+
+
+def seed004_sweep(out_root="runs/seed004", stresses=(4e5, 6e5, 8e5, 1.0e6, 1.14e6), seeds=(101, 202),
+                  shapes=("angular", "rounded"), side=0.06, d_sub=1.6e-3, np_=1, log=print, **kw):
+    """CI matrix of seed 004 1D compression creep: per shape and seed one specimen per stress."""
+    P = SEED004
+    out_root = Path(out_root)
+    out_root.mkdir(parents=True, exist_ok=True)
+    summary = {"side_m": side, "d_sub_m": d_sub, "runs": []}
+    for shape in shapes:
+        for sd in seeds:
+            asm = C.aggregate_specimen(shape, sd, P["d_min"], P["d_max"], P["d_mean"], d_sub, side=side,
+                                       porosity=P["porosity"])
+            for s in stresses:
+                wd = out_root / f"{shape}_seed{sd}_{s / 1e3:g}kPa"
+                r = run_oedometer(asm, s, wd, np_=np_, **kw)
+                r.update(shape=shape, seed=sd, n_particles=asm.n)
+                log(f"{shape} seed {sd} {s / 1e3:g} kPa: creep disp {r['creep_disp_end_m'] * 1e3:.4f} mm, "
+                    f"breaks {r['breaks_creep']} (total {r['breaks_total']}), "
+                    f"porosity {r['porosity_outline_prep']:.3f}, {r['wall_s']:.0f} s")
+                summary["runs"].append(r)
+                (out_root / "summary.json").write_text(json.dumps(summary, indent=1))
+    return summary
+
+
+# ----------------------------------------------------------------------------- calibration
+def calibrate002(packing, targets: dict, start: dict, workdir, sigma3=5e6, max_iter=5, tol=0.05,
+                 cluster_size=3, np_=1, log=print):
+    """Iterate micro-parameters to macro targets (any of E_Pa, nu, ucs_Pa, slope).
+
+    Algorithm (documented in validation/results/seed002.md): each iteration runs an unconfined
+    test (UCS, E) and one confined test at sigma3 (nu from the lateral servo walls, envelope
+    slope from the two peaks), then updates, in log space, the micro-parameter that controls each
+    macro-property nearly proportionally (seed 002 Figure 1 / paragraph 10):
+      E_b   <- E_b * (E_t / E)                  (bond + contact modulus, one value)
+      sigma <- sigma * (UCS_t / UCS)            (inter-cluster normal strength; shear = ratio x)
+      kratio<- kratio * (nu / nu_t)             (bond ks/kn; nu falls as ks/kn rises)
+      mu    <- mu * (slope_t - 1)/(slope - 1)   (particle friction, clipped to [0.05, 1.5])
+    Converged when every targeted property is within tol (relative). The record (every
+    iteration's micro- and macro-parameters) goes to workdir/calibration.json."""
+    workdir = Path(workdir)
+    gap = 1e-3 * 2 * float(packing.r.mean())
+    asm = C.cluster_packing(packing, cluster_size, seed=11, gap=gap)
+    p = dict(start)
+    record = []
+    for it in range(max_iter):
+        mat = Material(young=p["E_b"], pb_modulus=p["E_b"], pb_kratio=p["kratio"], friction=p["mu"])
+        intra, inter = strengths(p["sigma"], p.get("ratio", SHEAR_NORMAL_RATIO))
+        r0 = run_biaxial(asm, mat, 0.0, intra, inter, cluster_size > 1, workdir / f"it{it}_ucs", gap, np_=np_)
+        r1 = run_biaxial(asm, mat, sigma3, intra, inter, cluster_size > 1, workdir / f"it{it}_s3", gap, np_=np_)
+        macro = {"E_Pa": r0["E_Pa"], "nu": r1["nu"], "ucs_Pa": r0["sigma1_peak_Pa"],
+                 "slope": envelope_slope([r0, r1])[0]}
+        err = {k: macro[k] / targets[k] - 1 for k in targets}
+        record.append({"iteration": it, "micro": dict(p), "macro": macro, "rel_error": err})
+        log(f"calibrate it {it}: micro {p} macro {macro} err {err}")
+        (workdir / "calibration.json").write_text(json.dumps({"targets": targets, "record": record}, indent=1))
+        if all(abs(e) <= tol for e in err.values()):
+            break
+        if "E_Pa" in targets:
+            p["E_b"] *= targets["E_Pa"] / macro["E_Pa"]
+        if "ucs_Pa" in targets:
+            p["sigma"] *= targets["ucs_Pa"] / macro["ucs_Pa"]
+        if "nu" in targets and macro["nu"] > 0:
+            p["kratio"] *= macro["nu"] / targets["nu"]
+        if "slope" in targets and macro["slope"] > 1:
+            p["mu"] = float(np.clip(p["mu"] * (targets["slope"] - 1) / (macro["slope"] - 1), 0.05, 1.5))
+    return record

@@ -1,0 +1,156 @@
+"""Clusters and aggregates (tools.clusters) and the bonded biaxial test (tools.bonded), seed 002/004.
+
+* bad input: errors name the function and the keyword;
+* seeded generation: one seed -> one geometry (signature), and the clusters LIGGGHTS bonds are
+  those the generator made, on 1 and 2 ranks (intra-cluster bond count = generator's count);
+* no intra-cluster bond breaks below its strength (crack log of loaded specimens);
+* the envelope slope (sigma1_peak vs sigma3) of a clustered CI specimen exceeds the unclustered one.
+"""
+import numpy as np
+import pytest
+
+from tools import bonded as B
+from tools import clusters as C
+
+pytestmark = pytest.mark.slow
+
+S3 = 5e6        # confining stress of the second envelope point [Pa] (first: unconfined)
+
+
+# ------------------------------------------------------------------ bad input (no binary)
+def test_bad_cluster_size():
+    a = C.rsa_discs(50, 1e-3, 1.66e-3, 0.01, 0.02, seed=3)
+    with pytest.raises(C.ClusterError, match=r"cluster_packing: keyword 'size'"):
+        C.cluster_packing(a, 7, seed=1, gap=1e-6)
+
+
+def test_cluster_cannot_be_built():
+    # RSA discs do not touch: no cluster of 3 can be formed at gap 0
+    a = C.rsa_discs(50, 1e-3, 1.66e-3, 0.01, 0.02, seed=3, fill=0.1)
+    with pytest.raises(C.ClusterError, match=r"cluster_packing: no cluster of keyword 'size' = 3"):
+        C.cluster_packing(a, 3, seed=1, gap=0.0)
+
+
+def test_box_too_small():
+    with pytest.raises(C.ClusterError, match=r"rsa_discs: box .* keywords 'width'/'height'"):
+        C.rsa_discs(10, 1e-3, 2e-3, 1.5e-3, 0.02, seed=3)
+    with pytest.raises(C.ClusterError, match=r"aggregate_specimen: keyword 'side'"):
+        C.aggregate_specimen("rounded", 1, 6.82e-3, 11.18e-3, 9.18e-3, 1.6e-3, side=0.015)
+    with pytest.raises(C.ClusterError, match=r"aggregate_specimen: keyword 'd_sub'"):
+        C.aggregate_specimen("angular", 1, 6.82e-3, 11.18e-3, 9.18e-3, 4e-3, side=0.06)
+    with pytest.raises(C.ClusterError, match=r"aggregate_specimen: could not place .* keyword 'fill'"):
+        C.aggregate_specimen("angular", 1, 6.82e-3, 11.18e-3, 9.18e-3, 1.6e-3, side=0.06,
+                             fill=0.9, max_tries=2000)
+    with pytest.raises(C.ClusterError, match=r"keyword 'shape'"):
+        C.aggregate_specimen("cubic", 1, 6.82e-3, 11.18e-3, 9.18e-3, 1.6e-3, side=0.06)
+
+
+def test_overlapping_template():
+    r = [1e-3, 1e-3]
+    with pytest.raises(C.ClusterError, match=r"overlapping template discs 0 and 1 .*keyword 'centres'"):
+        C.check_template([[0, 0], [1.5e-3, 0]], r)
+    with pytest.raises(C.ClusterError, match=r"not connected"):
+        C.check_template([[0, 0], [3e-3, 0]], r)
+    C.check_template([[0, 0], [2e-3, 0]], r)          # touching: fine
+    with pytest.raises(C.ClusterError, match=r"templates\[0\]: overlapping"):
+        C.aggregate_specimen("rounded", 1, 6.82e-3, 11.18e-3, 9.18e-3, 1.6e-3, side=0.06,
+                             templates=[([[0, 0], [1e-3, 0]], [1e-3, 1e-3])])
+
+
+def test_intra_weaker_than_inter_refused():
+    intra, inter = B.strengths(10e6, 8.0, intra=50e6)      # intra 50 MPa < inter shear 80 MPa
+    with pytest.raises(C.ClusterError, match=r"strength_matrices: intra-cluster 'tau' .* allow_weak_intra"):
+        C.strength_matrices(3, intra, inter)
+    m = C.strength_matrices(3, intra, inter, allow_weak_intra=True)
+    assert m["tau"][0] == 50e6 and m["tau"][1] == 80e6
+    intra, inter = B.strengths(10e6, 8.0)
+    m = C.strength_matrices(2, intra, inter)
+    assert m["sigma"] == [650e6, 10e6, 10e6, 650e6]
+
+
+# ------------------------------------------------------------------ reproducibility (Python)
+def test_seeded_generation_reproducible():
+    a1 = C.rsa_discs(200, 1e-3, 1.66e-3, 0.0254, 0.0508, seed=5)
+    a2 = C.rsa_discs(200, 1e-3, 1.66e-3, 0.0254, 0.0508, seed=5)
+    a3 = C.rsa_discs(200, 1e-3, 1.66e-3, 0.0254, 0.0508, seed=6)
+    assert a1.signature() == a2.signature() != a3.signature()
+    for shape in ("rounded", "angular"):
+        g1 = C.aggregate_specimen(shape, 9, 6.82e-3, 11.18e-3, 9.18e-3, 1.6e-3, side=0.05)
+        g2 = C.aggregate_specimen(shape, 9, 6.82e-3, 11.18e-3, 9.18e-3, 1.6e-3, side=0.05)
+        assert g1.signature() == g2.signature()
+        intra, inter = g1.intra_pairs(1e-3 * 1.6e-3)
+        assert len(intra) > 0 and len(inter) == 0       # aggregates are bonded only inside
+        d = g1.meta["diameters_m"]
+        assert min(d) >= 6.82e-3 and max(d) <= 11.18e-3
+
+
+# ------------------------------------------------------------------ with the binary
+@pytest.fixture(scope="module")
+def packing(tmp_path_factory, liggghts_bin):
+    wd = tmp_path_factory.mktemp("packing")
+    return B.rock_specimen(wd, steps=50000)
+
+
+@pytest.fixture(scope="module")
+def biaxial_runs(packing, tmp_path_factory):
+    wd = tmp_path_factory.mktemp("biax")
+    gap = 1e-3 * 2 * float(packing.r.mean())
+    row = B.SEED002["5U-4"]
+    mat = B.Material(young=row["E_b"], pb_modulus=row["E_b"])
+    intra, inter = B.strengths(row["sigma_inter"], 8.0)
+    out = {}
+    for name, size in (("clustered", 3), ("unclustered", 1)):
+        asm = C.cluster_packing(packing, size, seed=11, gap=gap)
+        out[name] = (asm, [B.run_biaxial(asm, mat, s3, intra, inter, size > 1, wd / f"{name}_{s3:g}", gap)
+                           for s3 in (0.0, S3)], wd)
+    return out
+
+
+def test_clusters_same_on_1_and_2_ranks(packing, tmp_path):
+    gap = 1e-3 * 2 * float(packing.r.mean())
+    c = C.cluster_packing(packing, 3, seed=11, gap=gap)
+    c2 = C.cluster_packing(packing, 3, seed=11, gap=gap)
+    assert c.signature() == c2.signature()
+    intra, inter = c.intra_pairs(gap)
+    mat = B.Material()
+    counts = {np_: (B.count_bonds(c, mat, gap, True, tmp_path / f"i{np_}", np_),
+                    B.count_bonds(c, mat, gap, False, tmp_path / f"a{np_}", np_)) for np_ in (1, 2)}
+    print("generator intra/inter:", len(intra), len(inter), "LIGGGHTS (intra, all):", counts)
+    assert counts[1] == counts[2] == (len(intra), len(intra) + len(inter))
+    # colouring: no two different clusters within the gap share a type
+    same_type = c.types[inter[:, 0]] == c.types[inter[:, 1]]
+    assert not same_type.any()
+
+
+def _cracks(workdir):
+    return [[float(v) for v in ln.split()] for ln in (workdir / "cracks.txt").read_text().splitlines()
+            if ln.strip() and not ln.startswith("#")]
+
+
+def test_no_intra_cluster_break_below_strength(biaxial_runs):
+    asm, runs, wd = biaxial_runs["clustered"]
+    n_breaks = 0
+    for s3 in (0.0, S3):
+        for rec in _cracks(wd / f"clustered_{s3:g}"):
+            step, ct, x, y, z, mode, i1, i2, sig, tau, sc, tc = rec
+            n_breaks += 1
+            same = asm.cluster[int(i1) - 1] == asm.cluster[int(i2) - 1]
+            if mode == 1:
+                assert sig >= sc * (1 - 1e-9)
+            else:
+                assert tau >= tc * (1 - 1e-9)
+            if same:      # an intra-cluster bond: its strength is 650 MPa and it was reached
+                assert sc == pytest.approx(650e6) and tc == pytest.approx(650e6)
+                assert max(sig, tau) >= 650e6 * (1 - 1e-9)
+            else:
+                assert sc == pytest.approx(10.5e6)
+    assert n_breaks > 50            # the specimens did fail
+
+
+def test_clustering_steepens_envelope(biaxial_runs):
+    k = {}
+    for name in ("clustered", "unclustered"):
+        asm, runs, wd = biaxial_runs[name]
+        k[name], _ = B.envelope_slope(runs)
+        print(name, [(r["sigma3"], r["sigma1_peak_Pa"]) for r in runs], "slope", k[name])
+    assert k["clustered"] > k["unclustered"]
