@@ -1,0 +1,106 @@
+"""Seed 003 triaxial runs: specimen restart -> triaxial deck (shear or creep) -> curves.
+
+The triaxial decks (``templates/triaxial.in.j2`` with ``sand_triaxial.params.toml`` /
+``sand_triaxial_creep.params.toml``) read ``specimen.restart`` written by the
+``specimen_cylinder`` deck; :func:`prepare_specimen` renders and runs that deck once per set of
+overrides (cached by the deck hash), :func:`run_triaxial` copies the restart into a fresh run
+folder, renders the triaxial deck there and runs it.  :func:`shear_result` and
+:func:`creep_curve` read ``triaxial.print`` (columns named in the deck's ``fix print`` title)
+and use :mod:`tools.analysis.triaxial` / :mod:`tools.analysis.creep`.
+"""
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from . import RUNS
+from .deck import deck_hash, render
+from .runner import run_liggghts
+
+LOOSE_SPECIMEN_CI = {"e_target": 0.815, "n_particles": 1383, "friction_prep": 0.5}
+LOOSE_SPECIMEN_PAPER = {"e_target": 0.815, "n_particles": 8713, "friction_prep": 0.5}
+
+
+def read_summary(path) -> dict:
+    out = {}
+    for line in Path(path).read_text().splitlines():
+        parts = line.split()
+        if len(parts) >= 2:
+            try:
+                out[parts[0]] = float(parts[1])
+            except ValueError:
+                out[parts[0]] = parts[1]
+    return out
+
+
+def prepare_specimen(scale="ci", overrides=None, np_=1, run_root=None, timeout=1800) -> Path:
+    """Run the specimen_cylinder deck (if its restart is not there yet); returns the run folder."""
+    root = Path(run_root or RUNS) / "specimen_cylinder"
+    tmp = root / "_render_tx"
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    deck = render("specimen_cylinder", scale, overrides, outdir=tmp)
+    run_dir = root / f"{scale}-{deck_hash(deck)}"
+    if (run_dir / "specimen.restart").exists():
+        return run_dir
+    run_dir.mkdir(parents=True, exist_ok=True)
+    for f in tmp.iterdir():
+        shutil.copy(f, run_dir / f.name)
+    run_liggghts(run_dir / deck.name, run_dir, np=np_, timeout=timeout)
+    return run_dir
+
+
+def run_triaxial(name="sand_triaxial", scale="ci", overrides=None, specimen_dir=None,
+                 run_dir=None, np_=1, variables=None, timeout=3600):
+    """Render ``name`` into ``run_dir`` (default runs/<name>/<scale>-<hash>), copy the restart, run."""
+    specimen_dir = Path(specimen_dir or prepare_specimen(scale, np_=np_))
+    tmp = Path(run_dir or (Path(RUNS) / name / "_render"))
+    deck = render(name, scale, overrides, outdir=tmp)
+    if run_dir is None:
+        run_dir = Path(RUNS) / name / f"{scale}-{deck_hash(deck, variables)}-{specimen_dir.name}"
+        run_dir.mkdir(parents=True, exist_ok=True)
+        for f in tmp.iterdir():
+            shutil.copy(f, run_dir / f.name)
+        deck = run_dir / deck.name
+    run_dir = Path(run_dir)
+    shutil.copy(specimen_dir / "specimen.restart", run_dir / "specimen.restart")
+    res = run_liggghts(deck, run_dir, np=np_, variables=variables, timeout=timeout)
+    return run_dir, res
+
+
+def read_record(run_dir):
+    from .readers import read_print
+    return read_print(Path(run_dir) / "triaxial.print")
+
+
+def shear_result(run_dir, cs_fraction=None):
+    """TriaxialResult of the shearing branch (creep == 0) of a run."""
+    from .analysis.triaxial import analyse_triaxial, loading_branch, CS_FRACTION
+    tab = read_record(run_dir)
+    br = loading_branch(tab, "creep", 0)
+    br = br[br["eps_a"] > 0].reset_index(drop=True)
+    return analyse_triaxial(br, cs_fraction=cs_fraction or CS_FRACTION, eps_a="eps_a", eps_v="eps_v",
+                            sigma1="sig1_Pa", sigma3="sig3_Pa")
+
+
+def creep_curve(run_dir, strain="eps_q", window=9, time_factor=None):
+    """Creep stage of a creep-mode run: dict of arrays t (s, from the creep start; multiplied by
+    ``time_factor`` if given: physical time), strain (from its value at the start), rate (1/s in
+    the same time), q (Pa), eps_a, eps_v, and the summary dict."""
+    from .analysis.creep import creep_rate
+    tab = read_record(run_dir)
+    summ = read_summary(Path(run_dir) / "triaxial.summary")
+    c = tab[tab["creep"] == 1].reset_index(drop=True)
+    t = c["time_s"].to_numpy(float)
+    t = t - t[0] + (t[1] - t[0] if len(t) > 1 else 0.0)       # first sample one interval after the switch
+    f = float(time_factor) if time_factor else 1.0
+    t = t * f
+    e = c[strain].to_numpy(float)
+    e0 = tab[tab["creep"] == 0][strain].to_numpy(float)[-1]
+    e = e - e0
+    rate = creep_rate(t, e, method="smooth", window=window) if len(t) >= 3 else np.array([])
+    return {"t": t, "strain": e, "rate": rate, "q": c["q_Pa"].to_numpy(float),
+            "eps_a": c["eps_a"].to_numpy(float), "eps_v": c["eps_v"].to_numpy(float),
+            "sig3": c["sig3_Pa"].to_numpy(float), "summary": summ}
