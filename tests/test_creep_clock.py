@@ -99,7 +99,8 @@ def test_adaptive_clock_psc_failure_time(run_deck):
     assert "stage ended at a bond break" in log
 
 
-def test_fixed_step_increments(run_deck):
+@pytest.mark.parametrize("np_", [1, 2])
+def test_fixed_step_increments(run_deck, np_):
     # ageing bond well below failure within the stage (seed 004 Table I parameters)
     props = """fix p8 all property/global pbDegradation peratomtypepair 1 2
 fix p10 all property/global pbBeta1 peratomtypepair 1 0.4
@@ -108,7 +109,9 @@ fix p12 all property/global pbBeta3 peratomtypepair 1 5e-11"""
     duration, step = 10000.0, 100.0                  # seed 004: 100 s degradation step
     clock = clock_loop(f"fix cc a2 creep/clock bond pb duration {duration} seconds step {step} every 10")
     deck, F = single_bond_deck(0.5, clock, props=props)
-    res = run_deck(deck, subdir="fixed")
+    if np_ > 1:
+        deck = deck.replace("units si", "units si\nprocessors 2 1 1")
+    res = run_deck(deck, np=np_, subdir=f"fixed{np_}")
     step_, ct, dtc, nincr, ratio, done, nbrk, nmech, nbreak_pb, nb, ct_pb = thermo_rows(res, NCOLS)[-1]
     print(f"fixed step: {nincr:.0f} increments of {dtc:g} s, stage {ct:g} s, bond fix creep time {ct_pb:g} s")
     assert done == 1 and nb == 1 and nbrk == 0

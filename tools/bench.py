@@ -244,7 +244,7 @@ def _lmp_works() -> tuple[bool, str]:
     p = subprocess.run([str(_lmp_exe()), "-h"], env=lammps_env(), capture_output=True, text=True,
                        errors="replace", timeout=120)
     out = p.stdout + p.stderr
-    return p.returncode == 0 and "Large-scale Atomic/Molecular" in out, out[-2000:]
+    return p.returncode == 0 and "Large-scale Atomic/Molecular" in out, out
 
 
 def ensure_lammps(notes: list) -> Path:
@@ -274,11 +274,13 @@ def ensure_lammps(notes: list) -> Path:
         notes.append(f"LAMMPS wheel runs on {MPICH_DEB} through {link} -> {cand[0] / MPICH_SONAME}")
         ok, out = _lmp_works()
     if not ok:
-        raise RuntimeError(f"LAMMPS peer does not start:\n{out}")
+        raise RuntimeError(f"LAMMPS peer does not start:\n{out[-2000:]}")
     head = out.splitlines()
-    ver = next((ln.strip() for ln in head if "LAMMPS" in ln and "20" in ln), "")
+    ver = next((ln.strip() for ln in head if ln.startswith("Large-scale")), "")
+    ver = next((ln.strip() for ln in head[1:3] if re.search(r"\d{4}", ln)), ver)
     mpi = next((ln.strip() for ln in head if ln.startswith("MPI v")), "")
-    notes.append(f"LAMMPS peer: {LAMMPS_PIN} ({ver.strip()}; {mpi})")
+    notes.append(f"LAMMPS peer: {LAMMPS_PIN} ({ver}; {mpi}); serial run, OMP_NUM_THREADS=1, "
+                 "pair bpm/spring for contacts (bonded pairs excluded), fix nve/bpm/sphere")
     return _lmp_exe()
 
 
@@ -320,10 +322,20 @@ thermo_style custom step f_pb[3] f_pb[6]
 thermo {nsteps}
 run {nsteps}
 """
+    # the clock variant: PSC bonds that never corrode (threshold far above every stress) and a
+    # creep/clock: measures what the clock costs per step (pair gran's contact-force store)
+    clock_props = f"""fix p8 all property/global pbDegradation peratomtypepair 1 1
+fix p9 all property/global pbCorrosionThreshold peratomtypepair 1 {0.5 * STRONG}
+fix p10 all property/global pbBeta1 peratomtypepair 1 1e-9
+fix p11 all property/global pbBeta2 peratomtypepair 1 4"""
+    clock_body = "fix cc all creep/clock bond pb duration 1 hours\n" + body
+
     def liggghts(tag, bondable, rep):
         rd = d / f"liggghts_{tag}_{rep}"
-        r = run_liggghts(liggghts_block_deck("../block.liggghts.data", nsteps, bondable=bondable, body=body),
-                         rd, np=1, timeout=600)
+        clock = tag == "clock"
+        deck = liggghts_block_deck("../block.liggghts.data", nsteps, bondable=bondable,
+                                   extra_props=clock_props if clock else "", body=clock_body if clock else body)
+        r = run_liggghts(deck, rd, np=1, timeout=600)
         log = r.log.read_text(errors="replace")
         t = parse_liggghts_timing(log)
         rows = [ln.split() for ln in log.splitlines() if re.match(rf"^\s*{nsteps}\s+\d", ln)]
@@ -344,10 +356,11 @@ run {nsteps}
     except Exception as exc:  # the peer is optional for the table, never silently: reported
         lmp_error = str(exc)[:800]
     # repeats, interleaved; the minimum of each is reported (the machine is shared)
-    runs = {"bonded": [], "unbonded": [], "lammps": []}
+    runs = {"bonded": [], "unbonded": [], "clock": [], "lammps": []}
     for rep in range(BOND_COST_REPEATS):
         runs["bonded"].append(liggghts("bonded", 1, rep))
         runs["unbonded"].append(liggghts("unbonded", 0, rep))
+        runs["clock"].append(liggghts("clock", 1, rep))
         if lmp_error is None:
             try:
                 runs["lammps"].append(lammps(rep))
@@ -358,7 +371,7 @@ run {nsteps}
         return min(t[key] for t in lst)
 
     res = {tag: {"loop": best(runs[tag], "loop"), "pair": best(runs[tag], "pair"),
-                 "bonds": runs[tag][0]["bonds"]} for tag in ("bonded", "unbonded")}
+                 "bonds": runs[tag][0]["bonds"]} for tag in ("bonded", "unbonded", "clock")}
     nb = res["bonded"]["bonds"]
     bond_steps = nb * nsteps
     lig_total = res["bonded"]["loop"] / bond_steps * 1e6
@@ -372,7 +385,9 @@ run {nsteps}
            "liggghts_us_per_bond_step_total": lig_total,
            "liggghts_us_per_bond_step_pair": lig_pair,
            "liggghts_us_per_bond_step_bond_only": lig_bond_only,
-           "goal_us_per_bond_step": GOAL_US_PER_BOND_STEP}
+           "goal_us_per_bond_step": GOAL_US_PER_BOND_STEP,
+           "liggghts_loop_with_creep_clock_s": res["clock"]["loop"],
+           "creep_clock_overhead_fraction": res["clock"]["loop"] / res["bonded"]["loop"] - 1.0}
     if lmp_error is None and runs["lammps"]:
         lb = runs["lammps"][0]["bonds"]
         lmp_bond_steps = lb * nsteps
@@ -392,7 +407,9 @@ run {nsteps}
             ("steps x repeats (minimum reported)", f"{nsteps} x {BOND_COST_REPEATS}"),
             ("LIGGGHTS parallel/bond, bond only [µs/bond-step]", f"{lig_bond_only:.4f}"),
             ("LIGGGHTS pair gran incl. bond [µs/bond-step]", f"{lig_pair:.4f}"),
-            ("LIGGGHTS whole step [µs/bond-step]", f"{lig_total:.4f}")]
+            ("LIGGGHTS whole step [µs/bond-step]", f"{lig_total:.4f}"),
+            ("LIGGGHTS whole step with a creep/clock defined (contact-force store)",
+             f"{100 * out['creep_clock_overhead_fraction']:+.1f} %")]
     if "lammps_bonds" in out:
         rows += [("LAMMPS bonds", f"{out['lammps_bonds']:.0f}"),
                  ("LAMMPS bpm/rotational, Bond section [µs/bond-step]", f"{out['lammps_us_per_bond_step_bond_only']:.4f}"),
@@ -499,7 +516,9 @@ def write_results(results: dict, meta: dict, out_dir: Path = RESULTS):
     (out_dir / "bench.json").write_text(json.dumps({"meta": meta, "benchmarks": results}, indent=2, default=str) + "\n")
     md = ["# Benchmarks", "",
           f"Regenerated by `make bench` ({meta['date']}, {meta['machine']['cpu']}, "
-          f"{meta['machine']['cores']} cores; serial runs). Numbers: `bench.json`.", ""]
+          f"{meta['machine']['cores']} cores; serial runs; 1-min load average "
+          f"{meta['load_average_1min'][0]:.1f} at the start, {meta['load_average_1min'][1]:.1f} at the end: "
+          "timings are wall-clock and inflate when the machine is shared). Numbers: `bench.json`.", ""]
     for name, r in results.items():
         md += [f"## {r.get('title', name)}", ""]
         if "error" in r:
@@ -530,6 +549,7 @@ def main_bench(argv=None) -> int:
         print(f"ERROR: unknown benchmark(s) {unknown}; known: {list(BENCHMARKS)}", file=sys.stderr)
         return 2
     ctx = BenchContext(workdir=BENCH_RUNS, quick=a.quick)
+    load_start = os.getloadavg()[0]
     results, failed = {}, 0
     for name in names:
         title, fn = BENCHMARKS[name]
@@ -548,7 +568,7 @@ def main_bench(argv=None) -> int:
         if "error" in r:
             print(f"  FAILED: {r['error']}")
     meta = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "machine": _machine(), "notes": ctx.notes,
-            "quick": a.quick}
+            "quick": a.quick, "load_average_1min": [load_start, os.getloadavg()[0]]}
     write_results(results, meta, Path(a.out))
     print(f"bench: wrote {Path(a.out) / 'bench.json'} and {Path(a.out) / 'bench.md'}")
     return 1 if failed else 0
