@@ -1,0 +1,279 @@
+"""Seed 000 direct shear box: render + run (cached by deck hash) + reduce + micro-analysis.
+
+Decks: ``templates/direct_shear.in.j2`` with ``mudstone_quick_shear.params.toml`` (quick shear at
+constant velocity) and ``mudstone_shear_creep.params.toml`` (stepwise creep with a shear-stress
+servo and fix creep/clock). Every run lives in ``runs/<case>/<scale>-<deck hash>/``; a folder
+with ``done`` in it is reused (same deck text = same result: LIGGGHTS is deterministic for a
+fixed number of ranks).
+
+Outputs read here: ``shear.print`` (columns in the template header), ``specimen.summary``,
+``cracks.txt`` (crack log of fix parallel/bond), ``dump.shear`` (if dump_every > 0).
+
+Command line (``python -m tools.direct_shear ...``)::
+
+    quick  [--sigma 0.2e6 ...] [--set k=v ...]      peak tau per sigma_n, Mohr-Coulomb fit
+    creep  [--set k=v ...]                          stepwise creep, Chen's method, stage metrics
+    calibrate-quick [--iters 3]                     secant iterations of (c, mu_p) on Table 1
+    micro RUN_DIR                                   porosity/coordination, cracks, displacement
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from . import ROOT, RUNS
+from .analysis import creep as C
+from .deck import deck_hash, render
+from .runner import run_liggghts
+
+PRINT_COLUMNS = ["step", "stage", "phase", "creep_time_s", "tau_Pa", "shear_strain", "shear_disp_m",
+                 "normal_disp_m", "sigma_n_Pa", "n_tensile", "n_shear", "n_intact", "tau_target_Pa"]
+TABLE1 = ROOT / "validation" / "data" / "mudstone_quick_shear.csv"
+STAGES = ROOT / "validation" / "data" / "mudstone_creep_stages.csv"
+
+
+# ------------------------------------------------------------------ running
+def run_case(name: str, scale: str = "ci", overrides: dict | None = None, np_: int = 1,
+             run_root: Path | None = None, timeout: float = 3600, quiet: bool = False) -> Path:
+    """Render templates/<name> with overrides and run it; returns the run folder (cached)."""
+    root = Path(run_root or RUNS) / name
+    tmp = root / "_render"
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    deck = render(name, scale, {k: v for k, v in (overrides or {}).items()}, outdir=tmp)
+    h = deck_hash(deck, {"np": np_})
+    run_dir = root / f"{scale}-{h}"
+    if (run_dir / "done").exists():
+        return run_dir
+    if run_dir.exists():
+        shutil.rmtree(run_dir)
+    shutil.copytree(tmp, run_dir)
+    if not quiet:
+        print(f"direct_shear: running {run_dir} ...", flush=True)
+    res = run_liggghts(run_dir / deck.name, run_dir, np=np_, timeout=timeout)
+    (run_dir / "done").write_text(f"{res.wall_s:.1f}\n")
+    if not quiet:
+        print(f"direct_shear: {run_dir.name} finished in {res.wall_s:.1f} s", flush=True)
+    return run_dir
+
+
+def read_shear_print(run_dir) -> dict:
+    d = np.loadtxt(Path(run_dir) / "shear.print", ndmin=2)
+    return {c: d[:, i] for i, c in enumerate(PRINT_COLUMNS)}
+
+
+def read_summary(run_dir) -> dict:
+    out = {}
+    p = Path(run_dir) / "specimen.summary"
+    if p.exists():
+        for ln in p.read_text().splitlines():
+            k, _, v = ln.partition(" ")
+            try:
+                out[k] = float(v)
+            except ValueError:
+                out[k] = v
+    return out
+
+
+def read_cracks(run_dir) -> np.ndarray:
+    """Crack log rows: step creep_time x y z mode id1 id2 sigma_max tau_max sigma_c tau_c."""
+    p = Path(run_dir) / "cracks.txt"
+    if not p.exists():
+        return np.zeros((0, 12))
+    return np.loadtxt(p, comments="#", ndmin=2).reshape(-1, 12)
+
+
+# ------------------------------------------------------------------ quick shear
+def quick_record(run_dir) -> dict:
+    pr = read_shear_print(run_dir)
+    sel = pr["phase"] == 1
+    return {"strain": pr["shear_strain"][sel], "stress": pr["tau_Pa"][sel],
+            "normal_disp": pr["normal_disp_m"][sel], "sigma_n": pr["sigma_n_Pa"][sel],
+            "n_tensile": pr["n_tensile"][sel], "n_shear": pr["n_shear"][sel],
+            "step": pr["step"][sel]}
+
+
+def quick_series(sigmas, overrides=None, scale="ci", np_=1, run_root=None):
+    """Quick shear at each normal stress; returns list of (sigma_n, tau_peak, run_dir)."""
+    out = []
+    for s in sigmas:
+        ov = dict(overrides or {})
+        ov["sigma_n"] = float(s)
+        rd = run_case("mudstone_quick_shear", scale, ov, np_, run_root)
+        rec = quick_record(rd)
+        out.append((float(s), float(np.max(rec["stress"])), rd))
+    return out
+
+
+def table1():
+    import pandas as pd
+    t = pd.read_csv(TABLE1)
+    return t["sigma_n_MPa"].to_numpy() * 1e6, t["tau_peak_MPa"].to_numpy() * 1e6
+
+
+def calibrate_quick(c0=3.33e4, mu0=0.5, iters=3, scale="ci", np_=1, run_root=None,
+                    sigmas=None, log_path=None):
+    """Two-parameter secant (Broyden) iterations of (c, mu_p) on Table 1's fit.
+
+    Targets: the cohesion c_m and slope tan(phi)_m of the least-squares line through Table 1.
+    Residual r = (c_fit - c_m, tanphi_fit - tanphi_m). Step 0 evaluates (c0, mu0); step 1 a
+    finite-difference Jacobian from two perturbed points (c x 1.5, mu + 0.15); then Newton steps
+    with Broyden updates of the Jacobian. c is iterated in log space. Every evaluation (the five
+    quick shears) is recorded in the convergence log.
+    """
+    sig_m, tau_m = table1()
+    fit_m = C.mohr_coulomb_fit(sig_m, tau_m)
+    target = np.array([fit_m.c, fit_m.tan_phi])
+    sigmas = sig_m if sigmas is None else np.asarray(sigmas)
+    log = []
+
+    def evaluate(x):
+        c, mu = math.exp(x[0]), x[1]
+        ser = quick_series(sigmas, {"c": c, "mu_p": mu}, scale, np_, run_root)
+        s = np.array([a for a, _, _ in ser])
+        t = np.array([b for _, b, _ in ser])
+        f = C.mohr_coulomb_fit(s, t)
+        r = np.array([f.c - target[0], f.tan_phi - target[1]])
+        rms = float(np.sqrt(np.mean((np.interp(sig_m, s, t) - tau_m) ** 2))) if len(s) > 1 else float("nan")
+        entry = {"c": c, "mu_p": mu, "sigma_n": s.tolist(), "tau_peak": t.tolist(),
+                 "fit_c": f.c, "fit_tan_phi": f.tan_phi, "fit_phi_deg": f.phi_deg, "r2": f.r2,
+                 "residual": r.tolist(), "rms_tau_vs_table1": rms,
+                 "runs": [str(Path(d).relative_to(ROOT)) if Path(d).is_relative_to(ROOT) else str(d)
+                          for _, _, d in ser]}
+        log.append(entry)
+        print(f"calibrate-quick: c={c:.4g} mu={mu:.4g} -> c_fit={f.c:.4g} tanphi={f.tan_phi:.4g} "
+              f"rms={rms:.4g}", flush=True)
+        if log_path:
+            Path(log_path).write_text(json.dumps({"target": {"c": target[0], "tan_phi": target[1]},
+                                                  "evaluations": log}, indent=1))
+        return r
+
+    x = np.array([math.log(c0), mu0])
+    r = evaluate(x)
+    J = np.zeros((2, 2))
+    for j, h in enumerate((math.log(1.5), 0.15)):
+        xp = x.copy()
+        xp[j] += h
+        J[:, j] = (evaluate(xp) - r) / h
+    for _ in range(iters):
+        try:
+            dx = -np.linalg.solve(J, r)
+        except np.linalg.LinAlgError:
+            break
+        dx[0] = np.clip(dx[0], -1.0, 1.0)          # at most a factor e in c per step
+        dx[1] = np.clip(dx[1], -0.3, 0.3)
+        xn = x + dx
+        xn[1] = max(xn[1], 0.05)
+        rn = evaluate(xn)
+        dxa = xn - x
+        J = J + np.outer(rn - r - J @ dxa, dxa) / float(dxa @ dxa)
+        x, r = xn, rn
+        if abs(r[0]) < 0.02 * target[0] and abs(r[1]) < 0.02 * target[1]:
+            break
+    best = min(log, key=lambda e: (e["residual"][0] / target[0]) ** 2 + (e["residual"][1] / target[1]) ** 2)
+    return best, log
+
+
+# ------------------------------------------------------------------ creep
+def creep_records(run_dir, history: str = "hold"):
+    """Stepwise creep -> single-level records (Chen's superposition) and per-stage metrics.
+
+    Time axis: creep time (fix parallel/bond f_pb[4]); the loading phase of each stage (creep
+    clock stopped) collapses to its last sample = the instantaneous response. A stage that fails
+    (shear strain above strain_fail) gives t_failure = its creep time since the stage start.
+    """
+    pr = read_shear_print(run_dir)
+    stage, phase = pr["stage"].astype(int), pr["phase"].astype(int)
+    t, eps = pr["creep_time_s"], pr["shear_strain"]
+    keep = np.zeros(len(t), bool)
+    starts, levels, failed = [], [], {}
+    summ = read_summary(run_dir)
+    for k in sorted(set(stage[stage > 0])):
+        load = np.nonzero((stage == k) & (phase == 1))[0]
+        cr = np.nonzero((stage == k) & (phase == 2))[0]
+        if len(load) == 0:
+            continue
+        keep[load[-1]] = True
+        keep[cr] = True
+        starts.append(float(t[load[-1]]))
+        levels.append(float(pr["tau_target_Pa"][load[-1]]))
+    tt, ee = t[keep], eps[keep]
+    # creep time is frozen while loading: make the stage-start sample unique
+    order = np.argsort(tt, kind="stable")
+    tt, ee = tt[order], ee[order]
+    n_ok = [k for k, s in enumerate(starts) if ((tt >= s) & (tt < (starts[k + 1] if k + 1 < len(starts) else np.inf))).sum() >= 3]
+    starts_ok = [starts[k] for k in n_ok]
+    curves = C.chen_superposition(tt, ee, starts_ok, history=history) if starts_ok else []
+    out = []
+    fail_flag = bool(summ.get("failed", 0))
+    for j, (k, (tau_loc, e_k)) in enumerate(zip(n_ok, curves)):
+        last = (j == len(curves) - 1)
+        t_fail = float(tau_loc[-1]) if (last and fail_flag) else math.inf
+        m = C.stage_metrics(tau_loc, e_k)
+        out.append({"tau": levels[k], "t": tau_loc, "strain": e_k, "t_failure": t_fail,
+                    "metrics": m.as_dict(), "stage_start_s": starts[k]})
+    # stages never reached (failure earlier) or too short
+    for k in range(len(levels)):
+        if k not in n_ok:
+            out.append({"tau": levels[k], "t": np.array([0.0, 1.0, 2.0]), "strain": np.zeros(3),
+                        "t_failure": 0.0, "metrics": None, "stage_start_s": starts[k]})
+    return out, {"t": tt, "strain": ee, "stage_starts": starts, "levels": levels,
+                 "failed": fail_flag, "summary": summ}
+
+
+# ------------------------------------------------------------------ CLI
+def _kv(items):
+    out = {}
+    for it in items or []:
+        k, _, v = it.partition("=")
+        out[k] = v
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m tools.direct_shear")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    q = sub.add_parser("quick")
+    q.add_argument("--sigma", type=float, action="append")
+    q.add_argument("--set", action="append", default=[])
+    q.add_argument("--scale", default="ci")
+    cr = sub.add_parser("creep")
+    cr.add_argument("--set", action="append", default=[])
+    cr.add_argument("--scale", default="ci")
+    cq = sub.add_parser("calibrate-quick")
+    cq.add_argument("--iters", type=int, default=3)
+    cq.add_argument("--c0", type=float, default=3.33e4)
+    cq.add_argument("--mu0", type=float, default=0.5)
+    cq.add_argument("--sigma", type=float, action="append", help="normal stresses (default Table 1)")
+    cq.add_argument("--log", default=str(ROOT / "validation" / "results" / "seed000_quick_calibration.json"))
+    mi = sub.add_parser("micro")
+    mi.add_argument("run_dir")
+    a = ap.parse_args(argv)
+    if a.cmd == "quick":
+        sig = a.sigma or list(table1()[0])
+        ser = quick_series(sig, _kv(a.set), a.scale)
+        for s, t, d in ser:
+            print(f"sigma_n {s/1e6:.3f} MPa  tau_peak {t/1e6:.4f} MPa  {d}")
+        if len(ser) > 1:
+            f = C.mohr_coulomb_fit([s for s, _, _ in ser], [t for _, t, _ in ser])
+            print(f"fit: tau = {f.tan_phi:.4f} sigma + {f.c/1e6:.4f} MPa (phi {f.phi_deg:.2f} deg, R2 {f.r2:.4f})")
+    elif a.cmd == "creep":
+        rd = run_case("mudstone_shear_creep", a.scale, _kv(a.set))
+        recs, raw = creep_records(rd)
+        for r in recs:
+            print(r["tau"], r["metrics"], r["t_failure"])
+    elif a.cmd == "calibrate-quick":
+        best, log = calibrate_quick(a.c0, a.mu0, a.iters, log_path=a.log, sigmas=a.sigma)
+        print(json.dumps(best, indent=1))
+    elif a.cmd == "micro":
+        from .direct_shear_micro import analyse_micro
+        print(json.dumps(analyse_micro(Path(a.run_dir)), indent=1))
+
+
+if __name__ == "__main__":
+    main()
