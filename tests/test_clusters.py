@@ -32,15 +32,15 @@ def test_cluster_cannot_be_built():
 
 
 def test_box_too_small():
-    with pytest.raises(C.ClusterError, match=r"rsa_discs: box .* keywords 'width'/'height'"):
+    with pytest.raises(C.ClusterError, match=r"rsa_discs: box .* \(keywords 'width'/'height'\)"):
         C.rsa_discs(10, 1e-3, 2e-3, 1.5e-3, 0.02, seed=3)
     with pytest.raises(C.ClusterError, match=r"aggregate_specimen: keyword 'side'"):
         C.aggregate_specimen("rounded", 1, 6.82e-3, 11.18e-3, 9.18e-3, 1.6e-3, side=0.015)
     with pytest.raises(C.ClusterError, match=r"aggregate_specimen: keyword 'd_sub'"):
         C.aggregate_specimen("angular", 1, 6.82e-3, 11.18e-3, 9.18e-3, 4e-3, side=0.06)
     with pytest.raises(C.ClusterError, match=r"aggregate_specimen: could not place .* keyword 'fill'"):
-        C.aggregate_specimen("angular", 1, 6.82e-3, 11.18e-3, 9.18e-3, 1.6e-3, side=0.06,
-                             fill=0.9, max_tries=2000)
+        C.aggregate_specimen("angular", 1, 6.82e-3, 11.18e-3, 9.18e-3, 1.6e-3, n_aggregates=60,
+                             porosity=0.02, fill=0.98, max_tries=2000)
     with pytest.raises(C.ClusterError, match=r"keyword 'shape'"):
         C.aggregate_specimen("cubic", 1, 6.82e-3, 11.18e-3, 9.18e-3, 1.6e-3, side=0.06)
 

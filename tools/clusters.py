@@ -205,7 +205,7 @@ def cluster_packing(asm: Assembly, size: int, seed: int, gap: float) -> Assembly
             members.append(j)
         nc += 1
     sizes = np.bincount(np.bincount(cl), minlength=size + 1)[1:]
-    if size > 1 and len(pairs) and sizes[-1] == 0:
+    if size > 1 and sizes[-1] == 0:
         raise ClusterError(f"{where}: no cluster of keyword 'size' = {size} could be built "
                            f"(no touching neighbours within gap {gap} m)")
     out = Assembly(asm.x.copy(), asm.z.copy(), asm.r.copy(), cl, np.ones(n, dtype=int), asm.box,
