@@ -52,7 +52,7 @@ def test_shear_deck_runs_all_atoms_kept(shear_run):
 
 def test_lateral_stress_within_2_percent_during_shearing(shear_run):
     tab = read_record(shear_run)
-    sh = tab[(tab["creep"] == 0) & (tab["eps_a"] > 1e-4)]
+    sh = tab[tab["creep"] == 0]                          # shearing only (hold: -1)
     err = np.abs(sh["sig3_Pa"] / SIGMA3 - 1.0)
     assert len(sh) > 20
     assert err.max() < 0.02, f"lateral stress off by {100*err.max():.2f} % (mean {100*err.mean():.2f} %)"
