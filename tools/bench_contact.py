@@ -52,9 +52,9 @@ newton off
 communicate single vel yes
 region box block 0 {L} 0 {L} 0 {L} units box
 create_box 1 box
-lattice sc {A}
+lattice sc {A} origin 0.5 0.5 0.5
 create_atoms 1 region box
-variable dd atom {A}*(1.0+0.01*random(0,1,4711))
+variable dd atom {A}*(1.0+0.01*random(0,1,15485867))
 set group all diameter v_dd
 set group all density {RHO}
 neighbor {0.2 * A} bin
