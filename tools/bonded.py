@@ -623,12 +623,13 @@ variable Lx0 equal ${{Lx}}
 variable Lz0 equal ${{Lz}}
 variable ztop equal f_sz[{N_OUT + 5}]
 print "prep Lx ${{Lx0}} Lz ${{Lz0}}" file prep.txt screen no
+variable z0 equal ${{ztop}}
+thermo_style custom step ke
 unfix sx
 unfix sz
 variable sv equal {sigma_v:.10g}
 variable Ax2 equal {0.0}+${{Lx0}}*{t:.10g}
 fix st all servo/wall/stress wall zhi axis 0 0 -1 target v_sv area v_Ax2 vmax {vmax:.10g}
-variable z0 equal ${{ztop}}
 variable disp equal ${{z0}}-f_st[5]
 variable sig equal f_st[1]
 variable ct equal f_pb[4]
