@@ -78,8 +78,8 @@ FixMembraneFlexible::FixMembraneFlexible(LAMMPS *lmp, int narg, char **arg) :
   Fix(lmp, narg, arg),
   E_(DEFAULT_YOUNG), nu_(DEFAULT_POISSON), t_(DEFAULT_THICKNESS), rho_(DEFAULT_DENSITY),
   R0_(-1.0), cx_(0.0), cy_(0.0), nseg_(DEFAULT_NSEG), nz_(0), nseg_given_(false), nz_given_(false),
-  kn_(-1.0), zeta_(DEFAULT_CONTACT_DAMPING_RATIO), alpha_(DEFAULT_LOCAL_DAMPING),
-  ends_(ENDS_FIXED), have_platens_(false), zlo_cmd_(0.0), zhi_cmd_(0.0),
+  kn_(-1.0), kn_from_radius_(false), zeta_(DEFAULT_CONTACT_DAMPING_RATIO), alpha_(DEFAULT_LOCAL_DAMPING),
+  ends_(ENDS_FIXED), wrinkling_(true), have_platens_(false), zlo_cmd_(0.0), zhi_cmd_(0.0),
   have_zlo_(false), have_zhi_(false), p_const_(0.0), p_ivar_(-1), have_pressure_(false),
   vtk_every_(0), nn_(0), ntri_(0), V0_(0.0), V0_set_(false), restarted_(false),
   checked_closed_(false), nbt_(1), nbz_(1), bz_lo_(0.0), bz_h_(1.0), stamp_now_(0), r_inner_(0.0)
@@ -130,6 +130,13 @@ FixMembraneFlexible::FixMembraneFlexible(LAMMPS *lmp, int narg, char **arg) :
       have_pressure_ = true;
       iarg += 2;
     }
+    else if (strcmp(kw, "wrinkling") == 0) {
+      if (iarg + 2 > narg) die(kw, "expecting 'yes' or 'no'");
+      if (strcmp(arg[iarg + 1], "yes") == 0) wrinkling_ = true;
+      else if (strcmp(arg[iarg + 1], "no") == 0) wrinkling_ = false;
+      else die(kw, std::string("expecting 'yes' or 'no', got '") + arg[iarg + 1] + "'");
+      iarg += 2;
+    }
     else if (strcmp(kw, "vtk") == 0) {
       if (iarg + 3 > narg) die(kw, "expecting 'vtk N prefix'");
       vtk_every_ = force->inumeric(FLERR, arg[iarg + 1]);
@@ -158,7 +165,7 @@ FixMembraneFlexible::FixMembraneFlexible(LAMMPS *lmp, int narg, char **arg) :
     die("platens", "give either 'platens' or 'zlo'/'zhi', not both (the ends follow the platens)");
   if (!have_platens_ && !(have_zlo_ && have_zhi_))
     die("platens", "the membrane ends need 'platens <bottom> <top>' or both 'zlo' and 'zhi'");
-  if (kn_ < 0.0) kn_ = E_ * t_;   // through-thickness stiffness of a t x t patch: E t^2 / t
+  kn_from_radius_ = kn_ < 0.0;   // default: kn = E r^2 / t per contact (see contacts())
 
   // ---- end heights
   double zlo = zlo_cmd_, zhi = zhi_cmd_;
@@ -342,7 +349,15 @@ void FixMembraneFlexible::check_stability()
   }
   for (int n = 0; n < nn_; ++n) mmin = std::min(mmin, m_[n]);
   const double dt_elem = hmin / mk::sheet_wave_speed(E_, nu_, rho_);
-  const double dt_cont = 2.0 * std::sqrt(mmin / kn_);
+  double kn = kn_;
+  if (kn_from_radius_) {
+    double rmax = 0.0, rall = 0.0;
+    for (int i = 0; i < atom->nlocal; ++i)
+      if (atom->mask[i] & groupbit) rmax = std::max(rmax, atom->radius[i]);
+    MPI_Allreduce(&rmax, &rall, 1, MPI_DOUBLE, MPI_MAX, world);
+    kn = mk::contact_stiffness_default(E_, t_, rall);
+  }
+  const double dt_cont = kn > 0.0 ? 2.0 * std::sqrt(mmin / kn) : 1e300;
   const double dt_crit = std::min(dt_elem, dt_cont);
   if (update->dt > STABILITY_SAFETY * dt_crit && comm->me == 0) {
     std::ostringstream s;
@@ -500,11 +515,10 @@ void FixMembraneFlexible::contacts(long &nout_all)
   for (int i = 0; i < 3 * nn_ + 3; ++i) fc_[i] = 0.0;
   double ncont = 0.0, fsum = 0.0, nout = 0.0, ovmax = 0.0;
 
-  double zb = 1e300, zt = -1e300, rmax_node = 0.0;
+  double zb = 1e300, zt = -1e300;
   for (int n = 0; n < nn_; ++n) {
     zb = std::min(zb, x_[3*n+2]);
     zt = std::max(zt, x_[3*n+2]);
-    rmax_node = std::max(rmax_node, node_r_[n]);
   }
 
   mk::Contact cts[MAX_CONTACTS_PER_PARTICLE];
@@ -527,8 +541,8 @@ void FixMembraneFlexible::contacts(long &nout_all)
     jz1 = std::max(0, std::min(nbz_ - 1, jz1));
     if (++stamp_now_ == 0x7fffffff) { stamp_now_ = 1; std::fill(stamp_.begin(), stamp_.end(), 0); }
     int nc = 0;
-    bool any_face = false, hit = false;
-    double s_hit = 1e300;
+    bool any_face = false;
+    int crossings = 0;     // mantle crossings of the radial ray beyond the centre
     const double ux = rxy > 0.0 ? dx / rxy : 1.0, uy = rxy > 0.0 ? dy / rxy : 0.0;
     for (int ib = ib0; ib <= ib1; ++ib)
       for (int jz = jz0; jz <= jz1; ++jz) {
@@ -539,14 +553,16 @@ void FixMembraneFlexible::contacts(long &nout_all)
           stamp_[t] = stamp_now_;
           const double *a = &x_[3 * tri_[3*t]], *bb = &x_[3 * tri_[3*t+1]], *c = &x_[3 * tri_[3*t+2]];
           const double s = mk::radial_ray_hit(cx_, cy_, z, ux, uy, a, bb, c);
-          if (s >= 0.0) { hit = true; s_hit = std::min(s_hit, s); }
+          if (s > rxy) ++crossings;
           if (nc < MAX_CONTACTS_PER_PARTICLE && mk::sphere_triangle(x[i], r, a, bb, c, cts[nc])) {
             if (cts[nc].region == mk::FACE) any_face = true;
             tri_of[nc++] = t;
           }
         }
       }
-    const bool outside = hit ? rxy > s_hit : rxy > rmax_node;
+    // inside a closed surface <=> a ray from the point crosses it an odd number of times (the
+    // horizontal radial ray never meets the flat platen discs); robust to folds of the mantle
+    const bool outside = (crossings % 2) == 0;
     if (outside) nout += 1.0;
     if (nc == 0) continue;
     // a face contact of any triangle makes edge/vertex contacts redundant (the same point seen
@@ -567,7 +583,8 @@ void FixMembraneFlexible::contacts(long &nout_all)
       const double meff = mp * mcp / (mp + mcp);
       const double vn_in = -((v[i][0] - vcp[0]) * cts[k].n[0] + (v[i][1] - vcp[1]) * cts[k].n[1] +
                              (v[i][2] - vcp[2]) * cts[k].n[2]);
-      const double fn = mk::normal_force(kn_, zeta_, meff, cts[k].overlap, vn_in);
+      const double kn = kn_from_radius_ ? mk::contact_stiffness_default(E_, t_, r) : kn_;
+      const double fn = mk::normal_force(kn, zeta_, meff, cts[k].overlap, vn_in);
       if (fn <= 0.0) continue;
       for (int j = 0; j < 3; ++j) {
         f[i][j] += fn * cts[k].n[j];
@@ -618,7 +635,7 @@ void FixMembraneFlexible::membrane_forces()
     ref.area0 = ref_area0_[t];
     for (int a = 0; a < 3; ++a) { ref.dN[a][0] = ref_dN_[6*t+2*a]; ref.dN[a][1] = ref_dN_[6*t+2*a+1]; }
     mk::CstState st;
-    mk::cst_forces(xt, ref, E_, nu_, t_, fe, &st);
+    mk::cst_forces(xt, ref, E_, nu_, t_, fe, &st, wrinkling_);
     energy += st.energy;
     area += mk::pressure_forces(xt, p, fpt);
     for (int a = 0; a < 3; ++a)

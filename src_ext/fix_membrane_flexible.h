@@ -62,7 +62,9 @@ class FixMembraneFlexible : public Fix {
   int nseg_, nz_;
   bool nseg_given_, nz_given_;
   double kn_, zeta_, alpha_;
+  bool kn_from_radius_;
   int ends_;
+  bool wrinkling_;
   std::string platen_id_[2];     // bottom, top fix mesh/surface IDs ("" = none)
   bool have_platens_;
   double zlo_cmd_, zhi_cmd_;     // explicit end heights when there are no platens

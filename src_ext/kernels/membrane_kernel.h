@@ -83,9 +83,37 @@ struct CstState {
   double energy;     // stored elastic energy A0 t Eg:S / 2
 };
 
+// Wrinkling (tension field, mixed stress-strain criterion): a membrane without bending stiffness
+// cannot carry compression (it wrinkles). With the principal stresses s1 >= s2 of S and the
+// principal Green strains e1 >= e2 (direction m1) of Eg:
+//   taut      s2 >= 0 : S unchanged
+//   slack     e1 <= 0 : S = 0
+//   wrinkled  otherwise: uniaxial tension S = E e1 m1 m1 (the wrinkles take the lateral
+//             contraction freely; continuous with plane stress at s2 = 0, where e2 = -nu e1).
+// Without it a compressed CST mesh has a negative geometric stiffness at the element scale and
+// folds (zig-zag) without bound under large axial shortening.
+inline void wrinkle_stress(double E, double E11, double E22, double E12,
+                           double &S11, double &S22, double &S12)
+{
+  const double ms = 0.5 * (S11 + S22), ds = 0.5 * (S11 - S22);
+  const double s2 = ms - std::sqrt(ds * ds + S12 * S12);
+  if (s2 >= 0.0) return;                               // taut
+  const double me = 0.5 * (E11 + E22), de = 0.5 * (E11 - E22);
+  const double re = std::sqrt(de * de + E12 * E12);
+  const double e1 = me + re;
+  if (e1 <= 0.0) { S11 = S22 = S12 = 0.0; return; }    // slack
+  double nx, ny;                                       // principal strain direction m1
+  if (de >= 0.0) { nx = e1 - E22; ny = E12; } else { nx = E12; ny = e1 - E11; }
+  const double ln = std::sqrt(nx * nx + ny * ny);
+  if (!(ln > 0.0)) { nx = 1.0; ny = 0.0; } else { nx /= ln; ny /= ln; }
+  const double s = E * e1;
+  S11 = s * nx * nx; S22 = s * ny * ny; S12 = s * nx * ny;
+}
+
 // Elastic nodal forces f[a][3] (added to f) of one CST element at current positions x[a][3].
+// wrinkling: tension-field stress (see wrinkle_stress).
 inline void cst_forces(const double x[3][3], const CstRef &ref, double E, double nu, double t,
-                       double f[3][3], CstState *state = 0)
+                       double f[3][3], CstState *state = 0, bool wrinkling = false)
 {
   // F (3x2): column j = sum_a x_a dN_a[j]
   double F[3][2] = {{0., 0.}, {0., 0.}, {0., 0.}};
@@ -99,9 +127,10 @@ inline void cst_forces(const double x[3][3], const CstRef &ref, double E, double
   const double C12 = F[0][0]*F[0][1] + F[1][0]*F[1][1] + F[2][0]*F[2][1];
   const double E11 = 0.5 * (C11 - 1.0), E22 = 0.5 * (C22 - 1.0), E12 = 0.5 * C12;
   const double D = plane_stress_modulus(E, nu);
-  const double S11 = D * (E11 + nu * E22);
-  const double S22 = D * (E22 + nu * E11);
-  const double S12 = D * (1.0 - nu) * E12;
+  double S11 = D * (E11 + nu * E22);
+  double S22 = D * (E22 + nu * E11);
+  double S12 = D * (1.0 - nu) * E12;
+  if (wrinkling) wrinkle_stress(E, E11, E22, E12, S11, S22, S12);
   // P = F S (3x2); f_a = -A0 t P dN_a
   const double vol = ref.area0 * t;
   for (int i = 0; i < 3; ++i) {
@@ -296,6 +325,12 @@ inline bool sphere_triangle(const double *p, double r, const double *a, const do
   for (int i = 0; i < 3; ++i) ct.n[i] = -nout[i];
   return true;
 }
+
+// Default particle-membrane contact stiffness: through-thickness compression of a membrane patch
+// of the particle's size, kn = E (pi r^2 / pi) / t = E r^2 / t (a softer membrane or a thicker one
+// gives more membrane penetration; kn scales with the particle so that the overlap relative to r
+// under a given confining stress does not depend on the particle size).
+inline double contact_stiffness_default(double E, double t, double r) { return E * r * r / t; }
 
 // Linear spring-dashpot normal force magnitude (>= 0, no tension) for overlap delta and the
 // normal approach speed vn_in (>0 approaching): F = kn delta + cn vn_in, cn = 2 zeta sqrt(kn m)

@@ -120,6 +120,28 @@ int main()
     CHECK_REL(f[1][0], -0.5 * TM * lam * EM * E11, 1e-10);
   }
 
+  // wrinkling (tension field): taut unchanged, slack zero, wrinkled uniaxial E e1
+  {
+    double S11 = 2.0, S22 = 1.0, S12 = 0.3;
+    wrinkle_stress(EM, 1e-3, 5e-4, 1e-4, S11, S22, S12);
+    CHECK(S11 == 2.0 && S22 == 1.0 && S12 == 0.3);
+    S11 = -1.0; S22 = -2.0; S12 = 0.0;
+    wrinkle_stress(EM, -1e-3, -2e-3, 0.0, S11, S22, S12);
+    CHECK(S11 == 0.0 && S22 == 0.0 && S12 == 0.0);
+    // uniaxial strain e1 = 1e-3 along x, lateral e2 = -2e-3 (more than -nu e1): S = E e1 along x
+    const double D = plane_stress_modulus(EM, NUM);
+    S11 = D * (1e-3 + NUM * -2e-3); S22 = D * (-2e-3 + NUM * 1e-3); S12 = 0.0;
+    wrinkle_stress(EM, 1e-3, -2e-3, 0.0, S11, S22, S12);
+    CHECK_REL(S11, EM * 1e-3, 1e-12);
+    CHECK_ABS(S22, 0.0, 1e-9);
+    CHECK_ABS(S12, 0.0, 1e-9);
+    // continuity at the uniaxial-stress state e2 = -nu e1: plane stress gives the same S11
+    const double e1 = 1e-3, e2 = -NUM * 1e-3;
+    double A11 = D * (e1 + NUM * e2), A22 = D * (e2 + NUM * e1) - 1e-9, A12 = 0.0;
+    wrinkle_stress(EM, e1, e2 - 1e-12, 0.0, A11, A22, A12);
+    CHECK_REL(A11, EM * e1, 1e-6);
+  }
+
   // ---------------------------------------------------------------- follower pressure balance
   const int nseg = 48, nz = 32;
   const double R = 0.15, zlo = -0.3, zhi = 0.3, H = zhi - zlo;     // seed 001: 300 x 600 mm
