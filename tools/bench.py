@@ -499,6 +499,82 @@ print "CREEP_DONE ${{done}}"
     return out
 
 
+# ================================================================ membrane (fix membrane/flexible)
+# Section owned by the membrane work (issue 7): cost of the flexible membrane relative to the
+# specimen's particle contact cost, at the paper's membrane resolution (seed 001: 300 x 600 mm
+# specimen; 48 segments per ring and square elements, 48 x 31 elements, 2,976 triangles).
+MEMBRANE_D, MEMBRANE_H = 0.30, 0.60          # seed 001 specimen [m]
+MEMBRANE_NSEG = 48                           # fix default (chord sag 0.2 % of R)
+MEMBRANE_STEPS = 400
+
+
+def _membrane_specimen_deck(d_particle, with_membrane, steps):
+    R, hz = 0.5 * MEMBRANE_D, 0.5 * MEMBRANE_H
+    a = d_particle                             # simple-cubic lattice of touching spheres
+    mem = (f"fix mem all membrane/flexible radius {R} nseg {MEMBRANE_NSEG} platens zlo zhi "
+           f"pressure 3.0e5 density 1.0e4\n") if with_membrane else ""
+    return f"""atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+hard_particles yes
+region domain block -{1.5*R} {1.5*R} -{1.5*R} {1.5*R} -{hz+a} {hz+a} units box
+create_box 2 domain
+neighbor {0.1*a} bin
+neigh_modify delay 0
+fix m1 all property/global youngsModulus peratomtype 5e8 5e8
+fix m2 all property/global poissonsRatio peratomtype 0.25 0.25
+fix m3 all property/global coefficientRestitution peratomtypepair 2 0.3 0.3 0.3 0.3
+fix m4 all property/global coefficientFriction peratomtypepair 2 0.5 0.0 0.0 0.0
+pair_style gran model hertz tangential history
+pair_coeff * *
+lattice sc {a}
+region cyl cylinder z 0 0 {R - 0.5*a} {-hz + 0.5*a} {hz - 0.5*a} units box
+create_atoms 1 region cyl
+set group all diameter {1.01*a} density 2650
+timestep 2e-5
+fix zlo all mesh/surface file unit_plate.stl type 2 scale {3*R} move 0 0 {-hz}
+fix zhi all mesh/surface file unit_plate.stl type 2 scale {3*R} move 0 0 {hz}
+fix walls all wall/gran model hertz tangential history mesh n_meshes 2 meshes zlo zhi
+fix integr all nve/sphere
+{mem}thermo 100
+run 20
+run {steps}
+"""
+
+
+@benchmark("membrane_cost", "Flexible membrane cost vs specimen contact cost (paper resolution)")
+def bench_membrane(ctx: BenchContext) -> dict:
+    from .meshgen import unit_plate
+    d_particle = 0.03 if ctx.quick else 0.015          # ~1,600 / ~12,500 spheres
+    steps = 100 if ctx.quick else MEMBRANE_STEPS
+    t = {}
+    for tag, with_m in (("specimen", False), ("membrane", True)):
+        d = ctx.rundir(f"membrane_cost_{tag}")
+        unit_plate(d / "unit_plate.stl")
+        r = run_liggghts(_membrane_specimen_deck(d_particle, with_m, steps), d, np=1, timeout=600)
+        t[tag] = parse_liggghts_timing(r.log.read_text(errors="replace"))
+        t[tag]["atoms"] = _count(r"with (\d+) atoms", r.log.read_text(errors="replace"))
+    per = lambda k, x: 1e6 * t[k][x] / t[k]["steps"]
+    pair_us = per("specimen", "pair")
+    mem_us = per("membrane", "loop") - per("specimen", "loop")
+    ntri = 2 * MEMBRANE_NSEG * round(MEMBRANE_H / (3.141592653589793 * MEMBRANE_D / MEMBRANE_NSEG))
+    out = {"atoms": t["specimen"]["atoms"], "triangles": ntri, "steps": steps,
+           "specimen_step_us": per("specimen", "loop"), "specimen_pair_us": pair_us,
+           "membrane_step_us": per("membrane", "loop"), "membrane_extra_us": mem_us,
+           "membrane_over_pair": mem_us / pair_us if pair_us > 0 else float("nan"),
+           "membrane_over_step": mem_us / per("specimen", "loop")}
+    out["summary"] = [("spheres / membrane triangles", f"{out['atoms']} / {ntri}"),
+                      ("specimen step (no membrane) [us]", f"{out['specimen_step_us']:.1f}"),
+                      ("of which pair (contacts) [us]", f"{pair_us:.1f}"),
+                      ("membrane extra per step [us]", f"{mem_us:.1f}"),
+                      ("membrane / contact (pair) cost", f"{out['membrane_over_pair']:.3f}"),
+                      ("membrane / whole specimen step", f"{out['membrane_over_step']:.3f}")]
+    return out
+
+
 # ---------------------------------------------------------------- driver
 def _machine():
     cpu = ""
