@@ -226,6 +226,64 @@ def creep_records(run_dir, history: str = "hold"):
                  "failed": fail_flag, "summary": summ}
 
 
+def stages_table():
+    import pandas as pd
+    t = pd.read_csv(STAGES)
+    return t
+
+
+def calibrate_psc(base: dict, beta1_0=1e-8, iters=2, scale="ci", np_=1, run_root=None,
+                  log_path=None, factor0=10.0):
+    """Secant iterations of log(psc_beta1) on the 100 and 200 kPa stages ONLY.
+
+    Residual: mean over the two calibration stages of ln(creep_strain_after_decel sim / meas)
+    (the measured 8.95e-4 and 40.91e-4 of validation/data/mudstone_creep_stages.csv). beta2 and
+    sigma_a/sigma_c stay at their values in ``base`` (too few calibration numbers for three
+    parameters at this cost). The 300-500 kPa stages of the same runs are not looked at here.
+    """
+    t = stages_table()
+    cal = t[t["status"] == "value"]
+    meas = dict(zip(cal["tau_kPa"].astype(float) * 1e3, cal["creep_strain_after_decel_1"].astype(float)))
+    log = []
+
+    def evaluate(lb):
+        ov = dict(base)
+        ov["psc_beta1"] = math.exp(lb)
+        rd = run_case("mudstone_shear_creep", scale, ov, np_, run_root)
+        recs, raw = creep_records(rd)
+        got = {}
+        for r in recs:
+            if round(r["tau"]) in {round(k) for k in meas} and r["metrics"]:
+                got[r["tau"]] = r["metrics"]
+        res = [math.log(max(got[k]["creep_strain_after_decel"], 1e-9) / v) for k, v in meas.items() if k in got]
+        r = float(np.mean(res)) if res else float("nan")
+        entry = {"psc_beta1": math.exp(lb), "residual_mean_ln": r,
+                 "calibration_stages": {f"{k/1e3:.0f}": got.get(k) for k in meas},
+                 "run": str(rd.relative_to(ROOT)) if rd.is_relative_to(ROOT) else str(rd)}
+        log.append(entry)
+        print(f"calibrate-psc: beta1={math.exp(lb):.4g} -> mean ln(sim/meas) = {r:.4g}", flush=True)
+        if log_path:
+            Path(log_path).write_text(json.dumps({"base": base, "measured": {f"{k/1e3:.0f}": v for k, v in meas.items()},
+                                                  "evaluations": log}, indent=1, default=float))
+        return r
+
+    x0 = math.log(beta1_0)
+    r0 = evaluate(x0)
+    x1 = x0 + (-1 if r0 > 0 else 1) * math.log(factor0)
+    r1 = evaluate(x1)
+    for _ in range(iters):
+        if not (np.isfinite(r0) and np.isfinite(r1)) or r1 == r0:
+            break
+        x2 = x1 - r1 * (x1 - x0) / (r1 - r0)
+        x2 = float(np.clip(x2, x1 - 2 * math.log(factor0), x1 + 2 * math.log(factor0)))
+        r2 = evaluate(x2)
+        x0, r0, x1, r1 = x1, r1, x2, r2
+        if abs(r1) < 0.1:
+            break
+    best = min(log, key=lambda e: abs(e["residual_mean_ln"]) if np.isfinite(e["residual_mean_ln"]) else 1e9)
+    return best, log
+
+
 # ------------------------------------------------------------------ CLI
 def _kv(items):
     out = {}
