@@ -1,0 +1,321 @@
+"""Seed 001 rockfill triaxial tests: run the rockfill_triaxial decks and post-process them.
+
+Decks: ``templates/rockfill_triaxial.in.j2`` + ``rockfill_triaxial.params.toml`` (switches
+``boundary`` flexible|rigid and ``relative_density`` 0.30|0.60|0.90, variable ``sigma3``).
+:func:`run_case` renders one case into ``runs/rockfill/<scale>-<boundary>-Dr<Dr>-s<kPa>/`` and
+runs it (skipped when its ``rockfill.summary`` exists).  Post-processing:
+
+* :func:`shear_result` -- q and eps_v vs eps_a of the loading stage (``stage == 0`` of
+  ``rockfill.print``), states A-E, softening/hardening (:mod:`tools.analysis.triaxial`);
+* :func:`membrane_profiles` -- radial displacement of the membrane vs height per VTK frame
+  (``membrane_STEP.vtk`` of fix membrane/flexible), relative to the first loading frame;
+* :func:`micro` -- per dump frame: coordination number in three measurement spheres (bottom,
+  middle, top, :class:`tools.analysis.packing.CoordinationNumber`), cumulative particle
+  rotation (sum of the interval-mean angular velocity x interval), strong contacts
+  (normal force above the mean: :func:`tools.analysis.fabric.strong_mask`) and their
+  verticality;
+* :func:`grid_table` -- behaviour over the Dr x sigma3 grid next to seed 001's statements.
+
+CLI: ``python -m tools.rockfill grid [--subset corners|all] [--np 1]``,
+``python -m tools.rockfill report`` (plots + validation/results/seed001.md numbers).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import RUNS
+from .deck import render
+
+ROOT = Path(__file__).resolve().parents[1]
+DRS = ("0.30", "0.60", "0.90")
+SIGMAS = (3.0e5, 6.0e5, 9.0e5)
+CORNERS = [("0.30", 3.0e5), ("0.30", 9.0e5), ("0.90", 3.0e5), ("0.90", 9.0e5), ("0.60", 6.0e5)]
+CONTACT_KEYWORDS = ["pos", "id", "force"]
+
+# seed 001 Section 3.1 (validation/data/rockfill_triaxial_behaviour.csv) and the general statement
+PAPER = {("0.60", 3.0e5): "softening", ("0.60", 9.0e5): "hardening",
+         ("0.90", 6.0e5): "softening", ("0.30", 6.0e5): "hardening"}
+PAPER_RULE = "softening at low sigma3 / high Dr, hardening at high sigma3 / low Dr (seed 001 §3.1, §3.3)"
+
+
+def case_name(dr, sigma3, boundary="flexible", scale="ci"):
+    return f"{scale}-{boundary}-Dr{dr}-s{int(round(sigma3 / 1e3))}"
+
+
+def run_case(dr="0.60", sigma3=6.0e5, boundary="flexible", scale="ci", np_=1, root=None,
+             overrides=None, variables=None, force=False, timeout=3600) -> Path:
+    from .runner import run_liggghts
+    root = Path(root or Path(RUNS) / "rockfill")
+    run_dir = root / case_name(dr, sigma3, boundary, scale)
+    if (run_dir / "rockfill.summary").exists() and not force:
+        return run_dir
+    if run_dir.exists():
+        shutil.rmtree(run_dir)
+    ov = {"relative_density": dr, "sigma3": sigma3, "boundary": boundary}
+    ov.update(overrides or {})
+    deck = render("rockfill_triaxial", scale, ov, outdir=run_dir)
+    run_liggghts(deck, run_dir, np=np_, variables=variables, timeout=timeout)
+    return run_dir
+
+
+def read_summary(run_dir) -> dict:
+    out = {}
+    for line in (Path(run_dir) / "rockfill.summary").read_text().splitlines():
+        k, *v = line.split()
+        if v:
+            try:
+                out[k] = float(v[0])
+            except ValueError:
+                out[k] = v[0]
+    return out
+
+
+def read_record(run_dir) -> pd.DataFrame:
+    from .readers import read_print
+    return read_print(Path(run_dir) / "rockfill.print")
+
+
+def loading(run_dir) -> pd.DataFrame:
+    t = read_record(run_dir)
+    b = t[(t["stage"] == 0) & (t["eps_a"] > 0)].reset_index(drop=True)
+    return b
+
+
+def shear_result(run_dir):
+    from .analysis.triaxial import analyse_triaxial
+    return analyse_triaxial(loading(run_dir), eps_a="eps_a", eps_v="eps_v",
+                            sigma1="sig1_Pa", sigma3="sig3_Pa")
+
+
+# ---------------------------------------------------------------- membrane (VTK frames)
+def read_membrane_vtk(path):
+    """(step, points (n, 3)) of a fix membrane/flexible legacy VTK file."""
+    lines = Path(path).read_text().splitlines()
+    m = re.search(r"step\s+(\d+)", lines[1])
+    step = int(m.group(1)) if m else -1
+    i = next(k for k, l in enumerate(lines) if l.startswith("POINTS"))
+    n = int(lines[i].split()[1])
+    vals = np.array(" ".join(lines[i + 1:i + 1 + n]).split(), float)
+    while vals.size < 3 * n:                      # several points per line
+        break
+    pts = np.array(" ".join(lines[i + 1:]).split()[:3 * n], float).reshape(n, 3)
+    return step, pts
+
+
+def membrane_profiles(run_dir, nseg=None) -> pd.DataFrame:
+    """Mean and max node radius per ring (height) for every membrane VTK frame; ``u_r`` relative
+    to the frame at the start of loading (the first frame at or after the loading start)."""
+    run_dir = Path(run_dir)
+    files = sorted(run_dir.glob("membrane_*.vtk"), key=lambda p: int(re.findall(r"\d+", p.stem)[-1]))
+    rows = []
+    for f in files:
+        step, pts = read_membrane_vtk(f)
+        r = np.hypot(pts[:, 0], pts[:, 1])
+        z = pts[:, 2]
+        ns = nseg or int(np.sum(np.isclose(z, z[0], atol=1e-9)))
+        nr = len(pts) // ns
+        for k in range(nr):
+            sl = slice(k * ns, (k + 1) * ns)
+            rows.append(dict(step=step, ring=k, z=float(z[sl].mean()), r_mean=float(r[sl].mean()),
+                             r_max=float(r[sl].max()), r_min=float(r[sl].min())))
+    return pd.DataFrame(rows)
+
+
+# ---------------------------------------------------------------- particle-scale measures
+def micro(run_dir, sphere_radius=None) -> dict:
+    """Coordination number in bottom/middle/top measurement spheres, cumulative rotations and
+    strong force chains of every dump frame of the loading stage."""
+    from .readers import read_atom_dump, read_pair_local
+    from .analysis.packing import CoordinationNumber, MeasurementSphere
+    from .analysis.fabric import strong_mask
+    run_dir = Path(run_dir)
+    summ = read_summary(run_dir)
+    dump = read_atom_dump(run_dir / "dump.rockfill")
+    contacts = read_pair_local(run_dir / "contacts.rockfill", keywords=CONTACT_KEYWORDS)
+    H = float(summ["H0_m"])
+    R = float(summ["R_start_m"])
+    a = sphere_radius or 0.6 * R
+    frames = [dump[i] for i in range(len(dump))]
+    z0 = np.median([fr.atoms["z"].mean() for fr in frames[:1]])
+    spheres = {"bottom": MeasurementSphere((0.0, 0.0, z0 - (0.5 * H - 1.05 * a)), a),
+               "middle": MeasurementSphere((0.0, 0.0, z0), a),
+               "top": MeasurementSphere((0.0, 0.0, z0 + (0.5 * H - 1.05 * a)), a)}
+    cn = CoordinationNumber(run_dir / "dump.rockfill", contacts, spheres=list(spheres.values()))
+    cn.run()
+    zs = cn.results.spheres.copy()
+    names = list(spheres)
+    zs["region"] = [names[int(s)] for s in zs["sphere"]]
+    dt = float(summ["dt_s"])
+    nd = float(summ["ndump"])
+    H0 = H
+    rot_rows, chain_rows = [], []
+    theta = None
+    for fr in frames:
+        at = fr.atoms.sort_values("id")
+        w = at[["f_omave[1]", "f_omave[2]", "f_omave[3]"]].to_numpy(float)
+        theta = w * nd * dt if theta is None else theta + w * nd * dt
+        mag = np.linalg.norm(theta, axis=1)
+        rot_rows.append(dict(timestep=fr.timestep, mean_rot_rad=float(mag.mean()),
+                             p90_rot_rad=float(np.percentile(mag, 90)), max_rot_rad=float(mag.max())))
+        e = contacts.at(fr.timestep)
+        f = e[["fx", "fy", "fz"]].to_numpy(float)
+        d = e[["x2", "y2", "z2"]].to_numpy(float) - e[["x1", "y1", "z1"]].to_numpy(float)
+        n = d / np.linalg.norm(d, axis=1)[:, None]
+        fn = np.abs(np.einsum("ij,ij->i", f, n))
+        s = strong_mask(fn)
+        chain_rows.append(dict(timestep=fr.timestep, n_contacts=len(fn), n_strong=int(s.sum()),
+                               fn_mean=float(fn.mean()) if len(fn) else np.nan,
+                               fn_max=float(fn.max()) if len(fn) else np.nan,
+                               strong_vertical=float(np.mean(np.abs(n[s, 2]))) if s.any() else np.nan,
+                               weak_vertical=float(np.mean(np.abs(n[~s, 2]))) if (~s).any() else np.nan))
+    last = frames[-1].atoms.sort_values("id")
+    return dict(cn=zs, rotation=pd.DataFrame(rot_rows), chains=pd.DataFrame(chain_rows),
+                final_atoms=last.assign(rot=np.linalg.norm(theta, axis=1)),
+                final_contacts=contacts.at(frames[-1].timestep), spheres=spheres, H0=H0)
+
+
+# ---------------------------------------------------------------- tables and plots
+def grid_table(results: dict) -> str:
+    """Markdown: one row per (Dr, sigma3) run: e, q_peak, phi_p, phi_cs, behaviour, paper."""
+    head = ("| Dr | σ3 (kPa) | e0 paper | e after consolidation | q_peak (kPa) | εa at peak (%) | "
+            "φp (°) | φcs (°) | drop (q_p−q_cs)/q_p | εv at end (%) | states found | simulated | paper |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+    rows = []
+    for (dr, s3), (summ, res) in sorted(results.items()):
+        st = res.states
+        found = "".join(k for k, r in st.iterrows() if r["found"])
+        c = res.curve
+        epk = float(st.loc["C", "eps_a"]) if st.loc["C", "found"] else float("nan")
+        paper = PAPER.get((dr, s3), "—")
+        rows.append(f"| {dr} | {s3/1e3:.0f} | {summ['e0_paper']:.3f} | {summ['void_ratio_start']:.3f} | "
+                    f"{res.q_peak/1e3:.0f} | {100*epk:.1f} | {res.phi_p_deg:.1f} | {res.phi_cs_deg:.1f} | "
+                    f"{res.drop:.3f} | {100*float(c['eps_v'].iloc[-1]):.2f} | {found} | {res.behaviour} | {paper} |")
+    return head + "\n".join(rows) + "\n"
+
+
+def plot_grid(results: dict, path):
+    from .plots import _plt, _save
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 8), sharex=True)
+    for (dr, s3), (summ, res) in sorted(results.items()):
+        c = res.curve
+        ln, = a1.plot(100 * c["eps_a"], c["q"] / 1e3, label=f"Dr {dr}, σ3 {s3/1e3:.0f} kPa ({res.behaviour})")
+        a2.plot(100 * c["eps_a"], 100 * c["eps_v"], color=ln.get_color())
+        for s, r in res.states.iterrows():
+            if r["found"] and s in "ABCD":
+                a1.plot(100 * r["eps_a"], r["q"] / 1e3, "o", ms=4, color=ln.get_color())
+                a1.annotate(s, (100 * r["eps_a"], r["q"] / 1e3), xytext=(2, 3), textcoords="offset points", fontsize=7)
+    a1.set_ylabel("q (kPa)")
+    a2.set_ylabel("εv (%) [+ contraction]")
+    a2.set_xlabel("εa (%)")
+    a2.axhline(0, color="0.6", lw=0.7)
+    a1.legend(fontsize=7)
+    for a in (a1, a2):
+        a.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_membrane(prof: pd.DataFrame, path, title=""):
+    from .plots import _plt, _save
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5, 6))
+    steps = sorted(prof["step"].unique())
+    ref = prof[prof["step"] == steps[0]].set_index("ring")
+    for s in steps[1:]:
+        p = prof[prof["step"] == s].set_index("ring")
+        ax.plot(1e3 * (p["r_mean"] - ref["r_mean"]), p["z"], lw=1, label=f"step {s}")
+    ax.set_xlabel("radial displacement of the membrane u_r (mm), ring mean")
+    ax.set_ylabel("z (m)")
+    ax.axvline(0, color="0.6", lw=0.7)
+    ax.grid(alpha=0.3)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=6)
+    return _save(fig, path)
+
+
+def plot_micro(m: dict, record: pd.DataFrame, path, title=""):
+    from .plots import _plt, _save
+    plt = _plt()
+    fig, axs = plt.subplots(2, 2, figsize=(10, 9))
+    tab = record.copy()
+    def epsa_at(ts):
+        # loading print has no timestep: map by frame order onto eps_a of the frames
+        return ts
+    cn = m["cn"]
+    for reg, g in cn.groupby("region"):
+        axs[0, 0].plot(g["timestep"], g["Z"], "o-", label=reg)
+    axs[0, 0].set_xlabel("timestep")
+    axs[0, 0].set_ylabel("coordination number Z (measurement sphere)")
+    axs[0, 0].legend()
+    axs[0, 0].grid(alpha=0.3)
+    ch = m["chains"]
+    axs[0, 1].plot(ch["timestep"], ch["fn_mean"], "o-", label="mean |fn|")
+    axs[0, 1].plot(ch["timestep"], ch["fn_max"], "s-", label="max |fn|")
+    axs[0, 1].set_ylabel("contact normal force (N)")
+    ax2 = axs[0, 1].twinx()
+    ax2.plot(ch["timestep"], ch["strong_vertical"], "^-", color="k", label="strong: mean |n_z|")
+    ax2.set_ylabel("mean |n_z| of strong contacts")
+    axs[0, 1].legend(fontsize=7, loc="upper left")
+    axs[0, 1].set_xlabel("timestep")
+    at = m["final_atoms"]
+    sl = at[np.abs(at["y"]) < 0.05]
+    sc = axs[1, 0].scatter(sl["x"], sl["z"], s=(sl["radius"] * 400) ** 2 / 20, c=sl["rot"], cmap="viridis")
+    fig.colorbar(sc, ax=axs[1, 0], label="cumulative rotation |θ| (rad)")
+    axs[1, 0].set_aspect("equal")
+    axs[1, 0].set_title("final frame, slice |y| < 5 cm", fontsize=8)
+    e = m["final_contacts"]
+    f = e[["fx", "fy", "fz"]].to_numpy(float)
+    d = e[["x2", "y2", "z2"]].to_numpy(float) - e[["x1", "y1", "z1"]].to_numpy(float)
+    n = d / np.linalg.norm(d, axis=1)[:, None]
+    fn = np.abs(np.einsum("ij,ij->i", f, n))
+    mean = fn.mean()
+    for k in np.argsort(fn):
+        if fn[k] < mean:
+            continue
+        axs[1, 1].plot([e["x1"].iloc[k], e["x2"].iloc[k]], [e["z1"].iloc[k], e["z2"].iloc[k]],
+                       color="k", lw=0.3 + 2.5 * fn[k] / fn.max())
+    axs[1, 1].set_aspect("equal")
+    axs[1, 1].set_title("strong force chains (|fn| > mean), final frame, x-z projection", fontsize=8)
+    fig.suptitle(title, fontsize=9)
+    return _save(fig, path)
+
+
+def collect(subset, boundary="flexible", scale="ci", root=None):
+    out = {}
+    for dr, s3 in subset:
+        d = Path(root or Path(RUNS) / "rockfill") / case_name(dr, s3, boundary, scale)
+        if (d / "rockfill.summary").exists():
+            out[(dr, s3)] = (read_summary(d), shear_result(d))
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m tools.rockfill")
+    ap.add_argument("what", choices=["grid", "rigid", "report"])
+    ap.add_argument("--subset", choices=["corners", "all"], default="corners")
+    ap.add_argument("--np", type=int, default=1)
+    ap.add_argument("--scale", default="ci")
+    a = ap.parse_args(argv)
+    subset = CORNERS if a.subset == "corners" else [(d, s) for d in DRS for s in SIGMAS]
+    if a.what == "grid":
+        for dr, s3 in subset:
+            d = run_case(dr, s3, "flexible", a.scale, a.np)
+            print(d, read_summary(d).get("qpeak_Pa"), flush=True)
+    elif a.what == "rigid":
+        for dr, s3 in [("0.90", 3.0e5), ("0.30", 9.0e5)]:
+            d = run_case(dr, s3, "rigid", a.scale, a.np)
+            print(d, read_summary(d).get("qpeak_Pa"), flush=True)
+    else:
+        res = collect(subset, "flexible", a.scale)
+        print(grid_table(res))
+
+
+if __name__ == "__main__":
+    main()
