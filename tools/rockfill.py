@@ -222,12 +222,15 @@ def plot_grid(results: dict, path):
     return _save(fig, path)
 
 
-def plot_membrane(prof: pd.DataFrame, path, title=""):
+def plot_membrane(prof: pd.DataFrame, path, title="", ref_step=None):
     from .plots import _plt, _save
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5, 6))
     steps = sorted(prof["step"].unique())
+    if ref_step is not None:                      # reference: the last frame at or before ref_step
+        steps = [s for s in steps if s >= max(t for t in steps if t <= ref_step)]
     ref = prof[prof["step"] == steps[0]].set_index("ring")
+    ax.set_title(f"{title} (reference: step {steps[0]})", fontsize=9)
     for s in steps[1:]:
         p = prof[prof["step"] == s].set_index("ring")
         ax.plot(1e3 * (p["r_mean"] - ref["r_mean"]), p["z"], lw=1, label=f"step {s}")
@@ -235,7 +238,6 @@ def plot_membrane(prof: pd.DataFrame, path, title=""):
     ax.set_ylabel("z (m)")
     ax.axvline(0, color="0.6", lw=0.7)
     ax.grid(alpha=0.3)
-    ax.set_title(title, fontsize=9)
     ax.legend(fontsize=6)
     return _save(fig, path)
 
