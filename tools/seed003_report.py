@@ -32,27 +32,33 @@ def shear_numbers(run_dir) -> dict:
             "sig3_mean_rel_err": float(np.mean(np.abs(c["sigma3"] / 4e5 - 1.0)))}, r
 
 
-def creep_numbers(run_dir) -> tuple[dict, dict]:
+# the first ~3 inertial times t_i = d sqrt(rho/sigma3) (~6 ms at CI scale) after the switch from
+# strain to stress control are a dynamic transient (present without contact creep as well):
+# the slope m is fitted from T_FIT_MIN on
+T_FIT_MIN = 0.02
+
+
+def creep_numbers(run_dir, t_fit_min: float = T_FIT_MIN) -> tuple[dict, dict]:
     cc = creep_curve(run_dir, strain="eps_q", window=9)
     f = float(cc["summary"].get("creep_time_factor", 1.0))
     t, e, rate = cc["t"], cc["strain"], cc["rate"]
-    ok = rate > 0
+    ok = (rate > 0) & (t >= t_fit_min)        # after the switch-on transient (see T_FIT_MIN)
     out = {"creep_time_factor": f, "n_samples": int(len(t)), "t_sim_end_s": float(t[-1]) if len(t) else 0.0,
            "t_phys_end_s": float(t[-1] * f) if len(t) else 0.0,
            "creep_strain_q_end": float(e[-1]) if len(e) else 0.0,
-           "creep_strain_a_end": float(cc["eps_a"][-1] - cc["eps_a"][0]) if len(t) else 0.0,
+           "creep_strain_a_end": float(creep_curve(run_dir, strain="eps_a")["strain"][-1]) if len(t) else 0.0,
            "q_mean_Pa": float(np.mean(cc["q"])), "q_rel_sd": float(np.std(cc["q"]) / np.mean(cc["q"])),
            "sig3_mean_Pa": float(np.mean(cc["sig3"]))}
     if ok.sum() >= 5:
         mr = minimum_creep_rate(t[ok], rate[ok])
         tmin = mr["t_min"]
-        prim = ok & (t <= tmin) if mr["accelerates"] else ok
+        prim = (ok & (t <= tmin)) if mr["accelerates"] else ok.copy()
         try:
             m, loga, r2 = loglog_slope(t[prim], rate[prim])
         except ValueError:
             m, loga, r2 = float("nan"), float("nan"), float("nan")
         out.update({"m_sim_time": m, "m_r2": r2, "rate_min_1_s": mr["rate_min"], "t_rate_min_s": tmin,
-                    "accelerates": bool(mr["accelerates"])})
+                    "accelerates": bool(mr["accelerates"]), "t_fit_min_s": t_fit_min})
     return out, cc
 
 
@@ -64,15 +70,21 @@ def main(argv=None):
     from .plots import plot_creep_rate, plot_triaxial
     nums = {"paper": PAPER, "shear": {}, "creep": {}}
     results = []
-    for lab in ("shear_roll", "shear_noroll"):
-        d = camp / lab
-        if (d / "triaxial.summary").exists():
-            n, r = shear_numbers(d)
-            nums["shear"][lab] = n
-            results.append(r)
+    for d in sorted(camp.glob("*shear*")):
+        if "creep" in d.name or not (d / "triaxial.summary").exists():
+            continue
+        n, r = shear_numbers(d)
+        nums["shear"][d.name] = n
+        if d.name in ("shear_roll", "shear_noroll"):
+            results.append((d.name, r))
     if results:
-        plot_triaxial(results, out / "seed003_shear.png",
+        results.sort(key=lambda x: x[0] != "shear_roll")
+        plot_triaxial([r for _, r in results], out / "seed003_shear.png",
                       title="seed 003 CI: dense, with (1st) / without (2nd) rolling resistance")
+    loose = camp / "loose_shear_roll"
+    if (loose / "triaxial.summary").exists() and results:
+        plot_triaxial([results[0][1], shear_result(loose)], out / "seed003_shear_dense_loose.png",
+                      title="seed 003 CI: dense (1st) / loose (2nd), rolling resistance on")
     ts, rs, labs = [], [], []
     for d in sorted(camp.glob("*creep*")):
         if not (d / "triaxial.summary").exists():
@@ -82,6 +94,22 @@ def main(argv=None):
         ok = cc["rate"] > 0
         ts.append(cc["t"][ok]); rs.append(cc["rate"][ok]); labs.append(d.name)
     if ts:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(6, 4.2))
+        for d in sorted(camp.glob("*creep*")):
+            if (d / "triaxial.summary").exists():
+                cc = creep_curve(d, strain="eps_a")
+                ax.plot(cc["t"], 100 * cc["strain"], label=d.name)
+        ax.set_xlabel("simulated creep time (s)  [physical = x creep_time_factor]")
+        ax.set_ylabel("axial creep strain (%)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        ax.set_title("seed 003 CI: axial strain at constant q")
+        fig.tight_layout()
+        fig.savefig(out / "seed003_creep_strain.png", dpi=120)
+        plt.close(fig)
         plot_creep_rate(ts, rs, out / "seed003_creep_rate.png", labels=labs,
                         title="seed 003 CI: deviatoric creep rate vs simulated creep time")
     (out / "seed003_numbers.json").write_text(json.dumps(nums, indent=2, default=float) + "\n")
