@@ -1,8 +1,9 @@
 """Seed 000 direct shear box at CI scale (templates/direct_shear.in.j2), run on the built binary.
 
-* quick shear: the peak shear stress grows with the normal stress (two sigma_n);
-* the platen servo holds sigma_n within 1 % with an overshoot below 5 % (ramp 100 -> 200 kPa
-  after bonding), and a stage change of the shear-stress servo (100 -> 200 kPa) keeps sigma_n
+* quick shear: the peak shear stress (largest stress up to 2 % shear strain, to keep the test
+  short) grows with the normal stress (two sigma_n);
+* the platen servo holds sigma_n within 1 % with an overshoot below 5 % (step 100 -> 200 kPa
+  after bonding at 100 kPa, bond_at_sigma_n = false), and a stage change of the shear-stress servo (100 -> 200 kPa) keeps sigma_n
   within 2 % (creep deck with bond_model = parallel: no creep time, the stages are the loading
   phases only).
 Chen's method is unit-tested in tests/test_creep_analysis.py (not repeated here).
@@ -22,7 +23,7 @@ def quick_pair(tmp_path_factory):
     root = tmp_path_factory.mktemp("quick")
     out = {}
     for s in (2.0e5, 1.0e6):
-        rd = run_case("mudstone_quick_shear", "ci", {"sigma_n": s, "shear_strain_max": 0.05},
+        rd = run_case("mudstone_quick_shear", "ci", {"sigma_n": s, "shear_strain_max": 0.02},
                       run_root=root, timeout=600, quiet=True)
         out[s] = quick_record(rd)
     return out
@@ -31,7 +32,7 @@ def quick_pair(tmp_path_factory):
 @pytest.fixture(scope="module")
 def stages(tmp_path_factory):
     root = tmp_path_factory.mktemp("stages")
-    rd = run_case("mudstone_shear_creep", "ci", {"bond_model": "parallel", "n_stages": 2},
+    rd = run_case("mudstone_shear_creep", "ci", {"bond_model": "parallel", "n_stages": 2, "bond_at_sigma_n": False},
                   run_root=root, timeout=600, quiet=True)
     return read_shear_print(rd)
 

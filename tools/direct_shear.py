@@ -46,10 +46,16 @@ def run_case(name: str, scale: str = "ci", overrides: dict | None = None, np_: i
     if tmp.exists():
         shutil.rmtree(tmp)
     deck = render(name, scale, {k: v for k, v in (overrides or {}).items()}, outdir=tmp)
-    h = deck_hash(deck, {"np": np_})
+    # the hash ignores the header's '# overrides:' line: the variable lines carry every value,
+    # so two renders with the same values (in any override order) share one run
+    h = _body_hash(deck, np_)
     run_dir = root / f"{scale}-{h}"
     if (run_dir / "done").exists():
         return run_dir
+    for d in root.glob(f"{scale}-*"):        # runs stored under an older naming
+        dk = d / deck.name
+        if (d / "done").exists() and dk.exists() and _body_hash(dk, np_) == h:
+            return d
     if run_dir.exists():
         shutil.rmtree(run_dir)
     shutil.copytree(tmp, run_dir)
@@ -60,6 +66,12 @@ def run_case(name: str, scale: str = "ci", overrides: dict | None = None, np_: i
     if not quiet:
         print(f"direct_shear: {run_dir.name} finished in {res.wall_s:.1f} s", flush=True)
     return run_dir
+
+
+def _body_hash(deck: Path, np_: int) -> str:
+    import hashlib
+    body = "\n".join(ln for ln in Path(deck).read_text().splitlines() if not ln.startswith("# overrides:"))
+    return hashlib.sha1((body + f"\nnp={np_}").encode()).hexdigest()[:10]
 
 
 def read_shear_print(run_dir) -> dict:
@@ -113,7 +125,7 @@ def quick_series(sigmas, overrides=None, scale="ci", np_=1, run_root=None):
 def table1():
     import pandas as pd
     t = pd.read_csv(TABLE1)
-    return t["sigma_n_MPa"].to_numpy() * 1e6, t["tau_peak_MPa"].to_numpy() * 1e6
+    return np.round(t["sigma_n_MPa"].to_numpy() * 1e6), np.round(t["tau_peak_MPa"].to_numpy() * 1e6)
 
 
 def calibrate_quick(c0=3.33e4, mu0=0.5, iters=3, scale="ci", np_=1, run_root=None,
@@ -202,6 +214,10 @@ def creep_records(run_dir, history: str = "hold"):
         keep[cr] = True
         starts.append(float(t[load[-1]]))
         levels.append(float(pr["tau_target_Pa"][load[-1]]))
+    t = t.copy()
+    for j in range(1, len(starts)):       # creep samples of stage j at the next start time
+        prev = (stage == (sorted(set(stage[stage > 0]))[j - 1])) & (phase == 2) & (t >= starts[j])
+        t[prev] = starts[j] - 1e-3        # belong to stage j (end of its creep), not to j+1
     tt, ee = t[keep], eps[keep]
     # creep time is frozen while loading: make the stage-start sample unique
     order = np.argsort(tt, kind="stable")
@@ -284,6 +300,35 @@ def calibrate_psc(base: dict, beta1_0=1e-8, iters=2, scale="ci", np_=1, run_root
     return best, log
 
 
+def final_quick(c, mu_p, scale="ci", out=None, dump_sigma=4.0e5, dump_every=None):
+    """Quick shear at the five Table 1 normal stresses with (c, mu_p); fit and residual vs
+    Table 1; writes validation/results/seed000_quick_final.json."""
+    sig_m, tau_m = table1()
+    ser = []
+    for sn in sig_m:                 # the dump_sigma run also writes dumps (micro-analysis)
+        ov = {"c": c, "mu_p": mu_p}
+        if dump_every and abs(sn - dump_sigma) < 1.0:
+            ov["dump_every"] = int(dump_every)
+        ser += quick_series([sn], ov, scale)
+    s = np.array([a for a, _, _ in ser])
+    t = np.array([b for _, b, _ in ser])
+    f = C.mohr_coulomb_fit(s, t)
+    fm = C.mohr_coulomb_fit(sig_m, tau_m)
+    peaks_at = []
+    for _, _, d in ser:
+        r = quick_record(d)
+        peaks_at.append(float(r["strain"][int(np.argmax(r["stress"]))]))
+    doc = {"c": c, "mu_p": mu_p, "G": 1.0e8, "scale": scale,
+           "sigma_n_Pa": s.tolist(), "tau_peak_Pa": t.tolist(), "strain_at_peak": peaks_at,
+           "table1_tau_peak_Pa": tau_m.tolist(), "residual_Pa": (t - tau_m).tolist(),
+           "rms_residual_Pa": float(np.sqrt(np.mean((t - tau_m) ** 2))),
+           "fit": f.as_dict(), "table1_refit": fm.as_dict(),
+           "runs": [str(Path(d).relative_to(ROOT)) for _, _, d in ser]}
+    o = Path(out or ROOT / "validation" / "results" / "seed000_quick_final.json")
+    o.write_text(json.dumps(doc, indent=1))
+    return doc
+
+
 # ------------------------------------------------------------------ CLI
 def _kv(items):
     out = {}
@@ -309,6 +354,15 @@ def main(argv=None):
     cq.add_argument("--mu0", type=float, default=0.5)
     cq.add_argument("--sigma", type=float, action="append", help="normal stresses (default Table 1)")
     cq.add_argument("--log", default=str(ROOT / "validation" / "results" / "seed000_quick_calibration.json"))
+    cp = sub.add_parser("calibrate-psc")
+    cp.add_argument("--beta1", type=float, default=1e-8)
+    cp.add_argument("--iters", type=int, default=1)
+    cp.add_argument("--set", action="append", default=[])
+    cp.add_argument("--log", default=str(ROOT / "validation" / "results" / "seed000_psc_calibration.json"))
+    fq = sub.add_parser("final-quick")
+    fq.add_argument("--c", type=float, required=True)
+    fq.add_argument("--mu", type=float, required=True)
+    fq.add_argument("--dump-every", type=int, default=2000)
     mi = sub.add_parser("micro")
     mi.add_argument("run_dir")
     a = ap.parse_args(argv)
@@ -328,6 +382,11 @@ def main(argv=None):
     elif a.cmd == "calibrate-quick":
         best, log = calibrate_quick(a.c0, a.mu0, a.iters, log_path=a.log, sigmas=a.sigma)
         print(json.dumps(best, indent=1))
+    elif a.cmd == "calibrate-psc":
+        best, log = calibrate_psc(_kv(a.set), a.beta1, a.iters, log_path=a.log)
+        print(json.dumps(best, indent=1, default=float))
+    elif a.cmd == "final-quick":
+        print(json.dumps(final_quick(a.c, a.mu, dump_every=a.dump_every), indent=1))
     elif a.cmd == "micro":
         from .direct_shear_micro import analyse_micro
         print(json.dumps(analyse_micro(Path(a.run_dir)), indent=1))

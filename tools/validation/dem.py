@@ -221,6 +221,9 @@ def predict_from_calibration(calibration_json=None, case_path=None, seed=1, out=
                      simulator="dem")
     switches = dict(cal.get("switches", {"bond_model": "psc"}))
     params = dict(cal["params"])
+    # creep rows only: the quick shear rows of the same parameters are in seed000_quick_final.json
+    case.datasets = {k: v for k, v in case.datasets.items() if v.test == "creep_stage"}
+    case.observables = [o for o in case.observables if o.dataset in case.datasets]
     res = simulate(case, switches, params, seed)
     ds = case.datasets["creep"]
     tau = np.asarray(ds.conditions["tau"], float)
@@ -232,13 +235,10 @@ def predict_from_calibration(calibration_json=None, case_path=None, seed=1, out=
                      "creep_strain_after_decel": float(res["creep.creep_strain_after_decel"][i]),
                      "decel_duration_h": float(res["creep.decel_duration"][i]) / 3600.0,
                      "creep_share": float(res["creep.creep_share"][i])})
-    qs = case.datasets["quick_shear"]
     doc = {"case": case.name, "simulator": LABEL, "scale": _scale(), "seed": seed,
            "model": "parallel bond + PSC (bond_model = psc)", "switches": switches,
            "calibration": cal,
            "predictions": rows,
-           "quick_shear_tau_peak_MPa": {f"{s/1e6:.1f}": float(v) / 1e6 for s, v in
-                                        zip(qs.conditions["sigma_n"], res["quick_shear.tau_peak"])},
            "how": "python -m tools.validation.dem --predict (one simulate() of the DEM adaptor "
                   "with the calibrated parameters); the full validation loop with the DEM "
                   "simulator was not run (cost, see validation/results/seed000.md)",
