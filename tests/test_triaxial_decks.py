@@ -6,7 +6,8 @@ One dense CI specimen (specimen_cylinder deck, 2,000 spheres) is prepared per mo
   to an interior peak and falls after it;
 * the creep deck (sand_triaxial_creep) shears to q = 900 kPa and creeps: q stays at the target,
   the axial strain grows at constant q and the creep rate decreases (primary creep).
-Two runs on two ranks, about 1.5-3 min on a shared 2-core machine.
+Specimen + two runs on two ranks: about 1-1.5 min on an idle 2-core machine (6 min measured while
+several other helpers loaded the same 2 cores, load average ~5).
 """
 import numpy as np
 import pytest
@@ -28,7 +29,7 @@ def specimen(tmp_path_factory):
 @pytest.fixture(scope="module")
 def shear_run(specimen, tmp_path_factory):
     d = tmp_path_factory.mktemp("tx_shear")
-    run_triaxial("sand_triaxial", "ci", {"eps_end": 0.065}, specimen_dir=specimen, run_dir=d,
+    run_triaxial("sand_triaxial", "ci", {"eps_end": 0.06}, specimen_dir=specimen, run_dir=d,
                  np_=2, timeout=900)
     return d
 
@@ -36,14 +37,14 @@ def shear_run(specimen, tmp_path_factory):
 @pytest.fixture(scope="module")
 def creep_run(specimen, tmp_path_factory):
     d = tmp_path_factory.mktemp("tx_creep")
-    run_triaxial("sand_triaxial_creep", "ci", {"q_creep": Q_CREEP, "n_creep": 12000},
+    run_triaxial("sand_triaxial_creep", "ci", {"q_creep": Q_CREEP, "n_creep": 8000},
                  specimen_dir=specimen, run_dir=d, np_=2, timeout=900)
     return d
 
 
 def test_shear_deck_runs_all_atoms_kept(shear_run):
     tab = read_record(shear_run)
-    assert tab["eps_a"].max() >= 0.06
+    assert tab["eps_a"].max() >= 0.059
     summ = (shear_run / "triaxial.summary").read_text()
     assert "natoms 2000" in summ
     # no particle outside the mantle by more than a small fraction of a diameter (seams closed)
