@@ -6,8 +6,8 @@ One dense CI specimen (specimen_cylinder deck, 2,000 spheres) is prepared per mo
   to an interior peak and falls after it;
 * the creep deck (sand_triaxial_creep) shears to q = 900 kPa and creeps: q stays at the target,
   the axial strain grows at constant q and the creep rate decreases (primary creep).
-Measured: 6 min 15 s (with slightly longer windows, eps_end 0.065 / 12,000 creep steps) while other
-jobs loaded the same 2 cores (load average ~5); from the single-rank step time measured here
+Measured: 6 min 15 s, twice (these windows and slightly longer ones), while other jobs loaded the
+same 2 cores (load average 3.7-5); from the single-rank step time measured here
 (~1.6 ms per step at 2,000 spheres) an idle machine needs roughly 1-1.5 min (estimate, not measured).
 """
 import numpy as np
