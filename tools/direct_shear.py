@@ -252,8 +252,9 @@ def calibrate_psc(base: dict, beta1_0=1e-8, iters=2, scale="ci", np_=1, run_root
                   log_path=None, factor0=10.0):
     """Secant iterations of log(psc_beta1) on the 100 and 200 kPa stages ONLY.
 
-    Residual: mean over the two calibration stages of ln(creep_strain_after_decel sim / meas)
-    (the measured 8.95e-4 and 40.91e-4 of validation/data/mudstone_creep_stages.csv). beta2 and
+    Residual: mean over the two calibration stages of ln(creep strain sim / meas), sim = the
+    creep strain gained over the stage (creep_strain_end), meas = the creep strain after
+    decelerating creep (8.95e-4 and 40.91e-4, validation/data/mudstone_creep_stages.csv). beta2 and
     sigma_a/sigma_c stay at their values in ``base`` (too few calibration numbers for three
     parameters at this cost). The 300-500 kPa stages of the same runs are not looked at here.
     """
@@ -271,7 +272,10 @@ def calibrate_psc(base: dict, beta1_0=1e-8, iters=2, scale="ci", np_=1, run_root
         for r in recs:
             if round(r["tau"]) in {round(k) for k in meas} and r["metrics"]:
                 got[r["tau"]] = r["metrics"]
-        res = [math.log(max(got[k]["creep_strain_after_decel"], 1e-9) / v) for k, v in meas.items() if k in got]
+        # creep strain gained over the stage (creep_strain_end): for a stabilised curve it equals
+        # the creep strain after decelerating creep; unlike the latter it stays defined (and
+        # large) when the stage does not decelerate or the stress level cannot be reached
+        res = [math.log(max(got[k]["creep_strain_end"], 1e-9) / v) for k, v in meas.items() if k in got]
         r = float(np.mean(res)) if res else float("nan")
         entry = {"psc_beta1": math.exp(lb), "residual_mean_ln": r,
                  "calibration_stages": {f"{k/1e3:.0f}": got.get(k) for k in meas},
@@ -327,6 +331,60 @@ def final_quick(c, mu_p, scale="ci", out=None, dump_sigma=4.0e5, dump_every=None
     o = Path(out or ROOT / "validation" / "results" / "seed000_quick_final.json")
     o.write_text(json.dumps(doc, indent=1))
     return doc
+
+
+def plot_quick(final_json=None, out=None):
+    """tau-strain curves of the five quick shears and tau_peak vs sigma_n with Table 1."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    d = json.loads(Path(final_json or ROOT / "validation" / "results" / "seed000_quick_final.json").read_text())
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    for s, rd in zip(d["sigma_n_Pa"], d["runs"]):
+        r = quick_record(ROOT / rd)
+        a1.plot(100 * r["strain"], r["stress"] / 1e6, label=f"sigma_n {s/1e6:.1f} MPa")
+    a1.set_xlabel("shear strain (%)")
+    a1.set_ylabel("shear stress (MPa)")
+    a1.legend(fontsize=7)
+    sig, tau = table1()
+    x = np.linspace(0, 1.1e6, 10)
+    a2.plot(sig / 1e6, tau / 1e6, "ko", label="Table 1 (measured)")
+    a2.plot(x / 1e6, (d["table1_refit"]["tan_phi"] * x + d["table1_refit"]["c"]) / 1e6, "k--", lw=0.8)
+    a2.plot(np.array(d["sigma_n_Pa"]) / 1e6, np.array(d["tau_peak_Pa"]) / 1e6, "rs", label="DEM (CI)")
+    a2.plot(x / 1e6, (d["fit"]["tan_phi"] * x + d["fit"]["c"]) / 1e6, "r--", lw=0.8)
+    a2.set_xlabel("normal stress (MPa)")
+    a2.set_ylabel("peak shear stress (MPa)")
+    a2.legend(fontsize=7)
+    fig.tight_layout()
+    o = Path(out or ROOT / "validation" / "results" / "seed000_quick_shear.png")
+    fig.savefig(o, dpi=120)
+    plt.close(fig)
+    return o
+
+
+def plot_creep(run_dir, out=None):
+    """Stepwise creep curve and the single-level curves of Chen's superposition."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    recs, raw = creep_records(run_dir)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    a1.plot(raw["t"] / 3600.0, 100 * raw["strain"], "k-")
+    a1.set_xlabel("creep time (h)")
+    a1.set_ylabel("shear strain (%)")
+    a1.set_title("stepwise creep (sigma_n = 200 kPa)")
+    for r in recs:
+        if r["metrics"] is not None:
+            a2.plot(r["t"] / 3600.0, 100 * r["strain"], label=f"tau {r['tau']/1e3:.0f} kPa")
+    a2.set_xlabel("time from load application (h)")
+    a2.set_ylabel("shear strain (%)")
+    a2.set_title("Chen's superposition")
+    a2.legend(fontsize=7)
+    fig.tight_layout()
+    o = Path(out or ROOT / "validation" / "results" / "seed000_creep.png")
+    fig.savefig(o, dpi=120)
+    plt.close(fig)
+    return o
 
 
 # ------------------------------------------------------------------ CLI
