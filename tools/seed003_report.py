@@ -59,6 +59,27 @@ def creep_numbers(run_dir, t_fit_min: float = T_FIT_MIN) -> tuple[dict, dict]:
             m, loga, r2 = float("nan"), float("nan"), float("nan")
         out.update({"m_sim_time": m, "m_r2": r2, "rate_min_1_s": mr["rate_min"], "t_rate_min_s": tmin,
                     "accelerates": bool(mr["accelerates"]), "t_fit_min_s": t_fit_min})
+    # the same on the axial strain (tertiary creep shows first there: the dilation that goes with
+    # it makes the lateral strain rate grow too, so the deviatoric rate can keep decreasing)
+    ca = creep_curve(run_dir, strain="eps_a", window=15)
+    ta, ra = ca["t"], ca["rate"]
+    oka = (ra > 0) & (ta >= t_fit_min)
+    if oka.sum() >= 5:
+        ma = minimum_creep_rate(ta[oka], ra[oka])
+        i = int(np.searchsorted(ta, ma["t_min"]))
+        out.update({"axial_rate_min_1_s": ma["rate_min"], "axial_t_rate_min_s": ma["t_min"],
+                    "axial_eps_a_at_rate_min": float(ca["eps_a"][min(i, len(ta) - 1)]),
+                    "axial_accelerates": bool(ma["accelerates"]),
+                    "axial_rate_end_1_s": float(ra[oka][-1])})
+    # creep rupture: q no longer held (servo at its velocity cap), 2 % below the target
+    qc = float(cc["summary"].get("q_creep_Pa", np.nan)) if "q_creep_Pa" in cc["summary"] else np.nan
+    q = ca["q"]
+    qt = np.median(q)
+    low = np.nonzero((q < 0.98 * qt) & (ta > t_fit_min))[0]
+    out["rupture"] = bool(len(low))
+    if len(low):
+        out["rupture_t_s"] = float(ta[low[0]])
+        out["rupture_eps_a"] = float(ca["eps_a"][low[0]])
     return out, cc
 
 
@@ -110,6 +131,27 @@ def main(argv=None):
         fig.tight_layout()
         fig.savefig(out / "seed003_creep_strain.png", dpi=120)
         plt.close(fig)
+        # creep paths on the complete curve (seed 003 Fig 5a): q vs eps_a of every creep run
+        full = camp / "shear_roll"
+        if (full / "triaxial.summary").exists():
+            from .triaxial_run import read_record
+            fig, ax = plt.subplots(figsize=(6, 4.2))
+            fc = shear_result(full).curve
+            ax.plot(100 * fc["eps_a"], fc["q"] / 1e3, color="k", lw=1.2, label="complete curve (shear_roll)")
+            for d in sorted(camp.glob("creep_q*")):
+                if (d / "triaxial.summary").exists() and "noburgers" not in d.name:
+                    tab = read_record(d)
+                    tab = tab[tab["creep"] >= 0]
+                    ax.plot(100 * tab["eps_a"], tab["q_Pa"] / 1e3, lw=1.0, label=d.name)
+            ax.set_xlabel("axial strain eps_a (%) [from the start of shearing]")
+            ax.set_ylabel("q (kPa)")
+            ax.set_xlim(0, 30)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+            ax.set_title("seed 003 CI: creep paths and the complete curve (dense)")
+            fig.tight_layout()
+            fig.savefig(out / "seed003_creep_paths.png", dpi=120)
+            plt.close(fig)
         plot_creep_rate(ts, rs, out / "seed003_creep_rate.png", labels=labs,
                         title="seed 003 CI: deviatoric creep rate vs simulated creep time")
     (out / "seed003_numbers.json").write_text(json.dumps(nums, indent=2, default=float) + "\n")
