@@ -131,7 +131,9 @@ namespace ContactModels {
       const bool has_bondable = optional(registry, "pbBondable", &MODEL_PARAMS::createPbBondable, bondable, caller);
       const bool has_degr = optional(registry, "pbDegradation", &MODEL_PARAMS::createPbDegradation, degradation, caller);
 
-      const int nt = atom->ntypes;
+      // the registry sizes per-type-pair matrices by the largest type in use (particles and
+      // walls), which can be below atom->ntypes when a declared type is unused
+      const int nt = registry.max_type();
       bool any_psc = false, any_ageing = false;
       for (int a = 1; a <= nt; ++a)
         for (int b = 1; b <= nt; ++b) {

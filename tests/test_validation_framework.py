@@ -52,12 +52,29 @@ def test_example_case_loads():
     assert case.datasets["creep"].held_out.sum() == 1
 
 
-def test_seed000_case_needs_its_deck_template_but_loads_on_surrogate():
-    with pytest.raises(SchemaError) as e:
-        load_case(CASES / "mudstone_shear_creep.toml")
-    assert "mudstone_shear_creep.toml" in str(e.value) and "case.deck_template" in str(e.value)
+def test_seed000_case_loads_with_its_dem_deck_template():
+    case = load_case(CASES / "mudstone_shear_creep.toml")
+    assert case.simulator == "dem"
+    assert {c.name for c in case.candidates} == {"bond_stress_corrosion", "bond_ageing"}
     case = load_case(CASES / "mudstone_shear_creep.toml", simulator="surrogate")
     assert case.datasets["creep"].held_out.sum() == 3
+
+
+def _case_with_missing_template(tmp_path):
+    src = (CASES / "mudstone_shear_creep.toml").read_text()
+    assert 'deck_template = "mudstone_shear_creep"' in src
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    p = tmp_path / "mudstone_shear_creep.toml"
+    p.write_text(src.replace('deck_template = "mudstone_shear_creep"',
+                             'deck_template = "no_such_template"')
+                 .replace('file = "../data/', f'file = "{CASES.parent / "data"}/'))
+    return p
+
+
+def test_case_with_a_missing_deck_template_is_a_schema_error(tmp_path):
+    with pytest.raises(SchemaError) as e:
+        load_case(_case_with_missing_template(tmp_path))
+    assert "mudstone_shear_creep.toml" in str(e.value) and "case.deck_template" in str(e.value)
 
 
 def test_dataset_without_units_is_a_schema_error(tmp_path):
@@ -116,7 +133,7 @@ def test_catalogue_has_the_required_candidates():
 def test_cli_check_and_run_write_report(tmp_path, capsys):
     out = tmp_path / "report"
     assert main_validate(["--case", str(CASES / "example_user_case.toml"), "--check"]) == 0
-    assert main_validate(["--case", str(CASES / "mudstone_shear_creep.toml")]) == 2
+    assert main_validate(["--case", str(_case_with_missing_template(tmp_path / "bad"))]) == 2
     assert main_validate(["--case", str(CASES / "example_user_case.toml"), "--out", str(out)]) == 0
     res = json.loads((out / "results.json").read_text())
     assert res[0]["simulator"] == "surrogate"
@@ -129,7 +146,7 @@ def test_cli_check_and_run_write_report(tmp_path, capsys):
 def test_blind_points_reported_as_predictions(tmp_path):
     case = load_case(CASES / "mudstone_shear_creep.toml", simulator="surrogate")
     case.loop.update({"n_presearch": 8, "n_starts": 1, "max_nfev": 30})
-    case.candidates = [c for c in case.candidates if c.name == "burgers_contact_creep"]
+    case.candidates = [c for c in case.candidates if c.name == "bond_stress_corrosion"]
     res = run_case(case, surrogate.simulate)
     assert res["compare_on"] == "calibration" and res["blind_points"] == 9
     write_report([res], tmp_path)

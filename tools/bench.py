@@ -648,3 +648,6 @@ def main_bench(argv=None) -> int:
     write_results(results, meta, Path(a.out))
     print(f"bench: wrote {Path(a.out) / 'bench.json'} and {Path(a.out) / 'bench.md'}")
     return 1 if failed else 0
+
+# contact-law benchmark (hertz + burgers + iwashita_oda vs hertz tangential history) registers itself
+from . import bench_contact  # noqa: E402,F401

@@ -29,11 +29,19 @@ def get_simulator(kind: str):
 def main_validate(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m tools validate", description=__doc__.splitlines()[0])
     ap.add_argument("--scale", choices=("ci", "paper"), default="ci")
-    ap.add_argument("--case", action="append", required=True, help="case TOML (repeatable)")
+    ap.add_argument("--case", action="append", default=None,
+                    help="case TOML (repeatable; default: every validation/cases/*.toml except the worked example)")
+    ap.add_argument("--np", type=int, default=1, help="MPI ranks per DEM run")
     ap.add_argument("--simulator", choices=("surrogate", "dem"), default=None)
     ap.add_argument("--out", default=str(ROOT / "validation" / "report"))
     ap.add_argument("--check", action="store_true", help="validate case files only")
     args = ap.parse_args(argv)
+    if not args.case:
+        args.case = [str(p) for p in sorted((ROOT / "validation" / "cases").glob("*.toml"))
+                     if p.name != "example_user_case.toml"]
+    import os
+    os.environ["GEOMECH_DEM_NP"] = str(args.np)        # read by tools/validation/dem.py
+    os.environ["GEOMECH_DEM_SCALE"] = args.scale
     cases = []
     for c in args.case:
         try:
