@@ -9,6 +9,7 @@ import math
 import re
 from pathlib import Path
 
+from tools.decklib import granular_preamble
 from tools.meshgen import cylinder_quarter, unit_plate
 
 # seed 001 Table 1 membrane (the fix defaults)
@@ -16,14 +17,7 @@ E_M = 7.86e6
 NU_M = 0.47
 T_M = 5.0e-3
 
-HEADER = """atom_style      granular
-atom_modify     map array
-boundary        f f f
-newton          off
-communicate     single vel yes
-units           si
-hard_particles  yes
-processors      * * *
+HEADER = granular_preamble() + """processors      * * *
 region          domain block -{box} {box} -{box} {box} -{box} {box} units box
 create_box      2 domain
 neighbor        {skin} bin

@@ -7,6 +7,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from tools.decklib import granular_preamble
+from tools.meshgen import axis_plate
+
 # specimen and material (named so the decks carry no bare numbers)
 HALF_START = 0.013          # initial half size of the box (m)
 PLATE_HALF = 0.017          # half width of each square plate (m), > HALF_START
@@ -29,26 +32,9 @@ FACES = [("xlo", (1, 0, 0)), ("xhi", (-1, 0, 0)), ("ylo", (0, 1, 0)),
 N_OUT = 8  # entries per wall of the fix's global vector
 
 
-def _facet(f, a, b, c):
-    f.write(" facet normal 0 0 0\n  outer loop\n")
-    for p in (a, b, c):
-        f.write(f"   vertex {p[0]:.9g} {p[1]:.9g} {p[2]:.9g}\n")
-    f.write("  endloop\n endfacet\n")
-
-
 def write_plate(path: Path, axis: int, coord: float, half: float):
     """Square plate (two triangles) normal to coordinate `axis` at `coord`, side 2*half."""
-    u, v = [k for k in range(3) if k != axis]
-
-    def p(a, b):
-        q = [0.0, 0.0, 0.0]
-        q[axis], q[u], q[v] = coord, a, b
-        return tuple(q)
-    with open(path, "w") as f:
-        f.write("solid plate\n")
-        _facet(f, p(-half, -half), p(half, -half), p(half, half))
-        _facet(f, p(-half, -half), p(half, half), p(-half, half))
-        f.write("endsolid plate\n")
+    axis_plate(path, axis, coord, half)
 
 
 def write_box_plates(folder: Path, half: float = HALF_START, faces=FACES):
@@ -61,13 +47,7 @@ def write_box_plates(folder: Path, half: float = HALF_START, faces=FACES):
 
 def header(dom=((-DOMAIN_HALF, DOMAIN_HALF),) * 3) -> str:
     (x0, x1), (y0, y1), (z0, z1) = dom
-    return f"""atom_style granular
-atom_modify map array
-boundary f f f
-newton off
-communicate single vel yes
-units si
-region dom block {x0} {x1} {y0} {y1} {z0} {z1} units box
+    return f"""{granular_preamble(hard_particles=False)}region dom block {x0} {x1} {y0} {y1} {z0} {z1} units box
 create_box 1 dom
 neighbor {SKIN} bin
 neigh_modify delay 0

@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from tools.decklib import granular_preamble
 from tools.runner import LiggghtsError
 
 pytestmark = pytest.mark.slow
@@ -59,14 +60,7 @@ def header(tangential="burgers", rolling="off", extra_model="", ntypes=1, creep=
     """Deck head; extra_model: model keywords appended to pair_style (e.g. tangential_damping off)."""
     roll = "" if rolling == "off" else f"rolling_friction {rolling}"
     lines = f"""
-atom_style granular
-atom_modify map array
-boundary f f f
-newton off
-communicate single vel yes
-units si
-hard_particles yes
-region reg block -{box} {box} -{box} {box} -{box} {box} units box
+{granular_preamble()}region reg block -{box} {box} -{box} {box} -{box} {box} units box
 create_box {ntypes} reg
 neighbor 0.0002 bin
 neigh_modify delay 0

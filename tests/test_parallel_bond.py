@@ -10,6 +10,7 @@ import subprocess
 
 import pytest
 
+from tools.decklib import granular_preamble
 from tools.runner import mpi_env
 
 pytestmark = pytest.mark.slow
@@ -26,13 +27,7 @@ DT = 1e-7
 
 def header(ntypes=1, extra_props="", box=0.01, boundary="f f f", procs=""):
     return f"""
-atom_style sphere
-atom_modify map array
-boundary {boundary}
-newton off
-communicate single vel yes
-units si
-{procs}
+{granular_preamble("sphere", boundary, hard_particles=False)}{procs}
 region box block -{box} {box} -{box} {box} -{box} {box} units box
 create_box {ntypes} box
 neighbor 0.0002 bin

@@ -37,6 +37,7 @@ from typing import Callable
 import numpy as np
 
 from . import LIGGGHTS_BIN
+from .decklib import granular_preamble
 from .runner import mpi_env, run_liggghts
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -135,14 +136,7 @@ def write_data_lammps(path, x, v, margin):
 
 
 def liggghts_block_deck(data, nsteps, bondable=1, extra_props="", body="", strength=STRONG, sd=0.0):
-    return f"""units si
-hard_particles yes
-atom_style sphere
-atom_modify map array
-boundary f f f
-newton off
-communicate single vel yes
-read_data {data}
+    return f"""{granular_preamble("sphere")}read_data {data}
 neighbor {SKIN} bin
 neigh_modify delay 0
 fix m1 all property/global youngsModulus peratomtype {YOUNG}
@@ -513,14 +507,7 @@ def _membrane_specimen_deck(d_particle, with_membrane, steps):
     a = d_particle                             # simple-cubic lattice of touching spheres
     mem = (f"fix mem all membrane/flexible radius {R} nseg {MEMBRANE_NSEG} platens zlo zhi "
            f"pressure 3.0e5 density 1.0e4\n") if with_membrane else ""
-    return f"""atom_style granular
-atom_modify map array
-boundary f f f
-newton off
-communicate single vel yes
-units si
-hard_particles yes
-region domain block -{1.5*R} {1.5*R} -{1.5*R} {1.5*R} -{hz+a} {hz+a} units box
+    return f"""{granular_preamble()}region domain block -{1.5*R} {1.5*R} -{1.5*R} {1.5*R} -{hz+a} {hz+a} units box
 create_box 2 domain
 neighbor {0.1*a} bin
 neigh_modify delay 0

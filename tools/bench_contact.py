@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import re
 
+from .decklib import granular_preamble
 from .runner import run_liggghts
 
 try:
@@ -43,14 +44,7 @@ def contact_bench_deck(n: int, steps: int, settle: int = 3000) -> str:
     rmin = 0.5 * A
     tr = 3.14159265 * rmin * (RHO / G) ** 0.5 / (0.1631 * NU + 0.8766)
     dt = 0.15 * tr
-    lines = [f"""units si
-hard_particles yes
-atom_style granular
-atom_modify map array
-boundary f f f
-newton off
-communicate single vel yes
-region box block 0 {L} 0 {L} 0 {L} units box
+    lines = [f"""{granular_preamble()}region box block 0 {L} 0 {L} 0 {L} units box
 create_box 1 box
 lattice sc {A} origin 0.5 0.5 0.5
 create_atoms 1 region box

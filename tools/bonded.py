@@ -32,32 +32,15 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from . import clusters as C
+from .decklib import granular_preamble
+from .meshgen import axis_plate
 from .runner import run_liggghts
 
 N_OUT = 8            # entries per wall of fix servo/wall/stress
 
 
 # ----------------------------------------------------------------------------- walls
-def _facet(f, a, b, c):
-    f.write(" facet normal 0 0 0\n  outer loop\n")
-    for p in (a, b, c):
-        f.write(f"   vertex {p[0]:.10g} {p[1]:.10g} {p[2]:.10g}\n")
-    f.write("  endloop\n endfacet\n")
-
-
-def write_plate(path: Path, axis: int, coord: float, half_u: float, half_v: float):
-    """Rectangle normal to coordinate `axis` at `coord`; half sizes along the other two axes."""
-    u, v = [k for k in range(3) if k != axis]
-
-    def p(a, b):
-        q = [0.0, 0.0, 0.0]
-        q[axis], q[u], q[v] = coord, a, b
-        return tuple(q)
-    with open(path, "w") as f:
-        f.write("solid plate\n")
-        _facet(f, p(-half_u, -half_v), p(half_u, -half_v), p(half_u, half_v))
-        _facet(f, p(-half_u, -half_v), p(half_u, half_v), p(-half_u, half_v))
-        f.write("endsolid plate\n")
+write_plate = axis_plate    # rectangle normal to an axis (tools.meshgen)
 
 
 def write_walls(folder: Path, box, yhalf, faces=("xlo", "xhi", "zlo", "zhi"), span=1.6):
@@ -141,14 +124,7 @@ def header(ntypes: int, mat: Material, dt: float, skin: float, bonded: bool, dat
     fr = " ".join([(f"{mu:.10g}" if (a < npart and b < npart) else "0.0")
                    for a in range(nt) for b in range(nt)])
     coh = " cohesion parallel/bond" if bonded else ""
-    return f"""atom_style granular
-atom_modify map array
-boundary f f f
-newton off
-communicate single vel yes
-units si
-hard_particles yes
-processors * 1 *
+    return f"""{granular_preamble()}processors * 1 *
 read_data {data}
 neighbor {skin:.10g} bin
 neigh_modify delay 0

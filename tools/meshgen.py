@@ -29,6 +29,23 @@ def unit_plate(path: Path):
         f.write("endsolid unit_plate\n")
 
 
+def axis_plate(path: Path, axis: int, coord: float, half_u: float, half_v: float | None = None):
+    """Rectangle normal to coordinate ``axis`` (0, 1, 2) at ``coord``, centred on the other two
+    axes, with half sizes ``half_u`` and ``half_v`` (default: square) along them (two triangles)."""
+    half_v = half_u if half_v is None else half_v
+    u, v = [k for k in range(3) if k != axis]
+
+    def p(a, b):
+        q = [0.0, 0.0, 0.0]
+        q[axis], q[u], q[v] = coord, a, b
+        return tuple(q)
+    with open(path, "w") as f:
+        f.write("solid plate\n")
+        _facet(f, p(-half_u, -half_v), p(half_u, -half_v), p(half_u, half_v))
+        _facet(f, p(-half_u, -half_v), p(half_u, half_v), p(-half_u, half_v))
+        f.write("endsolid plate\n")
+
+
 def unit_cylinder(path: Path, segments: int = CYLINDER_SEGMENTS, rings: int = 4):
     """Open cylinder mantle, radius 1, z in [0,1], axis z."""
     with open(path, "w") as f:
