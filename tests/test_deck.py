@@ -52,8 +52,10 @@ def test_param_file_needs_doc(tmp_path):
 
 def test_committed_decks_are_current(tmp_path):
     """decks/ is committed for users without Python: it must equal a fresh render."""
-    from tools import DECKS
-    for name in ("specimen_box", "specimen_cylinder"):
+    from tools import DECKS, TEMPLATES
+    names = sorted(p.name[: -len(".params.toml")] for p in TEMPLATES.glob("*.params.toml"))
+    assert "specimen_box" in names and len(names) >= 2
+    for name in names:
         for scale, sub in (("ci", name), ("paper", name + "_paper")):
             fresh = render(name, scale, outdir=tmp_path / sub)
             committed = DECKS / sub / fresh.name
