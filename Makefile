@@ -13,7 +13,9 @@ NP      ?= 2
 SCALE   ?= ci
 LIGGGHTS_SRC ?=
 JOBS    ?= $(shell nproc)
-APT_PKGS := build-essential openmpi-bin libopenmpi-dev ccache rsync patch xz-utils python3-venv python3-dev
+WITH_VTK ?= 1
+APT_PKGS := build-essential openmpi-bin libopenmpi-dev ccache rsync patch xz-utils python3-venv python3-dev \
+            $(if $(filter 1,$(WITH_VTK)),libvtk9-dev,)
 export OMPI_ALLOW_RUN_AS_ROOT=1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
@@ -28,7 +30,7 @@ $(BUILD)/stamps/apt:
 	if [ -n "$$missing" ]; then \
 	  echo "make: installing system packages:$$missing"; \
 	  if [ "$$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi; \
-	  $$SUDO apt-get update -q >/dev/null && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q $$missing >$(BUILD)/apt-install.log 2>&1 \
+	  $$SUDO apt-get update -q >/dev/null && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $$missing >$(BUILD)/apt-install.log 2>&1 \
 	    || { echo "make: ERROR: apt-get install$$missing failed (see $(BUILD)/apt-install.log)"; exit 1; }; \
 	fi
 	@touch $@
@@ -53,8 +55,8 @@ source: $(BUILD)/stamps/source
 # ---- compile tree: pristine + patches + src_ext overlay (content-synced, always checked) ----
 # (serialized with flock: several shells may call make at once)
 liggghts: $(BUILD)/stamps/source
-	@flock $(BUILD)/.build.lock bash -c 'BUILD=$(BUILD) bash src_ext/build/prepare_tree.sh && \
-	  $(MAKE) --no-print-directory -f src_ext/build/liggghts.mk -j$(JOBS) BUILD=$(BUILD)'
+	@flock $(BUILD)/.build.lock bash -c 'BUILD=$(BUILD) WITH_VTK=$(WITH_VTK) bash src_ext/build/prepare_tree.sh && \
+	  $(MAKE) --no-print-directory -f src_ext/build/liggghts.mk -j$(JOBS) BUILD=$(BUILD) WITH_VTK=$(WITH_VTK)'
 tree: liggghts
 
 # ---- tests, main job, validation, benchmarks ----

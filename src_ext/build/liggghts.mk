@@ -8,18 +8,32 @@ EXE     := $(BUILD)/bin/liggghts
 CCACHE  := $(shell command -v ccache 2>/dev/null)
 CXX     := $(CCACHE) mpicxx
 OPT     ?= -O2 -funroll-loops -fstrict-aliasing
-CXXFLAGS := $(OPT) -g0 -Wno-unused-result -Wno-deprecated-declarations -DLAMMPS_GZIP -MMD -MP
-LDLIBS  := -lstdc++ -lm
+# VTK (Debian's libvtk9-dev) enables dump custom/vtk, dump mesh/vtk & co. for ParaView;
+# WITH_VTK=0 builds without it (prepare_tree.sh then drops the one unguarded VTK file)
+WITH_VTK ?= 1
+VTK_DIR := $(if $(filter 1,$(WITH_VTK)),$(lastword $(sort $(wildcard /usr/include/vtk-9*))),)
+VTK_VER := $(patsubst /usr/include/vtk-%,%,$(VTK_DIR))
+VTK_LIBS := CommonCore IOCore IOXML IOLegacy CommonDataModel IOParallel ParallelCore ParallelMPI \
+            IOImage CommonExecutionModel FiltersCore IOParallelXML
+VTK_FLAGS := $(if $(VTK_DIR),-DLAMMPS_VTK -I$(VTK_DIR),)
+VTK_LDLIBS := $(if $(VTK_DIR),$(foreach l,$(VTK_LIBS),-lvtk$(l)-$(VTK_VER)),)
+CXXFLAGS := $(OPT) -g0 -Wno-unused-result -Wno-deprecated-declarations -DLAMMPS_GZIP $(VTK_FLAGS) -MMD -MP
+LDLIBS  := $(VTK_LDLIBS) -lstdc++ -lm
 
 SOURCES := $(sort $(wildcard $(SRC)/*.cpp))
 OBJECTS := $(patsubst $(SRC)/%.cpp,$(OBJDIR)/%.o,$(SOURCES))
 
 $(EXE): $(OBJECTS)
 	@mkdir -p $(dir $@)
+	@echo "liggghts.mk: VTK $(if $(VTK_DIR),$(VTK_VER) ($(VTK_DIR)),not used)"
 	@mpicxx $(OPT) $(OBJECTS) $(LDLIBS) -o $@
 	@echo "liggghts.mk: linked $@"
 
-$(OBJDIR)/%.o: $(SRC)/%.cpp
+# the compile flags are a prerequisite: switching VTK on/off or OPT recompiles everything
+FLAGFILE := $(OBJDIR)/.cxxflags
+$(shell mkdir -p $(OBJDIR); echo '$(CXXFLAGS)' | cmp -s - $(FLAGFILE) || echo '$(CXXFLAGS)' > $(FLAGFILE))
+
+$(OBJDIR)/%.o: $(SRC)/%.cpp $(FLAGFILE)
 	@mkdir -p $(OBJDIR)
 	@$(CXX) $(CXXFLAGS) -I$(SRC) -c $< -o $@ || { echo "liggghts.mk: ERROR: compiling $< failed (see the compiler message above). If it is a src_ext file, fix it there; if pristine, add a patch in src_ext/patches/."; exit 1; }
 

@@ -13,9 +13,12 @@ OUT="$BUILD/src"
 die() { echo "prepare_tree: ERROR: $*" >&2; exit 1; }
 [ -d "$PRISTINE" ] || die "no pristine tree at $PRISTINE (run make, which fetches it)."
 
-# Files that need the VTK library (not built, see README "ParaView output"). All other *vtk*
-# dumps of 3.8.0 are guarded by LAMMPS_VTK and compile to nothing without it.
-EXCLUDE="dump_mesh_vtk.cpp dump_mesh_vtk.h"
+# dump_mesh_vtk.cpp is the one VTK file of 3.8.0 not guarded by LAMMPS_VTK: it is dropped when
+# no VTK 9 headers are installed or WITH_VTK=0 (all other *vtk* dumps compile to nothing then).
+EXCLUDE=""
+if [ "${WITH_VTK:-1}" != "1" ] || ! ls -d /usr/include/vtk-9* >/dev/null 2>&1; then
+  EXCLUDE="dump_mesh_vtk.cpp dump_mesh_vtk.h"
+fi
 
 rm -rf "$BUILD/stage"; mkdir -p "$BUILD/stage"
 cp -a "$PRISTINE" "$STAGE"; chmod -R u+w "$STAGE"
