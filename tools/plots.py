@@ -37,16 +37,18 @@ def _save(fig, path) -> Path:
     return path
 
 
-def plot_triaxial(result, path, title: str | None = None) -> Path:
+def plot_triaxial(result, path, title: str | None = None, labels=None) -> Path:
     """q (kPa) and eps_v (%) vs eps_a (%) of a :class:`TriaxialResult` (or a list of them),
-    with the states found marked and labelled A-E.  eps_v is drawn contraction positive."""
+    with the states found marked and labelled A-E.  eps_v is drawn contraction positive.
+    ``labels``: one legend text per result (default: behaviour and friction angles)."""
     plt = _plt()
     results = result if isinstance(result, (list, tuple)) else [result]
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(6, 7), sharex=True)
     for k, r in enumerate(results):
         c = r.curve
-        line, = ax1.plot(100 * c["eps_a"], c["q"] / 1e3, lw=1.5,
-                         label=f"{r.behaviour}, phi_p={r.phi_p_deg:.1f}, phi_cs={r.phi_cs_deg:.1f} deg")
+        label = labels[k] if labels is not None else \
+            f"{r.behaviour}, phi_p={r.phi_p_deg:.1f}, phi_cs={r.phi_cs_deg:.1f} deg"
+        line, = ax1.plot(100 * c["eps_a"], c["q"] / 1e3, lw=1.5, label=label)
         ax2.plot(100 * c["eps_a"], 100 * c["eps_v"], lw=1.5, color=line.get_color())
         for s, row in r.states.iterrows():
             if not row["found"]:

@@ -201,25 +201,12 @@ def grid_table(results: dict) -> str:
 
 
 def plot_grid(results: dict, path):
-    from .plots import _plt, _save
-    plt = _plt()
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 8), sharex=True)
-    for (dr, s3), (summ, res) in sorted(results.items()):
-        c = res.curve
-        ln, = a1.plot(100 * c["eps_a"], c["q"] / 1e3, label=f"Dr {dr}, σ3 {s3/1e3:.0f} kPa ({res.behaviour})")
-        a2.plot(100 * c["eps_a"], 100 * c["eps_v"], color=ln.get_color())
-        for s, r in res.states.iterrows():
-            if r["found"] and s in "ABCD":
-                a1.plot(100 * r["eps_a"], r["q"] / 1e3, "o", ms=4, color=ln.get_color())
-                a1.annotate(s, (100 * r["eps_a"], r["q"] / 1e3), xytext=(2, 3), textcoords="offset points", fontsize=7)
-    a1.set_ylabel("q (kPa)")
-    a2.set_ylabel("εv (%) [+ contraction]")
-    a2.set_xlabel("εa (%)")
-    a2.axhline(0, color="0.6", lw=0.7)
-    a1.legend(fontsize=7)
-    for a in (a1, a2):
-        a.grid(alpha=0.3)
-    return _save(fig, path)
+    """q and eps_v vs eps_a of every grid run, states marked (tools.plots.plot_triaxial)."""
+    from .plots import plot_triaxial
+    items = sorted(results.items())
+    return plot_triaxial([res for _, (summ, res) in items], path,
+                         labels=[f"Dr {dr}, σ3 {s3/1e3:.0f} kPa ({res.behaviour})"
+                                 for (dr, s3), (summ, res) in items])
 
 
 def plot_membrane(prof: pd.DataFrame, path, title="", ref_step=None):
