@@ -165,6 +165,75 @@ def test_minimum_rate_primary_only_does_not_accelerate():
     assert not res["accelerates"] and res["index"] == 99
 
 
+# ---------------------------------------------------------------- creep stages on log bins
+def test_binned_rate_keeps_the_power_law_slope():
+    # strain = A t^(1-m): rate A (1-m) t^-m; on geometric bins the binned rate is a power law of
+    # the bin centre with the same exponent (ratio of consecutive bins = 10^(-m/per_decade))
+    A, m = 2e-3, 0.3
+    t = np.linspace(1e-3, 1.0, 4000)
+    tc, r = creep.binned_creep_rate(t, A * t ** (1 - m), t_start=0.01, per_decade=8)
+    slope, logA, r2 = creep.loglog_slope(tc[:-1], r[:-1])   # last bin ends at t[-1]: shorter
+    assert slope == pytest.approx(m, abs=2e-3)
+    assert r2 > 0.9999
+    assert len(tc) == 16
+
+
+def test_creep_stages_primary_with_noise():
+    rng = np.random.default_rng(3)
+    t = np.linspace(2.5e-3, 1.0, 400)
+    eps = 5e-3 * t ** 0.7 + rng.normal(0, 2e-6, len(t))      # noise ~ 1 % of the strain at 1e-2 s
+    res = creep.creep_stages(t, eps, t_start=0.02)
+    assert res["stage"] == "primary"
+    assert res["t_rate_min"] == pytest.approx(res["t_bins"][-1])
+    assert res["rate_end_over_min"] == 1.0
+
+
+def test_creep_stages_tertiary_minimum_at_the_closed_form():
+    # rate = a t^-1/2 + b t^2: minimum at t* = (a / (4 b))^(2/5); the binned minimum lies within
+    # one bin (factor 10^(1/8)) of t*; tertiary once the rate exceeds 1.5 x the minimum
+    a, b = 1e-2, 0.5
+    t = np.linspace(1e-3, 1.2, 6000)
+    eps = 2 * a * np.sqrt(t) + b * t ** 3 / 3
+    res = creep.creep_stages(t, eps, t_start=0.01)
+    tstar = (a / (4 * b)) ** 0.4
+    assert res["stage"] == "tertiary"
+    assert tstar / 10 ** (1 / 8) < res["t_rate_min"] < tstar * 10 ** (1 / 8)
+    rmin = a / np.sqrt(tstar) + b * tstar ** 2
+    assert res["rate_min"] == pytest.approx(rmin, rel=0.05)
+    # closed-form time where the rate reaches 1.5 rmin after t*
+    from scipy.optimize import brentq
+    t15 = brentq(lambda x: a / np.sqrt(x) + b * x ** 2 - creep.ACCEL_FACTOR * rmin, tstar, 10.0)
+    assert t15 / 10 ** (1 / 8) < res["t_tertiary"] < t15 * 10 ** (1 / 8)
+
+
+def test_creep_stages_secondary_and_rupture():
+    t = np.linspace(1e-3, 1.0, 2000)
+    # primary (rate 1e-3/t) until 0.1 s, then constant rate 1e-2: secondary, never accelerates
+    eps = np.where(t < 0.1, 1e-3 * np.log(t / 1e-3), 1e-3 * np.log(100.0) + 1e-2 * (t - 0.1))
+    assert creep.creep_stages(t, eps, t_start=0.01)["stage"] == "secondary"
+    # tertiary rate growth + q held at 1 MPa until 0.6 s, then falling: rupture at the first
+    # sample below (1 - RUPTURE_Q_DROP) q
+    eps2 = eps + np.where(t > 0.3, 0.2 * (t - 0.3) ** 2, 0.0)
+    q = np.where(t < 0.6, 1e6, 1e6 * (1 - 0.5 * (t - 0.6)))
+    res = creep.creep_stages(t, eps2, t_start=0.01, q=q, q_target=1e6)
+    k = int(np.nonzero(q < (1 - creep.RUPTURE_Q_DROP) * 1e6)[0][0])
+    assert res["stage"] == "rupture"
+    assert res["index_rupture"] == k and res["t_rupture"] == t[k]
+    assert res["t_bins"][-1] < t[k]                          # rates after rupture left out
+    # the same without q: tertiary only
+    assert creep.creep_stages(t, eps2, t_start=0.01)["stage"] == "tertiary"
+
+
+def test_creep_stages_bad_input():
+    t = np.linspace(0.0, 1.0, 50)
+    with pytest.raises(ValueError, match="t_start"):
+        creep.binned_creep_rate(t, t, t_start=2.0)
+    with pytest.raises(ValueError, match="increasing"):
+        creep.binned_creep_rate(t[::-1], t, t_start=0.1)
+    with pytest.raises(ValueError, match="q_target"):
+        creep.creep_stages(t, t, t_start=0.1, q=t)
+
+
 # ---------------------------------------------------------------- creep rupture
 def _complete_curve():
     # rises to a peak 1.0 at strain 0.05, then softens linearly to 0.6 at 0.30

@@ -71,8 +71,16 @@ def run_triaxial(name="sand_triaxial", scale="ci", overrides=None, specimen_dir=
 
 
 def read_record(run_dir):
+    """``triaxial.print`` as a DataFrame.  ``eps_r`` is the radial strain R/Rref - 1 (extension
+    positive), eps_a and eps_v compression positive; ``eps_q`` is recomputed here as
+    2/3 (eps_a + eps_r) = 2/3 (eps_a - eps_3) with the compression-positive lateral strain
+    eps_3 = -eps_r: decks rendered before 12 Dec 2026 15:10 UTC printed 2/3 (eps_a - eps_r), the
+    wrong sign of the lateral part, and their records are corrected on reading."""
     from .readers import read_print
-    return read_print(Path(run_dir) / "triaxial.print")
+    tab = read_print(Path(run_dir) / "triaxial.print")
+    if "eps_a" in tab and "eps_r" in tab:
+        tab["eps_q"] = 2.0 / 3.0 * (tab["eps_a"] + tab["eps_r"])
+    return tab
 
 
 def shear_result(run_dir, cs_fraction=None):

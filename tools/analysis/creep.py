@@ -13,6 +13,11 @@ Contents
   m = -d log(rate) / d log(t) (seed 003, Eq 13).
 - :func:`minimum_creep_rate` -- minimum creep rate, the onset of tertiary creep (seed 003 defines
   it as the time of the minimum rate) and the secondary range (rate within +-band of the minimum).
+- :func:`binned_creep_rate`, :func:`creep_stages` -- the creep rate on logarithmic time bins
+  (robust against the sample noise of a DEM record) and the stage a creep record reached:
+  primary only, secondary (a rate minimum with no later acceleration), tertiary (the rate
+  rises past ``ACCEL_FACTOR`` x its minimum after the minimum), rupture (the held stress falls
+  more than ``RUPTURE_Q_DROP`` below its target, seed 003 Section 3.3).
 - :func:`intersect_path_with_curve`, :func:`creep_rupture_strain` -- creep rupture as the
   intersection of a creep path (constant-stress line) with the complete stress-strain curve.
 - :func:`mohr_coulomb_fit` -- tau = tan(phi) sigma + c by least squares, with R^2.
@@ -29,7 +34,8 @@ import numpy as np
 
 __all__ = [
     "chen_superposition", "split_stages", "StageMetrics", "stage_metrics", "creep_rate",
-    "loglog_slope", "minimum_creep_rate", "intersect_path_with_curve", "creep_rupture_strain",
+    "loglog_slope", "minimum_creep_rate", "binned_creep_rate", "creep_stages",
+    "ACCEL_FACTOR", "RUPTURE_Q_DROP", "intersect_path_with_curve", "creep_rupture_strain",
     "MohrCoulombFit", "mohr_coulomb_fit",
 ]
 
@@ -334,6 +340,102 @@ def minimum_creep_rate(t, rate, band: float = 0.005):
     return {"rate_min": rmin, "t_min": float(t[i]), "index": i,
             "t_secondary_start": float(t[lo]), "t_secondary_end": float(t[hi]),
             "accelerates": accel}
+
+
+# tertiary creep is declared when the binned rate after its minimum rises above this multiple of
+# the minimum (a rise of 50 %: well above the bin-to-bin scatter of the DEM records, ~10 %)
+ACCEL_FACTOR = 1.5
+# creep rupture: the servo can no longer hold the creep stress (platens at their velocity cap);
+# declared where q falls more than this fraction below its target (seed 003 Section 3.3: "the
+# creep stress cannot be maintained constant and instead decreases")
+RUPTURE_Q_DROP = 0.02
+
+
+def binned_creep_rate(t, strain, t_start: float, per_decade: int = 8):
+    """Creep rate on logarithmic time bins: edges t_k = t_start * 10**(k/per_decade) up to t[-1]
+    (the last bin ends at t[-1]), strain at the edges by linear interpolation, rate
+    (strain(t_k+1) - strain(t_k)) / (t_k+1 - t_k) at the geometric bin centre sqrt(t_k t_k+1).
+
+    A bin's strain increment grows with t, so the sample noise of a DEM record matters less and
+    less; a power law rate A t**-m gives the same slope m on the bin centres. Returns
+    ``(t_centre, rate)``; bins narrower than two samples are merged into the next.
+    """
+    t = _arr(t, "t")
+    e = _arr(strain, "strain")
+    if len(t) != len(e) or len(t) < 3:
+        raise ValueError("t and strain need the same length, at least 3 samples")
+    if np.any(np.diff(t) <= 0):
+        raise ValueError("t must be increasing")
+    if not (t_start > 0 and t_start < t[-1]):
+        raise ValueError(f"t_start must lie in (0, {t[-1]}), got {t_start}")
+    if per_decade < 1:
+        raise ValueError("per_decade must be >= 1")
+    n = int(math.floor(per_decade * math.log10(t[-1] / t_start)))
+    edges = list(t_start * 10.0 ** (np.arange(n + 1) / per_decade))
+    if edges[-1] < t[-1]:
+        edges.append(float(t[-1]))
+    dt_sample = float(np.median(np.diff(t)))
+    merged = [edges[0]]
+    for x in edges[1:]:
+        if x - merged[-1] >= 2.0 * dt_sample or x == edges[-1]:
+            merged.append(x)
+    if len(merged) >= 3 and merged[-1] - merged[-2] < 2.0 * dt_sample:
+        del merged[-2]
+    te = np.array(merged)
+    ee = np.interp(te, t, e)
+    return np.sqrt(te[:-1] * te[1:]), np.diff(ee) / np.diff(te)
+
+
+def creep_stages(t, strain, t_start: float, q=None, q_target=None, per_decade: int = 8,
+                 accel_factor: float = ACCEL_FACTOR, q_drop: float = RUPTURE_Q_DROP) -> dict:
+    """Which creep stages a constant-stress record reached (seed 003 Section 3.2-3.3).
+
+    Rates from :func:`binned_creep_rate` (from ``t_start`` on, after the switch-on transient).
+    ``rate_min``/``t_rate_min``: the smallest binned rate and its bin centre -- the onset of
+    tertiary creep in seed 003's definition. ``stage``:
+
+    * ``"primary"``: the rate still decreases at the end (minimum in the last bin);
+    * ``"secondary"``: a minimum before the end, but the rate never rises above
+      ``accel_factor`` x the minimum afterwards;
+    * ``"tertiary"``: it does (``t_tertiary``: the first bin centre where it does);
+    * ``"rupture"``: tertiary, and the held stress ``q`` (samples at ``t``) falls more than
+      ``q_drop`` below ``q_target`` after ``t_start`` (``t_rupture``, ``index_rupture``: the
+      first such sample). Rates after rupture are those of a strain-controlled test again
+      and are left out of the minimum.
+
+    ``rate_end_over_min``: last binned rate / minimum (1 for primary creep).
+    """
+    t = _arr(t, "t")
+    e = _arr(strain, "strain")
+    out = {"t_rupture": float("nan"), "index_rupture": -1, "t_tertiary": float("nan")}
+    t_end = t[-1]
+    if q is not None:
+        if q_target is None:
+            raise ValueError("q_target is needed with q")
+        qq = _arr(q, "q")
+        low = np.nonzero((qq < (1.0 - q_drop) * q_target) & (t > t_start))[0]
+        if len(low):
+            out["index_rupture"] = int(low[0])
+            out["t_rupture"] = float(t[low[0]])
+            t_end = float(t[low[0]])
+    sel = t <= t_end
+    tc, r = binned_creep_rate(t[sel], e[sel], t_start, per_decade)
+    i = int(np.argmin(r))
+    rmin = float(r[i])
+    out.update({"t_bins": tc, "rate_bins": r, "rate_min": rmin, "t_rate_min": float(tc[i]),
+                "rate_end_over_min": float(r[-1] / rmin) if rmin > 0 else float("nan")})
+    later = np.nonzero(r[i:] > accel_factor * rmin)[0] if rmin > 0 else np.array([], int)
+    if i == len(r) - 1:
+        stage = "primary"
+    elif len(later) == 0:
+        stage = "secondary"
+    else:
+        stage = "tertiary"
+        out["t_tertiary"] = float(tc[i + later[0]])
+    if out["index_rupture"] >= 0:
+        stage = "rupture" if stage == "tertiary" else stage + "+stress drop"
+    out["stage"] = stage
+    return out
 
 
 # --------------------------------------------------------------------------------------------
