@@ -41,17 +41,26 @@ STAGES = ROOT / "validation" / "data" / "mudstone_creep_stages.csv"
 def run_case(name: str, scale: str = "ci", overrides: dict | None = None, np_: int = 1,
              run_root: Path | None = None, timeout: float = 3600, quiet: bool = False) -> Path:
     """Render templates/<name> with overrides and run it; returns the run folder (cached)."""
+    import tempfile
     root = Path(run_root or RUNS) / name
-    tmp = root / "_render"
-    if tmp.exists():
-        shutil.rmtree(tmp)
+    root.mkdir(parents=True, exist_ok=True)
+    # a private render folder: several runs (threads of quick_series, other processes) may be
+    # rendering into the same root at once
+    tmp = Path(tempfile.mkdtemp(prefix="_render-", dir=root))
+    try:
+        return _run_rendered(name, scale, overrides, np_, root, tmp, timeout, quiet)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _run_rendered(name, scale, overrides, np_, root, tmp, timeout, quiet) -> Path:
     deck = render(name, scale, {k: v for k, v in (overrides or {}).items()}, outdir=tmp)
     # the hash ignores the header's '# overrides:' line: the variable lines carry every value,
     # so two renders with the same values (in any override order) share one run
     h = _body_hash(deck, np_)
     run_dir = root / f"{scale}-{h}"
-    if (run_dir / "done").exists():
-        return run_dir
+    if (run_dir / "done").exists() and (run_dir / deck.name).exists() and _body_hash(run_dir / deck.name, np_) == h:
+        return run_dir                        # cached: the folder's deck is this deck
     for d in root.glob(f"{scale}-*"):        # runs stored under an older naming
         dk = d / deck.name
         if (d / "done").exists() and dk.exists() and _body_hash(dk, np_) == h:
@@ -110,16 +119,23 @@ def quick_record(run_dir) -> dict:
             "step": pr["step"][sel]}
 
 
-def quick_series(sigmas, overrides=None, scale="ci", np_=1, run_root=None):
-    """Quick shear at each normal stress; returns list of (sigma_n, tau_peak, run_dir)."""
-    out = []
-    for s in sigmas:
+def quick_series(sigmas, overrides=None, scale="ci", np_=1, run_root=None, jobs: int = 2):
+    """Quick shear at each normal stress; returns list of (sigma_n, tau_peak, run_dir).
+
+    The runs are independent: up to ``jobs`` of them run at the same time (each on ``np_``
+    ranks), in separate run folders; the result order is that of ``sigmas``.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(s):
         ov = dict(overrides or {})
         ov["sigma_n"] = float(s)
         rd = run_case("mudstone_quick_shear", scale, ov, np_, run_root)
         rec = quick_record(rd)
-        out.append((float(s), float(np.max(rec["stress"])), rd))
-    return out
+        return (float(s), float(np.max(rec["stress"])), rd)
+
+    with ThreadPoolExecutor(max_workers=max(1, int(jobs))) as ex:
+        return list(ex.map(one, sigmas))
 
 
 def table1():
@@ -188,6 +204,112 @@ def calibrate_quick(c0=3.33e4, mu0=0.5, iters=3, scale="ci", np_=1, run_root=Non
         if abs(r[0]) < 0.02 * target[0] and abs(r[1]) < 0.02 * target[1]:
             break
     best = min(log, key=lambda e: (e["residual"][0] / target[0]) ** 2 + (e["residual"][1] / target[1]) ** 2)
+    return best, log
+
+
+def instant_strain_target(tau: float = 1.0e5) -> float:
+    """Instantaneous shear strain of the creep stage at ``tau`` (calibration stages only).
+
+    Seed 000 Section 4: creep strain after decelerating creep eps_c and its share s of the total
+    strain at the end of decelerating creep -> eps_0 = eps_c (1/s - 1) (validation/data/
+    mudstone_creep_stages.csv; 100 kPa: 8.95e-4 at 47 % -> 1.009e-3).
+    """
+    t = stages_table()
+    row = t[(t["tau_kPa"].astype(float) == tau / 1e3) & (t["status"] == "value")]
+    if row.empty:
+        raise ValueError(f"instant_strain_target: no calibration stage at tau = {tau:g} Pa")
+    ec, sh = float(row["creep_strain_after_decel_1"].iloc[0]), float(row["creep_share_1"].iloc[0])
+    return ec * (1.0 / sh - 1.0)
+
+
+def strain_at_stress(rec: dict, tau: float) -> float:
+    """Shear strain of a quick-shear record where the shear stress first reaches ``tau``
+    (linear interpolation between prints; nan when it never does)."""
+    t, g = np.asarray(rec["stress"]), np.asarray(rec["strain"])
+    idx = np.nonzero(t >= tau)[0]
+    if len(idx) == 0:
+        return float("nan")
+    i = int(idx[0])
+    if i == 0:
+        return float(g[0])
+    return float(np.interp(tau, [t[i - 1], t[i]], [g[i - 1], g[i]]))
+
+
+def calibrate_quick_stiff(g0=4.3e8, c0=1.631e5, mu0=0.5, iters=4, scale="ci", np_=1, run_root=None,
+                          sigmas=(2.0e5, 1.0e6), tau_e=1.0e5, base=None, log_path=None, tol=0.03):
+    """Three-parameter Broyden iterations of (G, c, mu_p) on Table 1 and the instantaneous strain.
+
+    Targets: the cohesion c_m and slope tan(phi)_m of the least-squares line through Table 1, and
+    the instantaneous shear strain eps_0 at tau_e = 100 kPa, sigma_n = 200 kPa
+    (:func:`instant_strain_target`, a calibration stage). Residual
+    r = (ln(eps_sim/eps_0), c_fit - c_m, tanphi_fit - tanphi_m), eps_sim = strain at tau_e in the
+    quick shear at sigma_n = 200 kPa (which must be in ``sigmas``). Unknowns x = (ln G, ln c, mu_p).
+    Initial Jacobian: d ln(eps)/d ln G = -1 (linear springs: strain ~ 1/G at fixed geometry),
+    the (c, mu_p) columns by finite differences (c x 1.5, mu_p + 0.15), the G column of the
+    strength residuals 0; Broyden updates afterwards. Steps are clipped (x e in G and c, 0.3 in
+    mu_p). Every evaluation is logged.
+    """
+    sig_m, tau_m = table1()
+    fit_m = C.mohr_coulomb_fit(sig_m, tau_m)
+    eps_t = instant_strain_target(tau_e)
+    target = np.array([0.0, fit_m.c, fit_m.tan_phi])
+    scale_r = np.array([1.0, fit_m.c, fit_m.tan_phi])
+    sigmas = np.asarray(sigmas, float)
+    if not np.any(np.isclose(sigmas, 2.0e5)):
+        raise ValueError("calibrate_quick_stiff: sigmas must contain 2e5 Pa (the creep normal stress)")
+    log = []
+
+    def evaluate(x):
+        g, c, mu = math.exp(x[0]), math.exp(x[1]), x[2]
+        ov = dict(base or {})
+        ov.update({"G": g, "c": c, "mu_p": mu})
+        ser = quick_series(sigmas, ov, scale, np_, run_root)
+        s = np.array([a for a, _, _ in ser])
+        t = np.array([b for _, b, _ in ser])
+        rd200 = [d for a, _, d in ser if abs(a - 2.0e5) < 1.0][0]
+        rec = quick_record(rd200)
+        eps = strain_at_stress(rec, tau_e) - float(rec["strain"][0])
+        f = C.mohr_coulomb_fit(s, t)
+        r = np.array([math.log(max(eps, 1e-12) / eps_t), f.c - target[1], f.tan_phi - target[2]])
+        entry = {"G": g, "c": c, "mu_p": mu, "sigma_n": s.tolist(), "tau_peak": t.tolist(),
+                 "eps_at_tau_e": eps, "eps_target": eps_t,
+                 "fit_c": f.c, "fit_tan_phi": f.tan_phi, "fit_phi_deg": f.phi_deg,
+                 "residual": r.tolist(), "residual_scaled": (r / scale_r).tolist(),
+                 "runs": [str(Path(d).relative_to(ROOT)) if Path(d).is_relative_to(ROOT) else str(d)
+                          for _, _, d in ser]}
+        log.append(entry)
+        print(f"calibrate-quick-stiff: G={g:.4g} c={c:.4g} mu={mu:.4g} -> eps100={eps:.4g} "
+              f"(target {eps_t:.4g}) c_fit={f.c:.4g} tanphi={f.tan_phi:.4g}", flush=True)
+        if log_path:
+            Path(log_path).write_text(json.dumps({"target": {"eps_at_100kPa": eps_t, "c": target[1],
+                                                             "tan_phi": target[2]},
+                                                  "base": base or {}, "evaluations": log}, indent=1))
+        return r
+
+    x = np.array([math.log(g0), math.log(c0), mu0])
+    r = evaluate(x)
+    J = np.zeros((3, 3))
+    J[0, 0] = -1.0
+    for j, h in ((1, math.log(1.5)), (2, 0.15)):
+        xp = x.copy()
+        xp[j] += h
+        J[:, j] = (evaluate(xp) - r) / h
+    for _ in range(iters):
+        if np.all(np.abs(r / scale_r) < tol):
+            break
+        try:
+            dx = -np.linalg.solve(J, r)
+        except np.linalg.LinAlgError:
+            break
+        dx[:2] = np.clip(dx[:2], -1.0, 1.0)
+        dx[2] = np.clip(dx[2], -0.3, 0.3)
+        xn = x + dx
+        xn[2] = max(xn[2], 0.05)
+        rn = evaluate(xn)
+        dxa = xn - x
+        J = J + np.outer(rn - r - J @ dxa, dxa) / float(dxa @ dxa)
+        x, r = xn, rn
+    best = min(log, key=lambda e: float(np.sum(np.square(e["residual_scaled"]))))
     return best, log
 
 
@@ -412,6 +534,14 @@ def main(argv=None):
     cq.add_argument("--mu0", type=float, default=0.5)
     cq.add_argument("--sigma", type=float, action="append", help="normal stresses (default Table 1)")
     cq.add_argument("--log", default=str(ROOT / "validation" / "results" / "seed000_quick_calibration.json"))
+    cs = sub.add_parser("calibrate-quick-stiff", help="(G, c, mu_p) on Table 1 + the 100 kPa instantaneous strain")
+    cs.add_argument("--iters", type=int, default=4)
+    cs.add_argument("--g0", type=float, default=4.3e8)
+    cs.add_argument("--c0", type=float, default=1.631e5)
+    cs.add_argument("--mu0", type=float, default=0.5)
+    cs.add_argument("--sigma", type=float, action="append", help="normal stresses (default 0.2 and 1.0 MPa)")
+    cs.add_argument("--set", action="append", default=[], help="fixed deck parameters, e.g. contact_law=linear")
+    cs.add_argument("--log", default=str(ROOT / "validation" / "results" / "seed000_quick_calibration_stiff.json"))
     cp = sub.add_parser("calibrate-psc")
     cp.add_argument("--beta1", type=float, default=1e-8)
     cp.add_argument("--iters", type=int, default=1)
@@ -439,6 +569,10 @@ def main(argv=None):
             print(r["tau"], r["metrics"], r["t_failure"])
     elif a.cmd == "calibrate-quick":
         best, log = calibrate_quick(a.c0, a.mu0, a.iters, log_path=a.log, sigmas=a.sigma)
+        print(json.dumps(best, indent=1))
+    elif a.cmd == "calibrate-quick-stiff":
+        best, log = calibrate_quick_stiff(a.g0, a.c0, a.mu0, a.iters, sigmas=tuple(a.sigma or (2.0e5, 1.0e6)),
+                                          base=_kv(a.set), log_path=a.log)
         print(json.dumps(best, indent=1))
     elif a.cmd == "calibrate-psc":
         best, log = calibrate_psc(_kv(a.set), a.beta1, a.iters, log_path=a.log)
