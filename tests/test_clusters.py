@@ -154,3 +154,42 @@ def test_clustering_steepens_envelope(biaxial_runs):
         k[name], _ = B.envelope_slope(runs)
         print(name, [(r["sigma3"], r["sigma1_peak_Pa"]) for r in runs], "slope", k[name])
     assert k["clustered"] > k["unclustered"]
+
+
+# ------------------------------------------------------------------ seed 004: equilibrium before creep
+EQ_TOL = {"tol_sigma": 0.02, "tol_R": 0.02, "tol_v": 5e-4}     # the template defaults (aggregate_*.params.toml)
+
+
+@pytest.fixture(scope="module")
+def small_aggregates(tmp_path_factory, liggghts_bin):
+    """Ten-odd angular aggregates (side 25 mm), compacted to the equilibrium criterion."""
+    wd = tmp_path_factory.mktemp("agg")
+    asm = B.aggregate_of("angular", 7, side=0.025)
+    prep = B.prep_aggregates(asm, wd / "prep")
+    return asm, prep, wd
+
+
+def test_creep_starts_in_equilibrium(small_aggregates):
+    """The creep clock starts only after the compaction and the 1D loading met the criterion
+    (stress error, unbalanced-force ratio, wall speed); with ageing switched off (beta3 = 0) the
+    platen then stays put over the creep stage, whereas starting the clock after one loading chunk
+    (criterion skipped) lets the platen run on: the 'creep' of the old, invalid runs."""
+    asm, prep, wd = small_aggregates
+    d = asm.thickness
+    assert prep["converged"] == 1 and prep["R"] <= EQ_TOL["tol_R"]
+    for k in ("sigma_x", "sigma_z"):
+        assert abs(prep[k] / 1e5 - 1) <= EQ_TOL["tol_sigma"]
+    sv = 8e5
+    ov = {"beta3": 0.0, "creep_duration": 1000.0}
+    ok = B.run_oedometer(asm, sv, wd / "eq", wd / "prep", overrides=ov)
+    bad = B.run_oedometer(asm, sv, wd / "noeq", wd / "prep", overrides={**ov, "load_max_chunks": 1, "chunk": 200})
+    ld = ok["load"]
+    print("converged load:", ld, "creep disp", ok["creep_disp_end_m"], "| skipped:", bad["load"],
+          "creep disp", bad["creep_disp_end_m"])
+    assert ok["equilibrium_ok"] and not bad["equilibrium_ok"]
+    assert abs(ld["sigma"] / sv - 1) <= EQ_TOL["tol_sigma"] and ld["R"] <= EQ_TOL["tol_R"]
+    assert abs(ld["v"]) <= EQ_TOL["tol_v"]
+    assert abs(ok["sigma_meas_Pa"][0] / sv - 1) <= EQ_TOL["tol_sigma"]      # first creep record
+    assert ok["creep_time_end_s"] == pytest.approx(1000.0)
+    assert abs(ok["creep_disp_end_m"]) < 1e-3 * d           # no ageing: no creep once in equilibrium
+    assert bad["creep_disp_end_m"] > 10 * max(abs(ok["creep_disp_end_m"]), 1e-4 * d)

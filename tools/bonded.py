@@ -410,6 +410,8 @@ def localization(f0, f1, d_mean, top=0.15):
 
 LOCALIZED_SHARE = 0.45      # thresholds of the shear-band decision (see seed002.md)
 LOCALIZED_ASPECT = 2.5
+PLANE_ANGLE_DEG = (20.0, 75.0)  # an inclined shear plane (from the horizontal); a band steeper than
+                                # 75 deg is axial splitting (parallel to sigma1), not a shear fault
 
 
 def analyse_biaxial(workdir, asm):
@@ -550,6 +552,68 @@ def seed002_sweep(out_root="runs/seed002", sigma3s=(0.0, 2.5e6, 5e6), cases=None
     return summary
 
 
+def seed002_ratio_sweep(out_root="runs/seed002_ratio", ratios=(1.0, 2.0, 4.0, 8.0), sigma3s=(0.0, 5e6),
+                        core="5U-4", packing_dir="runs/seed002/packing", np_=1, log=print):
+    """Seed 002 paragraph 11: failure mode vs the inter-cluster shear/normal bond-strength ratio.
+    Clustered specimen (Table 1 cluster size of `core`), the same packing and micro-parameters,
+    only tau_c/sigma_c of the inter-cluster bonds changes. Per run the localisation measure of
+    the post-peak displacement increment (localization) and the break modes; summary.json."""
+    out_root = Path(out_root)
+    p = rock_specimen(packing_dir)
+    gap = 1e-3 * 2 * float(p.r.mean())
+    row = SEED002[core]
+    mat = Material(young=row["E_b"], pb_modulus=row["E_b"])
+    asm = C.cluster_packing(p, row["cluster"], seed=11, gap=gap)
+    summary = {"core": core, "n": p.n, "cluster_size": row["cluster"], "runs": []}
+    for ratio in ratios:
+        intra, inter = strengths(row["sigma_inter"], ratio)
+        for s3 in sigma3s:
+            wd = out_root / f"ratio{ratio:g}_s3_{s3 / 1e6:g}MPa"
+            if (wd / "result.json").exists():
+                r = json.loads((wd / "result.json").read_text())
+            else:
+                r = run_biaxial(asm, mat, s3, intra, inter, True, wd, gap, np_=np_)
+            r["ratio"] = ratio
+            L = r.get("loc_postpeak", {})
+            r["shear_plane"] = bool(r.get("shear_band") and PLANE_ANGLE_DEG[0] <= L["band_angle_deg"] <= PLANE_ANGLE_DEG[1])
+            log(f"ratio {ratio:g} s3 {s3 / 1e6:g} MPa: peak {r['sigma1_peak_Pa'] / 1e6:.2f} MPa, breaks t/s "
+                f"{r['n_tensile']}/{r['n_shear']}, share {L.get('share_top15', float('nan')):.2f}, aspect "
+                f"{L.get('band_aspect', float('nan')):.2f}, angle {L.get('band_angle_deg', float('nan')):.0f}, "
+                f"band {r.get('shear_band')}, {r['wall_s']:.0f} s")
+            summary["runs"].append(r)
+            out_root.mkdir(parents=True, exist_ok=True)
+            (out_root / "summary.json").write_text(json.dumps(summary, indent=1))
+    return summary
+
+
+def seed002_calibration(out_root="runs/seed002_calib", packing_dir="runs/seed002/packing",
+                        reference="runs/seed002/summary.json", start=None, max_iter=5, tol=0.05,
+                        out_json="validation/results/seed002_calibration.json", log=print):
+    """Recovery calibration: the targets are the macro-properties measured with the Table 1 5U-4
+    micro-parameters on this packing (reference summary: clustered E and UCS unconfined, nu and
+    the envelope slope from the 0 / 5 MPa pair); calibrate002 starts from perturbed
+    micro-parameters and must find micro-parameters that reproduce them. Seed 002 prints no E or
+    nu per core, and its UCS (137-220 MPa) is out of reach of this 3D-bond/slab mapping (see
+    seed002.md), so a recovery test is what can be checked here. Writes out_json."""
+    ref = json.loads(Path(reference).read_text())["cases"]["clustered"]["results"]
+    r0 = next(r for r in ref if r["sigma3"] == 0.0)
+    r5 = next(r for r in ref if r["sigma3"] == 5e6)
+    targets = {"E_Pa": r0["E_Pa"], "nu": r5["nu"], "ucs_Pa": r0["sigma1_peak_Pa"],
+               "slope": envelope_slope([r0, r5])[0]}
+    truth = {"E_b": SEED002["5U-4"]["E_b"], "sigma": SEED002["5U-4"]["sigma_inter"], "kratio": 0.4, "mu": 0.5}
+    start = start or {"E_b": 35e9, "sigma": 7.0e6, "kratio": 0.6, "mu": 0.3}
+    p = rock_specimen(packing_dir)
+    rec = calibrate002(p, targets, start, Path(out_root), sigma3=5e6, max_iter=max_iter, tol=tol, log=log)
+    out = {"what": "seed 002 calibration (recovery test), tools.bonded.calibrate002", "targets": targets,
+           "target_source": f"{reference} (Table 1 5U-4 micro-parameters, clustered, same packing)",
+           "truth_micro": truth, "start_micro": start, "tol": tol, "max_iter": max_iter,
+           "converged": bool(all(abs(e) <= tol for e in rec[-1]["rel_error"].values())),
+           "record": rec, "units": {"E_Pa": "Pa", "ucs_Pa": "Pa", "E_b": "Pa", "sigma": "Pa",
+                                     "nu": "-", "slope": "-", "kratio": "-", "mu": "-"}}
+    Path(out_json).write_text(json.dumps(out, indent=1))
+    return out
+
+
 # ----------------------------------------------------------------------------- seed 004 creep
 SEED004 = {   # Table I, section II (validation/data/rockfill_creep_parameters.csv)
     "density": 2230.0, "contact_modulus": 4.0e9, "kratio": 0.4, "friction": 0.3,
@@ -560,111 +624,216 @@ SEED004 = {   # Table I, section II (validation/data/rockfill_creep_parameters.c
 }
 
 
-def oedometer_creep_deck(asm, sigma_v, sigma_prep=1e5, prep_steps=20000, load_steps=10000,
-                         n_increments=100, relax_steps=200, mass_scale=1e4, seed=4711,
-                         vmax=0.2) -> tuple[str, float]:
-    """Seed 004 1D compression creep: bonds inside the aggregates, isotropic servo compaction to
-    sigma_prep (4 walls), lateral + bottom walls then fixed, top platen servo to sigma_v, then
-    n_increments creep increments of creep_step_s (bond ageing, Eq 1), each followed by
-    relax_steps mechanical steps at constant sigma_v. creep.print: one line per increment."""
+def seed004_material(mass_scale=1e4):
     P = SEED004
-    mat = Material(young=P["contact_modulus"], poisson=0.25, friction=P["friction"], restitution=0.3,
-                   density=P["density"], pb_modulus=P["pb_modulus"], pb_kratio=P["pb_kratio"],
-                   pb_lambda=P["pb_lambda"])
-    rho = P["density"] * mass_scale
-    dt = time_step(asm, mat, rho, 0.1)
-    t = asm.thickness
-    intra = {"sigma": P["sigma"], "sigma_sd": P["sigma_sd"], "tau": P["tau"], "tau_sd": P["tau_sd"]}
-    head, pair = header(2, mat, dt, 0.4 * asm.r.min(), bonded=True)
-    deck = head + bond_block(1, mat, 2 * float(asm.r.mean()), intra, intra, False,
-                             ageing={k: P[k] for k in ("beta1", "beta2", "beta3")}) + pair
-    deck += f"set group all density {rho:.10g}\n" + _wall_lines(["xlo", "xhi", "zlo", "zhi"], 2)
-    gap = 1e-3 * 2 * float(asm.r.mean())
-    N = relax_steps
-    deck += f"""variable cdt equal {P['creep_step_s']:.10g}*v_creep_on*((step%{N})==0)
-variable creep_on equal 0
-fix pb all parallel/bond seed {seed} gap {gap:.10g} creep_dt v_cdt file cracks.txt
-variable Lx equal f_sx[{N_OUT + 5}]-f_sx[5]
-variable Lz equal f_sz[{N_OUT + 5}]-f_sz[5]
-variable Ax equal v_Lz*{t:.10g}
-variable Az equal v_Lx*{t:.10g}
-variable sp equal {sigma_prep:.10g}
-fix sx all servo/wall/stress wall xlo axis 1 0 0 target v_sp area v_Ax wall xhi axis -1 0 0 target v_sp area v_Ax vmax {vmax:.10g}
-fix sz all servo/wall/stress wall zlo axis 0 0 1 target v_sp area v_Az wall zhi axis 0 0 -1 target v_sp area v_Az vmax {vmax:.10g}
-variable ymax equal bound(all,ymax)
-thermo_style custom step ke v_Lx v_Lz f_sx[1] f_sz[1] f_pb[1] f_pb[2] f_pb[3] f_pb[6] v_ymax
-thermo 5000
-run {prep_steps}
-variable Lx0 equal ${{Lx}}
-variable Lz0 equal ${{Lz}}
-variable ztop equal f_sz[{N_OUT + 5}]
-print "prep Lx ${{Lx0}} Lz ${{Lz0}}" file prep.txt screen no
-variable z0 equal ${{ztop}}
-thermo_style custom step ke
-unfix sx
-unfix sz
-variable sv equal {sigma_v:.10g}
-variable Ax2 equal {0.0}+${{Lx0}}*{t:.10g}
-fix st all servo/wall/stress wall zhi axis 0 0 -1 target v_sv area v_Ax2 vmax {vmax:.10g}
-variable disp equal ${{z0}}-f_st[5]
-variable sig equal f_st[1]
-variable ct equal f_pb[4]
-variable nb equal f_pb[1]+f_pb[2]
-variable ni equal f_pb[3]
-thermo_style custom step ke v_disp v_sig f_pb[1] f_pb[2] f_pb[3] f_pb[4] v_ymax
-run {load_steps}
-variable zc equal f_st[5]
-variable zc0 equal ${{zc}}
-variable dcreep equal ${{zc0}}-f_st[5]
-variable nb0 equal ${{nb}}
-print "loaded disp_load ${{disp}} sigma ${{sig}} breaks ${{nb}} intact ${{ni}}" append prep.txt screen no
-variable creep_on equal 1
-fix out all print {N} "${{ct}} ${{dcreep}} ${{disp}} ${{sig}} ${{nb}} ${{ni}}" file creep.print screen no title "# creep_time_s creep_disp_m total_disp_m sigma_v_Pa breaks intact"
-run {n_increments * N}
-"""
-    return deck, dt
+    return Material(young=P["contact_modulus"], poisson=0.25, friction=P["friction"], restitution=0.3,
+                    density=P["density"], pb_modulus=P["pb_modulus"], pb_kratio=P["pb_kratio"],
+                    pb_lambda=P["pb_lambda"])
 
 
-def run_oedometer(asm, sigma_v, workdir, np_=1, **kw):
+def aggregate_overrides(asm, mass_scale=1e4, dt_frac=0.1) -> dict:
+    """Geometry-dependent parameters of the seed-004 templates (aggregate_*.params.toml) for one
+    tools.clusters aggregate specimen: wall box, slab thickness, time step, gap, skin."""
+    mat = seed004_material()
+    d_mean = 2.0 * float(asm.r.mean())
+    xlo, xhi, zlo, zhi = asm.box
+    return {"box_half": 0.5 * max(xhi - xlo, zhi - zlo), "thickness": asm.thickness, "d_mean": d_mean,
+            "dt": time_step(asm, mat, SEED004["density"] * mass_scale, dt_frac), "gap": 1e-3 * d_mean,
+            "skin": 0.4 * float(asm.r.min()), "mass_scale": mass_scale}
+
+
+def write_aggregate_data(asm, workdir, box_half):
+    """specimen.data with a domain that holds the wall plates (3.2 box_half wide, centred)."""
+    L = 2.0 * box_half
+    return C.write_data(asm, Path(workdir) / "specimen.data", SEED004["density"], ntypes=2,
+                        ybox=1.7 * box_half, margin=0.7 * 2 * box_half / L)
+
+
+def read_kv_lines(path) -> dict:
+    """prep.txt of the aggregate templates: '<phase> key value key value ...' per line."""
+    out = {}
+    for ln in Path(path).read_text().splitlines():
+        w = ln.split()
+        if not w:
+            continue
+        d = {}
+        for k in range(1, len(w) - 1, 2):
+            try:
+                d[w[k]] = float(w[k + 1])
+            except ValueError:
+                d[w[k]] = w[k + 1]
+        out[w[0]] = d
+    return out
+
+
+def read_cracks(workdir):
+    """Crack log rows: step creep_time x y z mode id1 id2 sigma tau sigma_c tau_c."""
+    f = Path(workdir) / "cracks.txt"
+    rows = [[float(v) for v in ln.split()] for ln in f.read_text().splitlines()
+            if ln.strip() and not ln.startswith("#")] if f.exists() else []
+    return np.array(rows).reshape(-1, 12)
+
+
+def creep_curve(a):
+    """creep.print rows -> (creep_time, creep_disp, ...) keeping the last row of each creep time
+    (the state after the mechanical cycling of that increment)."""
+    t = a[:, 1]
+    keep = np.r_[t[1:] != t[:-1], True]
+    return a[keep]
+
+
+def prep_aggregates(asm, workdir, template="aggregate_oedometer", np_=1, scale="ci", overrides=None,
+                    timeout=3000) -> dict:
+    """Compaction of an aggregate specimen (stage=prep of the template): four servo walls to
+    sigma_prep until the equilibrium criterion holds; writes workdir/prep.restart. Cached: a
+    finished prep folder (prep.restart and prep.txt) is reused. Returns prep.txt's 'prep' record."""
+    from .deck import render
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
-    C.write_data(asm, workdir / "specimen.data", SEED004["density"], ntypes=2)
-    write_walls(workdir, asm.box, 2.0 * asm.r.max())
-    deck, dt = oedometer_creep_deck(asm, sigma_v, **kw)
-    res = run_liggghts(deck, workdir, np=np_)
-    a = read_print(workdir / "creep.print")
-    prep = (workdir / "prep.txt").read_text().split()
-    Lx0, Lz0 = float(prep[2]), float(prep[4])
-    outline = asm.meta["outline_area_m2"]
-    rec = [ln.split() for ln in (workdir / "cracks.txt").read_text().splitlines()
-           if ln.strip() and not ln.startswith("#")]
-    agg_cracked = len({asm.cluster[int(r[6]) - 1] for r in rec})
-    return {"sigma_v": sigma_v, "creep_time_s": a[:, 0].tolist(), "creep_disp_m": a[:, 1].tolist(),
-            "sigma_meas_Pa": a[:, 3].tolist(), "breaks": a[:, 4].tolist(),
-            "creep_disp_end_m": float(a[-1, 1]), "breaks_total": int(a[-1, 4]),
-            "breaks_creep": int(a[-1, 4] - a[0, 4]), "aggregates_cracked": agg_cracked,
-            "n_aggregates": asm.meta["n_aggregates"], "porosity_outline_prep": 1 - outline / (Lx0 * Lz0),
-            "Lx0_m": Lx0, "Lz0_m": Lz0, "dt": dt, "wall_s": res.wall_s}
+    ov = aggregate_overrides(asm)
+    ov.update(overrides or {})
+    ov["stage"] = "prep"
+    sig = json.dumps({"asm": asm.signature(), "ov": ov, "template": template}, sort_keys=True)
+    if (workdir / "prep.restart").exists() and (workdir / "prep.key").exists() \
+            and (workdir / "prep.key").read_text() == sig:
+        return read_kv_lines(workdir / "prep.txt")["prep"]
+    write_aggregate_data(asm, workdir, ov["box_half"])
+    deck = render(template, scale, ov, outdir=workdir)
+    res = run_liggghts(deck, workdir, np=np_, timeout=timeout)
+    prep = read_kv_lines(workdir / "prep.txt")["prep"]
+    prep["wall_s"] = res.wall_s
+    prep["porosity_discs"] = 1.0 - float(np.sum(np.pi * asm.r ** 2)) / (prep["Lx"] * prep["Lz"])
+    (workdir / "prep.txt").write_text((workdir / "prep.txt").read_text())
+    (workdir / "prep.json").write_text(json.dumps(prep, indent=1))
+    (workdir / "prep.key").write_text(sig)
+    return prep
 
 
-def seed004_sweep(out_root="runs/seed004", stresses=(4e5, 6e5, 8e5, 1.0e6, 1.14e6), seeds=(101, 202),
-                  shapes=("angular", "rounded"), side=0.06, d_sub=1.6e-3, np_=1, log=print, **kw):
-    """CI matrix of seed 004 1D compression creep: per shape and seed one specimen per stress."""
+def run_oedometer(asm, sigma_v, workdir, prep_dir, np_=1, scale="ci", overrides=None, timeout=3000):
+    """Seed 004 1D compression creep (templates/aggregate_oedometer, stage=test) on the compacted
+    specimen of prep_dir (prep_aggregates); returns the curves and the equilibrium record."""
+    import shutil
+    from .deck import render
+    workdir, prep_dir = Path(workdir), Path(prep_dir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    prep = json.loads((prep_dir / "prep.json").read_text())
+    ov = aggregate_overrides(asm)
+    ov.update(overrides or {})
+    ov.update(sigma_v=sigma_v, stage="test", prep_Lx=prep["Lx"], prep_ztop=prep["ztop"])
+    shutil.copy(prep_dir / "prep.restart", workdir / "prep.restart")
+    deck = render("aggregate_oedometer", scale, ov, outdir=workdir)
+    res = run_liggghts(deck, workdir, np=np_, timeout=timeout)
+    out = analyse_creep(workdir, asm, res.wall_s, ov, kind="oedometer")
+    out["prep"] = prep
+    out["equilibrium_ok"] = bool(prep.get("converged") == 1 and out["load"].get("converged") == 1)
+    out["porosity_discs_prep"] = prep["porosity_discs"]
+    (workdir / "result.json").write_text(json.dumps(out, indent=1))
+    (workdir / "prep.restart").unlink()
+    return out
+
+
+def write_shear_box_meshes(folder, prep, box_half, side_margin=0.5, lip_length=0.5):
+    """Plates of templates/aggregate_direct_shear, centred at the origin (the deck moves them):
+    shear_plate (top/bottom, normal z, 2 L wide), shear_side_lo / shear_side_up (normal x, from
+    mid-height down / up with an overhang side_margin L), shear_lip (normal z, lip_length L)."""
+    folder = Path(folder)
+    L, zlo, ztop = prep["Lx"], prep["zlo"], prep["ztop"]
+    zm = 0.5 * (zlo + ztop)
+    yh = box_half
+    axis_plate(folder / "shear_plate.stl", 2, 0.0, L, yh)
+    axis_plate(folder / "shear_side_lo.stl", 0, 0.0, yh, 0.5 * (zm - zlo) + 0.5 * side_margin * L)
+    axis_plate(folder / "shear_side_up.stl", 0, 0.0, yh, 0.5 * (ztop - zm) + 0.5 * side_margin * L)
+    axis_plate(folder / "shear_lip.stl", 2, 0.0, 0.5 * lip_length * L, yh)
+
+
+def run_direct_shear(asm, tau, workdir, prep_dir, np_=1, scale="ci", overrides=None, timeout=3000):
+    """Seed 004 direct-shear creep (templates/aggregate_direct_shear) at sigma_n (default 1.14 MPa)
+    and shear stress tau on the compacted specimen of prep_dir (prep_aggregates)."""
+    import shutil
+    from .deck import render
+    workdir, prep_dir = Path(workdir), Path(prep_dir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    prep = json.loads((prep_dir / "prep.json").read_text())
+    ov = aggregate_overrides(asm)
+    ov.update(overrides or {})
+    ov.update(tau_target=tau, prep_xlo=prep["xlo"], prep_Lx=prep["Lx"], prep_zlo=prep["zlo"],
+              prep_ztop=prep["ztop"])
+    shutil.copy(prep_dir / "prep.restart", workdir / "prep.restart")
+    write_shear_box_meshes(workdir, prep, ov["box_half"], ov.get("side_margin", 0.5), ov.get("lip_length", 0.5))
+    deck = render("aggregate_direct_shear", scale, ov, outdir=workdir)
+    res = run_liggghts(deck, workdir, np=np_, timeout=timeout)
+    out = analyse_creep(workdir, asm, res.wall_s, ov, kind="shear")
+    out["prep"] = prep
+    out["load"] = out.pop("normal", None) or read_kv_lines(workdir / "prep.txt").get("normal")
+    out["shear"] = read_kv_lines(workdir / "prep.txt").get("shear")
+    out["equilibrium_ok"] = bool(prep.get("converged") == 1 and out["load"].get("converged") == 1
+                                 and out["shear"].get("converged") == 1)
+    out["failed"] = bool(out["creep"] and out["creep"].get("failed") == 1)
+    (workdir / "result.json").write_text(json.dumps(out, indent=1))
+    (workdir / "prep.restart").unlink()
+    return out
+
+
+def analyse_creep(workdir, asm, wall_s, ov, kind):
+    workdir = Path(workdir)
+    kv = read_kv_lines(workdir / "prep.txt")
+    a = creep_curve(read_print(workdir / "creep.print"))
+    cr = read_cracks(workdir)
+    ct0 = None
+    out = {"kind": kind, "prep": kv.get("prep"), "load": kv.get("load"), "creep": kv.get("creep"),
+           "equilibrium_ok": bool(kv.get("prep", {}).get("converged") == 1 and kv.get("load", {}).get("converged") == 1),
+           "creep_time_s": a[:, 1].tolist(), "creep_disp_m": a[:, 2].tolist(),
+           "sigma_meas_Pa": a[:, 4].tolist(), "breaks": (a[:, 5] + a[:, 6]).tolist(),
+           "creep_disp_end_m": float(a[-1, 2]), "creep_time_end_s": float(a[-1, 1]),
+           "n_aggregates": asm.meta["n_aggregates"], "n_particles": asm.n, "wall_s": wall_s,
+           "dt": ov["dt"], "params": ov}
+    if kind == "shear":
+        out["creep_shear_disp_m"] = a[:, 11].tolist()
+        out["creep_shear_disp_end_m"] = float(a[-1, 11])
+        out["tau_meas_Pa"] = a[:, 13].tolist()
+    load = kv.get("load", {})
+    ncreep = cr[cr[:, 1] > 0] if len(cr) else cr
+    out["breaks_before_creep"] = int(len(cr) - len(ncreep))
+    out["breaks_creep"] = int(len(ncreep))
+    out["aggregates_cracked_creep"] = len({int(asm.cluster[int(r[6]) - 1]) for r in ncreep})
+    return out
+
+
+def aggregate_of(shape, seed, side=0.06, d_sub=1.6e-3):
     P = SEED004
+    return C.aggregate_specimen(shape, seed, P["d_min"], P["d_max"], P["d_mean"], d_sub, side=side,
+                                porosity=P["porosity"])
+
+
+def seed004_sweep(out_root="runs/seed004", stresses=(4e5, 6e5, 8e5, 1.0e6, 1.14e6), seeds=(101, 202, 303),
+                  shapes=("angular", "rounded"), side=0.06, d_sub=1.6e-3, np_=1, log=print, overrides=None,
+                  prep_root=None):
+    """CI matrix of seed 004 1D compression creep: per shape and seed one compaction (the seed
+    also seeds the bond strengths), then one creep test per stress from its restart. Finished
+    runs (result.json) are reused; summary.json collects them. overrides apply to the tests (not
+    to the compaction, which prep_root's folders may share between sweeps)."""
     out_root = Path(out_root)
     out_root.mkdir(parents=True, exist_ok=True)
     summary = {"side_m": side, "d_sub_m": d_sub, "runs": []}
     for shape in shapes:
         for sd in seeds:
-            asm = C.aggregate_specimen(shape, sd, P["d_min"], P["d_max"], P["d_mean"], d_sub, side=side,
-                                       porosity=P["porosity"])
+            asm = aggregate_of(shape, sd, side, d_sub)
+            ov = {"seed_bonds": sd, **(overrides or {})}
+            prep_dir = Path(prep_root or out_root) / f"{shape}_seed{sd}_prep"
+            prep = prep_aggregates(asm, prep_dir, overrides={"seed_bonds": sd}, np_=np_)
+            log(f"{shape} seed {sd}: prep converged {prep['converged']:.0f} in {prep['chunks']:.0f} chunks, "
+                f"porosity {prep['porosity_discs']:.3f}, R {prep['R']:.2e}")
             for s in stresses:
                 wd = out_root / f"{shape}_seed{sd}_{s / 1e3:g}kPa"
-                r = run_oedometer(asm, s, wd, np_=np_, **kw)
-                r.update(shape=shape, seed=sd, n_particles=asm.n)
+                if (wd / "result.json").exists():
+                    r = json.loads((wd / "result.json").read_text())
+                else:
+                    r = run_oedometer(asm, s, wd, prep_dir, np_=np_, overrides=ov)
+                    r.update(shape=shape, seed=sd)
+                    (wd / "result.json").write_text(json.dumps(r, indent=1))
                 log(f"{shape} seed {sd} {s / 1e3:g} kPa: creep disp {r['creep_disp_end_m'] * 1e3:.4f} mm, "
-                    f"breaks {r['breaks_creep']} (total {r['breaks_total']}), "
-                    f"porosity {r['porosity_outline_prep']:.3f}, {r['wall_s']:.0f} s")
+                    f"breaks in creep {r['breaks_creep']} (loading {r['breaks_before_creep']}), "
+                    f"equilibrium {r['equilibrium_ok']}, {r['wall_s']:.0f} s")
                 summary["runs"].append(r)
                 (out_root / "summary.json").write_text(json.dumps(summary, indent=1))
     return summary
@@ -712,3 +881,142 @@ def calibrate002(packing, targets: dict, start: dict, workdir, sigma3=5e6, max_i
         if "slope" in targets and macro["slope"] > 1:
             p["mu"] = float(np.clip(p["mu"] * (targets["slope"] - 1) / (macro["slope"] - 1), 0.05, 1.5))
     return record
+
+
+# ----------------------------------------------------------------------------- seed 004 report
+def mean_curve(runs, key_t="creep_time_s", key_d="creep_disp_m", t_end=1e4, dt=100.0):
+    """Mean (and SD) of creep curves on a common creep-time grid (linear interpolation; a
+    curve that ended early, e.g. by creep rupture, holds its last value)."""
+    grid = np.arange(0.0, t_end + 0.5 * dt, dt)
+    Y = []
+    for r in runs:
+        t, d = np.asarray(r[key_t]), np.asarray(r[key_d])
+        Y.append(np.interp(grid, t, d, left=d[0] if len(d) else 0.0, right=d[-1] if len(d) else 0.0))
+    Y = np.array(Y)
+    return grid, Y.mean(0), Y.std(0, ddof=1) if len(Y) > 1 else np.zeros_like(grid)
+
+
+def group_runs(runs, key):
+    out = {}
+    for r in runs:
+        out.setdefault((r["shape"], r[key]), []).append(r)
+    return out
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def plot_creep_curves(runs, path, key, label, scale_key=1e-3, unit="kPa", ykey="creep_disp_m",
+                      ylabel="creep displacement (mm)"):
+    """Mean displacement-time curves per shape and load level (thin lines: single specimens)."""
+    plt = _plt()
+    groups = group_runs(runs, key)
+    levels = sorted({k[1] for k in groups})
+    cmap = plt.get_cmap("viridis")
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    for ax, shape in zip(axs, ("angular", "rounded")):
+        for i, lv in enumerate(levels):
+            g = groups.get((shape, lv), [])
+            if not g:
+                continue
+            c = cmap(i / max(len(levels) - 1, 1))
+            for r in g:
+                ax.plot(r["creep_time_s"], np.asarray(r[ykey]) * 1e3, color=c, lw=0.5, alpha=0.4)
+            t, m, _ = mean_curve(g, key_d=ykey)
+            ax.plot(t, m * 1e3, color=c, lw=2, label=f"{label} {lv * scale_key:g} {unit} (n={len(g)})")
+        ax.set_title(shape)
+        ax.set_xlabel("creep time (s)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axs[0].set_ylabel(ylabel)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_end_vs_level(runs, path, key, xlabel, scale_key=1e-3, ykeys=(("creep_disp_end_m", "creep displacement at 10,000 s (mm)"),)):
+    plt = _plt()
+    groups = group_runs(runs, key)
+    fig, axs = plt.subplots(1, len(ykeys) + 1, figsize=(5 * (len(ykeys) + 1), 4))
+    for shape, c in (("angular", "tab:red"), ("rounded", "tab:blue")):
+        levels = sorted(k[1] for k in groups if k[0] == shape)
+        for ax, (yk, yl) in zip(axs, ykeys):
+            for lv in levels:
+                v = [r[yk] * 1e3 for r in groups[(shape, lv)]]
+                ax.plot([lv * scale_key] * len(v), v, "o", color=c, alpha=0.4, ms=4)
+            ax.plot([lv * scale_key for lv in levels], [np.mean([r[yk] * 1e3 for r in groups[(shape, lv)]]) for lv in levels],
+                    "-", color=c, lw=2, label=f"{shape} (mean)")
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(yl)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+        ax = axs[-1]
+        for lv in levels:
+            v = [r["breaks_creep"] for r in groups[(shape, lv)]]
+            ax.plot([lv * scale_key] * len(v), v, "o", color=c, alpha=0.4, ms=4)
+        ax.plot([lv * scale_key for lv in levels], [np.mean([r["breaks_creep"] for r in groups[(shape, lv)]]) for lv in levels],
+                "-", color=c, lw=2, label=f"{shape} (mean)")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("bond breaks during creep")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_crack_map(run_dirs, titles, path):
+    """Micro-crack map: discs at the end of creep (grey), bond breaks of the loading (black x)
+    and of the creep stage (coloured by creep time of the break)."""
+    plt = _plt()
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+    fig, axs = plt.subplots(1, len(run_dirs), figsize=(5.5 * len(run_dirs), 5))
+    axs = np.atleast_1d(axs)
+    sc = None
+    for ax, wd, ti in zip(axs, run_dirs, titles):
+        wd = Path(wd)
+        fr = read_frames(wd / "dump.creep1")[-1][1]
+        # columns id type x z radius
+        ax.add_collection(PatchCollection([Circle((x, z), r) for x, z, r in fr[:, 2:5]],
+                                          facecolor="0.85", edgecolor="0.6", lw=0.2))
+        cr = read_cracks(wd)
+        if len(cr):
+            pre = cr[cr[:, 1] <= 0]
+            cre = cr[cr[:, 1] > 0]
+            ax.plot(pre[:, 2], pre[:, 4], "kx", ms=4, label=f"loading ({len(pre)})")
+            if len(cre):
+                sc = ax.scatter(cre[:, 2], cre[:, 4], c=cre[:, 1], cmap="plasma", s=14, vmin=0, vmax=1e4,
+                                label=f"creep ({len(cre)})")
+        ax.set_aspect("equal")
+        ax.autoscale_view()
+        ax.set_title(ti, fontsize=9)
+        ax.legend(fontsize=7, loc="upper right")
+    if sc is not None:
+        fig.colorbar(sc, ax=list(axs), label="creep time of the break (s)")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def trend_table(runs, key):
+    """Per (shape, level): n, mean and SD of the end creep displacement and of the creep breaks."""
+    rows = []
+    for (shape, lv), g in sorted(group_runs(runs, key).items(), key=lambda kv: (kv[0][1], kv[0][0])):
+        d = np.array([r["creep_disp_end_m"] for r in g])
+        b = np.array([r["breaks_creep"] for r in g])
+        row = {"shape": shape, key: lv, "n": len(g), "disp_mean_m": float(d.mean()),
+               "disp_sd_m": float(d.std(ddof=1)) if len(d) > 1 else 0.0,
+               "breaks_mean": float(b.mean()), "equilibrium_all": all(r["equilibrium_ok"] for r in g)}
+        if "creep_shear_disp_end_m" in g[0]:
+            s = np.array([r["creep_shear_disp_end_m"] for r in g])
+            row.update(shear_disp_mean_m=float(s.mean()), shear_disp_sd_m=float(s.std(ddof=1)) if len(s) > 1 else 0.0,
+                       failed=int(sum(r.get("failed", False) for r in g)))
+        rows.append(row)
+    return rows
