@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis.creep import creep_rupture_strain, creep_stages, loglog_slope, minimum_creep_rate
+from .analysis.creep import RUPTURE_Q_DROP, creep_rupture_strain, creep_stages, loglog_slope
 from .triaxial_run import creep_curve, shear_result
 
 PAPER = {"phi_cs_deg": 27.7, "phi_p_deg": 38.0, "eps_a_max_dilatancy_pct": 4.1}
@@ -47,48 +47,63 @@ def shear_numbers(run_dir) -> dict:
 T_FIT_MIN = 0.02
 
 
+def stage_numbers(c: dict, q_target: float, suffix: str, t_start: float = T_FIT_MIN) -> dict:
+    """Creep stage numbers of one strain measure of a :func:`creep_curve` dict ``c``
+    (:func:`tools.analysis.creep.creep_stages` on log bins from ``t_start``): stage, minimum
+    rate and its time and axial strain, rate at the end / minimum, tertiary onset, and the
+    Singh-Mitchell slope m (Eq 13) fitted on the binned rates up to the minimum (primary
+    creep; NaN with fewer than 3 bins).  Keys end in ``_<suffix>``; ``c["bins"]`` is set."""
+    st = creep_stages(c["t"], c["strain"], t_start, q=c["q"], q_target=q_target)
+    k = min(int(np.searchsorted(c["t"], st["t_rate_min"])), len(c["t"]) - 1)
+    tb, rb = st["t_bins"], st["rate_bins"]
+    j = int(np.argmin(rb)) + 1
+    if j >= 3 and np.all(rb[:j] > 0):
+        m, _, r2 = loglog_slope(tb[:j], rb[:j])
+    else:
+        m, r2 = float("nan"), float("nan")
+    c["bins"] = (tb, rb)
+    c["stages"] = st
+    return {f"stage_{suffix}": st["stage"], f"rate_min_{suffix}_1_s": st["rate_min"],
+            f"t_rate_min_{suffix}_s": st["t_rate_min"], f"eps_a_at_rate_min_{suffix}": float(c["eps_a"][k]),
+            f"rate_end_over_min_{suffix}": st["rate_end_over_min"], f"t_tertiary_{suffix}_s": st["t_tertiary"],
+            f"m_binned_{suffix}": m, f"m_binned_{suffix}_r2": r2, f"n_bins_primary_{suffix}": j}
+
+
+def deck_q_creep(run_dir):
+    """q_creep (Pa) from the ``variable q_creep index`` line of the creep deck in ``run_dir``
+    (None without a deck)."""
+    from .triaxial_run import deck_variables
+    v = deck_variables(run_dir).get("q_creep")
+    return float(v) if v is not None else None
+
+
 def creep_numbers(run_dir, t_fit_min: float = T_FIT_MIN) -> tuple[dict, dict]:
+    """Held q and sigma3, creep strains, and :func:`stage_numbers` of the deviatoric (``q``)
+    and axial (``a``) creep strain of one creep run; rupture: q more than RUPTURE_Q_DROP below
+    its target (platens at their velocity cap)."""
     cc = creep_curve(run_dir, strain="eps_q", window=9)
-    f = float(cc["summary"].get("creep_time_factor", 1.0))
-    t, e, rate = cc["t"], cc["strain"], cc["rate"]
-    ok = (rate > 0) & (t >= t_fit_min)        # after the switch-on transient (see T_FIT_MIN)
-    out = {"creep_time_factor": f, "n_samples": int(len(t)), "t_sim_end_s": float(t[-1]) if len(t) else 0.0,
-           "t_phys_end_s": float(t[-1] * f) if len(t) else 0.0,
-           "creep_strain_q_end": float(e[-1]) if len(e) else 0.0,
-           "creep_strain_a_end": float(creep_curve(run_dir, strain="eps_a")["strain"][-1]) if len(t) else 0.0,
-           "q_mean_Pa": float(np.mean(cc["q"])), "q_rel_sd": float(np.std(cc["q"]) / np.mean(cc["q"])),
-           "sig3_mean_Pa": float(np.mean(cc["sig3"]))}
-    if ok.sum() >= 5:
-        mr = minimum_creep_rate(t[ok], rate[ok])
-        tmin = mr["t_min"]
-        prim = (ok & (t <= tmin)) if mr["accelerates"] else ok.copy()
-        try:
-            m, loga, r2 = loglog_slope(t[prim], rate[prim])
-        except ValueError:
-            m, loga, r2 = float("nan"), float("nan"), float("nan")
-        out.update({"m_sim_time": m, "m_r2": r2, "rate_min_1_s": mr["rate_min"], "t_rate_min_s": tmin,
-                    "accelerates": bool(mr["accelerates"]), "t_fit_min_s": t_fit_min})
-    # the same on the axial strain (tertiary creep shows first there: the dilation that goes with
-    # it makes the lateral strain rate grow too, so the deviatoric rate can keep decreasing)
     ca = creep_curve(run_dir, strain="eps_a", window=15)
-    ta, ra = ca["t"], ca["rate"]
-    oka = (ra > 0) & (ta >= t_fit_min)
-    if oka.sum() >= 5:
-        ma = minimum_creep_rate(ta[oka], ra[oka])
-        i = int(np.searchsorted(ta, ma["t_min"]))
-        out.update({"axial_rate_min_1_s": ma["rate_min"], "axial_t_rate_min_s": ma["t_min"],
-                    "axial_eps_a_at_rate_min": float(ca["eps_a"][min(i, len(ta) - 1)]),
-                    "axial_accelerates": bool(ma["accelerates"]),
-                    "axial_rate_end_1_s": float(ra[oka][-1])})
-    # creep rupture: q no longer held (servo at its velocity cap), 2 % below the target
-    qc = float(cc["summary"].get("q_creep_Pa", np.nan)) if "q_creep_Pa" in cc["summary"] else np.nan
-    q = ca["q"]
-    qt = np.median(q)
-    low = np.nonzero((q < 0.98 * qt) & (ta > t_fit_min))[0]
-    out["rupture"] = bool(len(low))
-    if len(low):
-        out["rupture_t_s"] = float(ta[low[0]])
-        out["rupture_eps_a"] = float(ca["eps_a"][low[0]])
+    f = float(cc["summary"].get("creep_time_factor", 1.0))
+    t, e = cc["t"], cc["strain"]
+    qc = deck_q_creep(run_dir)
+    if qc is None:                                # no deck in the folder: the q held at the start
+        qc = float(np.median(ca["q"][: max(3, len(ca["q"]) // 10)]))
+    held = ca["q"] >= (1.0 - RUPTURE_Q_DROP) * qc
+    out = {"creep_time_factor": f, "n_samples": int(len(t)), "t_sim_end_s": float(t[-1]),
+           "t_phys_end_s": float(t[-1] * f), "t_phys_end_h": float(t[-1] * f / 3600.0),
+           "creep_strain_q_end": float(e[-1]), "creep_strain_a_end": float(ca["strain"][-1]),
+           "q_creep_Pa": qc, "q_mean_Pa": float(np.mean(ca["q"][held])),
+           "q_rel_sd": float(np.std(ca["q"][held]) / np.mean(ca["q"][held])),
+           "sig3_mean_Pa": float(np.mean(cc["sig3"])), "t_fit_min_s": t_fit_min,
+           "eps_a_creep_start": float(ca["eps_a"][0] - ca["strain"][0]),
+           "eps_a_end": float(ca["eps_a"][-1])}
+    out.update(stage_numbers(cc, qc, "q", t_fit_min))
+    out.update(stage_numbers(ca, qc, "a", t_fit_min))
+    ir = ca["stages"]["index_rupture"]
+    out["rupture"] = ir >= 0
+    out["t_rupture_s"] = ca["stages"]["t_rupture"]
+    out["eps_a_rupture"] = float(ca["eps_a"][ir]) if ir >= 0 else float("nan")
+    cc["axial"] = ca
     return out, cc
 
 
@@ -100,7 +115,7 @@ DILATANCY_BIN = 0.005
 def max_dilatancy_strain(eps_a, eps_v, start=0.0, bin_width: float = DILATANCY_BIN) -> float:
     """Axial strain of the fastest dilation (most negative d eps_v / d eps_a, compression
     positive) along a path, on bins of ``bin_width`` axial strain from ``start``; NaN when the
-    path spans fewer than two bins."""
+    path spans fewer than two bins or never dilates."""
     ea, ev = np.asarray(eps_a, float), np.asarray(eps_v, float)
     order = np.argsort(ea, kind="stable")
     ea, ev = ea[order], ev[order]
@@ -110,49 +125,29 @@ def max_dilatancy_strain(eps_a, eps_v, start=0.0, bin_width: float = DILATANCY_B
     evb = np.interp(edges, ea, ev)
     d = np.diff(evb) / bin_width
     i = int(np.argmin(d))
+    if d[i] >= 0.0:                              # contracting all along: no dilation yet
+        return float("nan")
     return float(0.5 * (edges[i] + edges[i + 1]))
 
 
 def threshold_numbers(run_dir, complete: dict, t_start: float = T_FIT_MIN) -> tuple[dict, dict]:
-    """Creep stage, minimum rate, tertiary onset and rupture of one creep run (see module doc);
-    ``complete``: ``{"eps_a", "q", "q_peak", "q_cs", "eps_a_max_dilation_rate"}`` of the
-    complete curve of the same packing."""
+    """:func:`creep_numbers` of one creep run plus its place against the complete curve of the
+    same packing (``complete``: ``{"eps_a", "q", "q_peak", "q_cs", "eps_a_max_dilation_rate"}``):
+    q / q_peak, q / q_cs, the "shear failure" strain where the constant-q line meets the
+    complete curve (seed 003 Fig 9), and the strain of fastest dilation along the creep path."""
     from .triaxial_run import read_record
-    summ = creep_curve(run_dir, strain="eps_a")["summary"]
-    cq = creep_curve(run_dir, strain="eps_q")
-    ca = creep_curve(run_dir, strain="eps_a")
-    tab = read_record(run_dir)
-    qc = float(np.median(ca["q"][: max(3, len(ca["q"]) // 10)]))     # target held at the start
-    f = float(summ.get("creep_time_factor", 1.0))
-    t = ca["t"]
-    out = {"q_creep_Pa": qc, "q_over_q_peak": qc / complete["q_peak"], "q_over_q_cs": qc / complete["q_cs"],
-           "t_sim_end_s": float(t[-1]), "t_phys_end_h": float(t[-1] * f / 3600.0),
-           "creep_time_factor": f, "eps_a_creep_start": float(ca["eps_a"][0] - ca["strain"][0]),
-           "eps_a_end": float(ca["eps_a"][-1]), "creep_strain_a_end": float(ca["strain"][-1]),
-           "creep_strain_q_end": float(cq["strain"][-1])}
-    for name, c in (("q", cq), ("a", ca)):
-        st = creep_stages(c["t"], c["strain"], t_start, q=c["q"], q_target=qc)
-        k = min(int(np.searchsorted(c["t"], st["t_rate_min"])), len(c["t"]) - 1)
-        out[f"stage_{name}"] = st["stage"]
-        out[f"rate_min_{name}_1_s"] = st["rate_min"]
-        out[f"t_rate_min_{name}_s"] = st["t_rate_min"]
-        out[f"eps_a_at_rate_min_{name}"] = float(c["eps_a"][k])
-        out[f"rate_end_over_min_{name}"] = st["rate_end_over_min"]
-        out[f"t_tertiary_{name}_s"] = st["t_tertiary"]
-        if name == "a":
-            out["rupture"] = st["index_rupture"] >= 0
-            out["t_rupture_s"] = st["t_rupture"]
-            out["eps_a_rupture"] = (float(c["eps_a"][st["index_rupture"]])
-                                    if st["index_rupture"] >= 0 else float("nan"))
-        c["bins"] = (st["t_bins"], st["rate_bins"])
+    out, cq = creep_numbers(run_dir, t_start)
+    qc = out["q_creep_Pa"]
+    out.update({"q_over_q_peak": qc / complete["q_peak"], "q_over_q_cs": qc / complete["q_cs"]})
     # the constant-q line from where the complete curve itself reaches q (the creep run's own
     # shearing branch reaches it a little earlier or later: finer control chunks near q_creep)
     sf = creep_rupture_strain(qc, complete["eps_a"], complete["q"])
     out["eps_a_shear_failure"] = float(sf) if sf is not None else float("nan")
+    tab = read_record(run_dir)
     path = tab[tab["creep"] >= 0]
     out["eps_a_max_dilatancy_path"] = max_dilatancy_strain(path["eps_a"], path["eps_v"])
     out["eps_a_max_dilatancy_complete"] = complete["eps_a_max_dilation_rate"]
-    return out, {"q": cq, "a": ca, "path": path}
+    return out, {"q": cq, "a": cq["axial"], "path": path}
 
 
 def threshold_main(camp: Path, full: Path, out: Path) -> dict:
@@ -165,8 +160,9 @@ def threshold_main(camp: Path, full: Path, out: Path) -> dict:
             "eps_a_max_dilation_rate": rfull.eps_a_max_dilation_rate}
     res, curves = {}, {}
     for d in sorted(camp.glob("*creep_q*")):
-        if (d / "triaxial.summary").exists():
+        if (d / "triaxial.print").exists():         # finished, or stopped early (partial)
             res[d.name], curves[d.name] = threshold_numbers(d, comp)
+            res[d.name]["partial"] = bool(curves[d.name]["q"]["summary"].get("partial", 0))
     nums = {"complete_curve": {"dir": full.name, "q_peak_Pa": rfull.q_peak, "q_cs_Pa": rfull.q_cs,
                                "q_min_post_peak_Pa": float(np.min(comp["q"][np.argmax(comp["q"]):])),
                                "eps_a_max_dilation_rate": rfull.eps_a_max_dilation_rate},
@@ -261,8 +257,9 @@ def main(argv=None):
             continue
         n, cc = creep_numbers(d)
         nums["creep"][d.name] = n
-        ok = cc["rate"] > 0
-        ts.append(cc["t"][ok]); rs.append(cc["rate"][ok]); labs.append(d.name)
+        tb, rb = cc["bins"]                    # log-binned deviatoric rate (stage_numbers)
+        ok = rb > 0
+        ts.append(tb[ok]); rs.append(rb[ok]); labs.append(d.name)
     if ts:
         import matplotlib
         matplotlib.use("Agg")
@@ -302,7 +299,7 @@ def main(argv=None):
             fig.savefig(out / "seed003_creep_paths.png", dpi=120)
             plt.close(fig)
         plot_creep_rate(ts, rs, out / "seed003_creep_rate.png", labels=labs,
-                        title="seed 003 CI: deviatoric creep rate vs simulated creep time")
+                        title="seed 003 CI: deviatoric creep rate (log bins) vs simulated creep time")
     (out / "seed003_numbers.json").write_text(json.dumps(nums, indent=2, default=float) + "\n")
     print(json.dumps(nums, indent=2, default=float))
     return 0

@@ -35,6 +35,33 @@ def read_summary(path) -> dict:
     return out
 
 
+def deck_variables(run_dir) -> dict:
+    """``variable NAME index VALUE`` lines of the deck(s) ``in.*`` in ``run_dir`` (floats where
+    they parse)."""
+    out = {}
+    for deck in sorted(Path(run_dir).glob("in.*")):
+        for line in deck.read_text().splitlines():
+            p = line.split()
+            if len(p) >= 4 and p[0] == "variable" and p[2] == "index":
+                try:
+                    out[p[1]] = float(p[3])
+                except ValueError:
+                    out[p[1]] = p[3]
+    return out
+
+
+def run_summary(run_dir) -> dict:
+    """``triaxial.summary`` of a finished run; for a run that stopped early (timeout, killed)
+    and wrote none, the deck's index variables (creep_time_factor, q_creep, ...) with
+    ``partial`` = 1."""
+    f = Path(run_dir) / "triaxial.summary"
+    if f.exists():
+        return read_summary(f)
+    out = deck_variables(run_dir)
+    out["partial"] = 1
+    return out
+
+
 def prepare_specimen(scale="ci", overrides=None, np_=1, run_root=None, timeout=1800) -> Path:
     """Run the specimen_cylinder deck (if its restart is not there yet); returns the run folder."""
     root = Path(run_root or RUNS) / "specimen_cylinder"
@@ -99,7 +126,7 @@ def creep_curve(run_dir, strain="eps_q", window=9, time_factor=None):
     the same time), q (Pa), eps_a, eps_v, and the summary dict."""
     from .analysis.creep import creep_rate
     tab = read_record(run_dir)
-    summ = read_summary(Path(run_dir) / "triaxial.summary")
+    summ = run_summary(run_dir)
     c = tab[tab["creep"] == 1].reset_index(drop=True)
     t = c["time_s"].to_numpy(float)
     t = t - t[0] + (t[1] - t[0] if len(t) > 1 else 0.0)       # first sample one interval after the switch
