@@ -426,6 +426,85 @@ def calibrate_psc(base: dict, beta1_0=1e-8, iters=2, scale="ci", np_=1, run_root
     return best, log
 
 
+def calibrate_psc_joint(base: dict, beta2s=(10.0, 30.0), sigma_a_ratios=(0.0, 0.3), beta1_0=3e-7,
+                        secant_iters=1, scale="ci", np_=1, run_root=None, log_path=None, jobs=2,
+                        td_floor_h=1.0):
+    """Joint stress-corrosion calibration (beta1, beta2, sigma_a/sigma_c) on the 100 and 200 kPa
+    stages ONLY (two-stage runs: n_stages = 2, so the withheld 300/400 kPa stages are never run).
+
+    Targets per calibration stage (validation/data/mudstone_creep_stages.csv): the creep strain
+    after decelerating creep eps_c and the duration of decelerating creep t_d (40 h, 90 h).
+    Residual vector r = (ln eps_c,sim/eps_c,meas, ln t_d,sim/t_d,meas) over both stages
+    (eps_c,sim = creep strain after decelerating creep of tools.analysis.creep.stage_metrics,
+    floored at 1e-9; t_d floored at ``td_floor_h``: a stage that does not decelerate scores as
+    a 1 h transient). For every (beta2, sigma_a/sigma_c) of the grid, ln beta1 is set by a secant
+    on the mean ln creep-strain ratio (as :func:`calibrate_psc`: start beta1_0, then x10 or /10,
+    then ``secant_iters`` secant steps); the grid points run ``jobs`` at a time. The best
+    evaluation minimises |r|^2. Everything is logged.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+    import threading
+    t = stages_table()
+    cal = t[t["status"] == "value"]
+    meas_e = dict(zip(cal["tau_kPa"].astype(float) * 1e3, cal["creep_strain_after_decel_1"].astype(float)))
+    meas_t = dict(zip(cal["tau_kPa"].astype(float) * 1e3, cal["decel_duration_h"].astype(float)))
+    log, lock = [], threading.Lock()
+
+    def evaluate(b1, b2, sa):
+        ov = dict(base)
+        ov.update({"bond_model": "psc", "psc_beta1": b1, "psc_beta2": b2, "psc_sigma_a_ratio": sa,
+                   "n_stages": 2})
+        rd = run_case("mudstone_shear_creep", scale, ov, np_, run_root)
+        recs, raw = creep_records(rd)
+        got = {r["tau"]: r["metrics"] for r in recs if r["metrics"]}
+        r_e, r_t, stages = [], [], {}
+        for k in meas_e:
+            m = next((v for kk, v in got.items() if abs(kk - k) < 1.0), None)
+            if m is None:
+                r_e.append(math.log(1e-9 / meas_e[k]))
+                r_t.append(math.log(td_floor_h / meas_t[k]))
+                stages[f"{k/1e3:.0f}"] = None
+                continue
+            ec = max(float(m["creep_strain_after_decel"]), 1e-9)
+            td = max(float(m["decel_duration"]) / 3600.0, td_floor_h)
+            r_e.append(math.log(ec / meas_e[k]))
+            r_t.append(math.log(td / meas_t[k]))
+            stages[f"{k/1e3:.0f}"] = m
+        r = np.array(r_e + r_t)
+        entry = {"psc_beta1": b1, "psc_beta2": b2, "psc_sigma_a_ratio": sa,
+                 "residual_ln_creep_strain": r_e, "residual_ln_decel_duration": r_t,
+                 "sum_sq": float(r @ r), "calibration_stages": stages,
+                 "run": str(rd.relative_to(ROOT)) if rd.is_relative_to(ROOT) else str(rd)}
+        with lock:
+            log.append(entry)
+            print(f"calibrate-psc-joint: beta1={b1:.3g} beta2={b2:g} sa={sa:g} -> ln eps {np.round(r_e, 2)} "
+                  f"ln t_d {np.round(r_t, 2)} |r|^2={r @ r:.3g}", flush=True)
+            if log_path:
+                Path(log_path).write_text(json.dumps({"base": base, "measured_creep_strain": meas_e,
+                                                      "measured_decel_duration_h": meas_t,
+                                                      "evaluations": log}, indent=1, default=float))
+        return float(np.mean(r_e))
+
+    def grid_point(args):
+        b2, sa = args
+        x0 = math.log(beta1_0)
+        r0 = evaluate(math.exp(x0), b2, sa)
+        x1 = x0 + (-1.0 if r0 > 0 else 1.0) * math.log(10.0)
+        r1 = evaluate(math.exp(x1), b2, sa)
+        for _ in range(secant_iters):
+            if r1 == r0:
+                break
+            x2 = float(np.clip(x1 - r1 * (x1 - x0) / (r1 - r0), x1 - 2 * math.log(10.0), x1 + 2 * math.log(10.0)))
+            r2 = evaluate(math.exp(x2), b2, sa)
+            x0, r0, x1, r1 = x1, r1, x2, r2
+
+    grid = [(b2, sa) for b2 in beta2s for sa in sigma_a_ratios]
+    with ThreadPoolExecutor(max_workers=max(1, int(jobs))) as ex:
+        list(ex.map(grid_point, grid))
+    best = min(log, key=lambda e: e["sum_sq"])
+    return best, log
+
+
 def final_quick(c, mu_p, scale="ci", out=None, dump_sigma=4.0e5, dump_every=None):
     """Quick shear at the five Table 1 normal stresses with (c, mu_p); fit and residual vs
     Table 1; writes validation/results/seed000_quick_final.json."""
@@ -547,6 +626,13 @@ def main(argv=None):
     cp.add_argument("--iters", type=int, default=1)
     cp.add_argument("--set", action="append", default=[])
     cp.add_argument("--log", default=str(ROOT / "validation" / "results" / "seed000_psc_calibration.json"))
+    cj = sub.add_parser("calibrate-psc-joint", help="(beta1, beta2, sigma_a) on the 100/200 kPa stages")
+    cj.add_argument("--beta2", type=float, action="append")
+    cj.add_argument("--sa", type=float, action="append", help="sigma_a / sigma_c values")
+    cj.add_argument("--beta1", type=float, default=3e-7)
+    cj.add_argument("--secant", type=int, default=1)
+    cj.add_argument("--set", action="append", default=[])
+    cj.add_argument("--log", default=str(ROOT / "validation" / "results" / "seed000_psc_joint.json"))
     fq = sub.add_parser("final-quick")
     fq.add_argument("--c", type=float, required=True)
     fq.add_argument("--mu", type=float, required=True)
@@ -576,6 +662,10 @@ def main(argv=None):
         print(json.dumps(best, indent=1))
     elif a.cmd == "calibrate-psc":
         best, log = calibrate_psc(_kv(a.set), a.beta1, a.iters, log_path=a.log)
+        print(json.dumps(best, indent=1, default=float))
+    elif a.cmd == "calibrate-psc-joint":
+        best, log = calibrate_psc_joint(_kv(a.set), tuple(a.beta2 or (10.0, 30.0)), tuple(a.sa or (0.0, 0.3)),
+                                        a.beta1, a.secant, log_path=a.log)
         print(json.dumps(best, indent=1, default=float))
     elif a.cmd == "final-quick":
         print(json.dumps(final_quick(a.c, a.mu, dump_every=a.dump_every), indent=1))
