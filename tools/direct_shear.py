@@ -505,26 +505,35 @@ def calibrate_psc_joint(base: dict, beta2s=(10.0, 30.0), sigma_a_ratios=(0.0, 0.
     return best, log
 
 
-def final_quick(c, mu_p, scale="ci", out=None, dump_sigma=4.0e5, dump_every=None):
-    """Quick shear at the five Table 1 normal stresses with (c, mu_p); fit and residual vs
-    Table 1; writes validation/results/seed000_quick_final.json."""
+def final_quick(c, mu_p, scale="ci", out=None, dump_sigma=4.0e5, dump_every=None, base=None):
+    """Quick shear at the five Table 1 normal stresses with (c, mu_p) and the fixed deck
+    parameters ``base`` (e.g. contact_law, G); fit and residual vs Table 1; writes
+    validation/results/seed000_quick_final.json. Runs two at a time."""
     sig_m, tau_m = table1()
-    ser = []
+    jobs = []
     for sn in sig_m:                 # the dump_sigma run also writes dumps (micro-analysis)
-        ov = {"c": c, "mu_p": mu_p}
+        ov = dict(base or {})
+        ov.update({"c": c, "mu_p": mu_p})
         if dump_every and abs(sn - dump_sigma) < 1.0:
             ov["dump_every"] = int(dump_every)
-        ser += quick_series([sn], ov, scale)
+        jobs.append((sn, ov))
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(max_workers=2) as ex:
+        ser = [r for part in ex.map(lambda j: quick_series([j[0]], j[1], scale, jobs=1), jobs) for r in part]
     s = np.array([a for a, _, _ in ser])
     t = np.array([b for _, b, _ in ser])
     f = C.mohr_coulomb_fit(s, t)
     fm = C.mohr_coulomb_fit(sig_m, tau_m)
-    peaks_at = []
-    for _, _, d in ser:
+    peaks_at, eps100 = [], None
+    for sn, _, d in ser:
         r = quick_record(d)
         peaks_at.append(float(r["strain"][int(np.argmax(r["stress"]))]))
-    doc = {"c": c, "mu_p": mu_p, "G": 1.0e8, "scale": scale,
+        if abs(sn - 2.0e5) < 1.0:
+            eps100 = strain_at_stress(r, 1.0e5) - float(r["strain"][0])
+    doc = {"c": c, "mu_p": mu_p, "base": dict(base or {}), "G": float((base or {}).get("G", 1.0e8)),
+           "scale": scale,
            "sigma_n_Pa": s.tolist(), "tau_peak_Pa": t.tolist(), "strain_at_peak": peaks_at,
+           "strain_at_100kPa_sigma200kPa": eps100, "instant_strain_target_100kPa": instant_strain_target(1.0e5),
            "table1_tau_peak_Pa": tau_m.tolist(), "residual_Pa": (t - tau_m).tolist(),
            "rms_residual_Pa": float(np.sqrt(np.mean((t - tau_m) ** 2))),
            "fit": f.as_dict(), "table1_refit": fm.as_dict(),
@@ -637,6 +646,7 @@ def main(argv=None):
     fq.add_argument("--c", type=float, required=True)
     fq.add_argument("--mu", type=float, required=True)
     fq.add_argument("--dump-every", type=int, default=2000)
+    fq.add_argument("--set", action="append", default=[], help="fixed deck parameters, e.g. contact_law=linear G=...")
     mi = sub.add_parser("micro")
     mi.add_argument("run_dir")
     a = ap.parse_args(argv)
@@ -668,7 +678,7 @@ def main(argv=None):
                                         a.beta1, a.secant, log_path=a.log)
         print(json.dumps(best, indent=1, default=float))
     elif a.cmd == "final-quick":
-        print(json.dumps(final_quick(a.c, a.mu, dump_every=a.dump_every), indent=1))
+        print(json.dumps(final_quick(a.c, a.mu, dump_every=a.dump_every, base=_kv(a.set)), indent=1))
     elif a.cmd == "micro":
         from .direct_shear_micro import analyse_micro
         print(json.dumps(analyse_micro(Path(a.run_dir)), indent=1))
