@@ -696,14 +696,13 @@ def prep_aggregates(asm, workdir, template="aggregate_oedometer", np_=1, scale="
     sig = json.dumps({"asm": asm.signature(), "ov": ov, "template": template}, sort_keys=True)
     if (workdir / "prep.restart").exists() and (workdir / "prep.key").exists() \
             and (workdir / "prep.key").read_text() == sig:
-        return read_kv_lines(workdir / "prep.txt")["prep"]
+        return json.loads((workdir / "prep.json").read_text())
     write_aggregate_data(asm, workdir, ov["box_half"])
     deck = render(template, scale, ov, outdir=workdir)
     res = run_liggghts(deck, workdir, np=np_, timeout=timeout)
     prep = read_kv_lines(workdir / "prep.txt")["prep"]
     prep["wall_s"] = res.wall_s
     prep["porosity_discs"] = 1.0 - float(np.sum(np.pi * asm.r ** 2)) / (prep["Lx"] * prep["Lz"])
-    (workdir / "prep.txt").write_text((workdir / "prep.txt").read_text())
     (workdir / "prep.json").write_text(json.dumps(prep, indent=1))
     (workdir / "prep.key").write_text(sig)
     return prep
@@ -778,6 +777,13 @@ def analyse_creep(workdir, asm, wall_s, ov, kind):
     workdir = Path(workdir)
     kv = read_kv_lines(workdir / "prep.txt")
     a = creep_curve(read_print(workdir / "creep.print"))
+    if a[0, 1] > 0:         # the clock took its first increment before the first print: origin
+        z = a[0].copy()
+        z[1] = 0.0
+        z[2] = 0.0
+        if kind == "shear":
+            z[11] = 0.0
+        a = np.vstack([z, a])
     cr = read_cracks(workdir)
     ct0 = None
     out = {"kind": kind, "prep": kv.get("prep"), "load": kv.get("load"), "creep": kv.get("creep"),
@@ -834,6 +840,37 @@ def seed004_sweep(out_root="runs/seed004", stresses=(4e5, 6e5, 8e5, 1.0e6, 1.14e
                 log(f"{shape} seed {sd} {s / 1e3:g} kPa: creep disp {r['creep_disp_end_m'] * 1e3:.4f} mm, "
                     f"breaks in creep {r['breaks_creep']} (loading {r['breaks_before_creep']}), "
                     f"equilibrium {r['equilibrium_ok']}, {r['wall_s']:.0f} s")
+                summary["runs"].append(r)
+                (out_root / "summary.json").write_text(json.dumps(summary, indent=1))
+    return summary
+
+
+def seed004_shear_sweep(out_root="runs/seed004_shear", taus=(2e5, 3e5, 4e5, 5e5, 6e5), seeds=(101, 202, 303),
+                        shapes=("angular", "rounded"), side=0.06, d_sub=1.6e-3, np_=1, log=print,
+                        overrides=None, prep_root="runs/seed004"):
+    """CI matrix of seed 004 direct-shear creep (sigma_n 1.14 MPa): per shape and seed the
+    compacted specimen of prep_root (shared with the 1D sweep), one test per shear stress."""
+    out_root = Path(out_root)
+    out_root.mkdir(parents=True, exist_ok=True)
+    summary = {"side_m": side, "d_sub_m": d_sub, "runs": []}
+    for shape in shapes:
+        for sd in seeds:
+            asm = aggregate_of(shape, sd, side, d_sub)
+            prep_dir = Path(prep_root) / f"{shape}_seed{sd}_prep"
+            prep_aggregates(asm, prep_dir, overrides={"seed_bonds": sd}, np_=np_)
+            ov = {"seed_bonds": sd, **(overrides or {})}
+            for tau in taus:
+                wd = out_root / f"{shape}_seed{sd}_tau{tau / 1e3:g}kPa"
+                if (wd / "result.json").exists():
+                    r = json.loads((wd / "result.json").read_text())
+                else:
+                    r = run_direct_shear(asm, tau, wd, prep_dir, np_=np_, overrides=ov)
+                    r.update(shape=shape, seed=sd, tau=tau)
+                    (wd / "result.json").write_text(json.dumps(r, indent=1))
+                log(f"{shape} seed {sd} tau {tau / 1e3:g} kPa: creep shear {r['creep_shear_disp_end_m'] * 1e3:.4f} mm, "
+                    f"normal {r['creep_disp_end_m'] * 1e3:.4f} mm, breaks in creep {r['breaks_creep']} "
+                    f"(loading {r['breaks_before_creep']}), equilibrium {r['equilibrium_ok']}, failed {r['failed']}, "
+                    f"{r['wall_s']:.0f} s")
                 summary["runs"].append(r)
                 (out_root / "summary.json").write_text(json.dumps(summary, indent=1))
     return summary
@@ -1020,3 +1057,74 @@ def trend_table(runs, key):
                        failed=int(sum(r.get("failed", False) for r in g)))
         rows.append(row)
     return rows
+
+
+def _slim(r):
+    """A run record without the long per-increment lists (for the results JSON)."""
+    drop = {"creep_time_s", "creep_disp_m", "sigma_meas_Pa", "breaks", "creep_shear_disp_m", "tau_meas_Pa", "params"}
+    return {k: v for k, v in r.items() if k not in drop}
+
+
+def seed004_results(oed="runs/seed004/summary.json", shear="runs/seed004_shear/summary.json",
+                    out="validation/results", tag="seed004", crack_level=None):
+    """Figures and the numbers JSON of the seed-004 CI matrices (1D compression, direct shear):
+    mean displacement-time curves, end displacement and creep breaks vs load, crack maps, and
+    the trend checks of seed 004 (1D: angular > rounded; shear: rounded > angular)."""
+    out = Path(out)
+    res = {"provenance": "measured here, tools.bonded.seed004_sweep / seed004_shear_sweep (CI scale, "
+                         "monolayer 60 mm specimens, 1 MPI rank), LIGGGHTS 3.8.0 + src_ext",
+           "units": {"disp": "m", "stress": "Pa", "time": "s"}}
+    figs = []
+    for key, path, lvl, xl in (("sigma_v", oed, "sigma_v", "sigma_v (kPa)"), ("tau", shear, "tau", "tau (kPa)")):
+        if not Path(path).exists():
+            continue
+        runs = json.loads(Path(path).read_text())["runs"]
+        for r in runs:
+            r.setdefault("sigma_v", r.get("params", {}).get("sigma_v"))
+            if r["creep_time_s"][0] > 0:          # records written before analyse_creep added the origin
+                for k in ("creep_time_s", "creep_disp_m", "creep_shear_disp_m"):
+                    if k in r:
+                        r[k] = [0.0] + r[k]
+                for k in ("sigma_meas_Pa", "breaks", "tau_meas_Pa"):
+                    if k in r:
+                        r[k] = r[k][:1] + r[k]
+        if key == "tau":
+            figs.append(plot_creep_curves(runs, out / f"{tag}_shear_curves.png", "tau", "tau",
+                                          ykey="creep_shear_disp_m", ylabel="shear creep displacement (mm)"))
+            figs.append(plot_creep_curves(runs, out / f"{tag}_shear_normal_curves.png", "tau", "tau",
+                                          ykey="creep_disp_m", ylabel="normal creep displacement (mm, + = compression)"))
+            figs.append(plot_end_vs_level(runs, out / f"{tag}_shear_end.png", "tau", xl,
+                                          ykeys=(("creep_shear_disp_end_m", "shear creep displacement at 10,000 s (mm)"),
+                                                 ("creep_disp_end_m", "normal creep displacement at 10,000 s (mm)"))))
+        else:
+            figs.append(plot_creep_curves(runs, out / f"{tag}_1d_curves.png", "sigma_v", "sigma_v"))
+            figs.append(plot_end_vs_level(runs, out / f"{tag}_1d_end.png", "sigma_v", xl))
+        table = trend_table(runs, key)
+        ykey = "shear_disp_mean_m" if key == "tau" else "disp_mean_m"
+        levels = sorted({row[key] for row in table})
+        cmp = []
+        for lv in levels:
+            a = next((row for row in table if row[key] == lv and row["shape"] == "angular"), None)
+            b = next((row for row in table if row[key] == lv and row["shape"] == "rounded"), None)
+            if a and b:
+                cmp.append({key: lv, "angular": a[ykey], "rounded": b[ykey],
+                            "angular_breaks": a["breaks_mean"], "rounded_breaks": b["breaks_mean"]})
+        res[key] = {"table": table, "angular_vs_rounded": cmp, "runs": [_slim(r) for r in runs],
+                    "all_in_equilibrium": all(r["equilibrium_ok"] for r in runs)}
+        # crack maps: the first seed of each shape at the chosen level (default: the highest)
+        lv = crack_level.get(key) if crack_level else levels[-1]
+        dirs, titles = [], []
+        for shape in ("angular", "rounded"):
+            g = [r for r in runs if r["shape"] == shape and r[key] == lv]
+            if g:
+                root = Path(path).parent
+                name = (f"{shape}_seed{g[0]['seed']}_{lv / 1e3:g}kPa" if key == "sigma_v"
+                        else f"{shape}_seed{g[0]['seed']}_tau{lv / 1e3:g}kPa")
+                dirs.append(root / name)
+                titles.append(f"{shape}, seed {g[0]['seed']}, {key} = {lv / 1e3:g} kPa: breaks loading/creep "
+                              f"{g[0]['breaks_before_creep']}/{g[0]['breaks_creep']}")
+        if dirs:
+            figs.append(plot_crack_map(dirs, titles, out / f"{tag}_{'1d' if key == 'sigma_v' else 'shear'}_cracks.png"))
+    res["figures"] = [str(f) for f in figs]
+    (out / f"{tag}_creep.json").write_text(json.dumps(res, indent=1))
+    return res
