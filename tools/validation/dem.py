@@ -48,13 +48,16 @@ from . import observables as OBS
 
 LABEL = "DEM (LIGGGHTS direct shear box, seed 000 decks)"
 QUICK, CREEP = "mudstone_quick_shear", "mudstone_shear_creep"
-SEEDS = [(15485863, 32452843), (15485867, 32452867), (15485917, 32452871),
-         (15485927, 32452883), (15485933, 32452889)]
+# (insertion, size-class) seeds per replica; LIGGGHTS needs primes > 10000 (random.cpp)
+SEEDS = [(15485863, 32452843), (15485867, 32452867), (15485917, 32452909),
+         (15485927, 32452883), (15485933, 32452919), (15485941, 32452921)]
 MECH = ("G", "c", "mu_p")
 CALLS = []
 
 
-def _scale():
+def _scale(case=None):
+    if case is not None and _cfg(case).get("scale"):
+        return str(_cfg(case)["scale"])
     return os.environ.get("GEOMECH_DEM_SCALE", "ci")
 
 
@@ -62,17 +65,33 @@ def _np():
     return int(os.environ.get("GEOMECH_DEM_NP", "1"))
 
 
+def _cfg(case) -> dict:
+    """The case file's optional ``[dem]`` table (validation/README.md, 'DEM options')."""
+    raw = getattr(case, "raw", None) or {}
+    return dict(raw.get("dem", {}))
+
+
+def _run_root(case):
+    r = _cfg(case).get("runs") or os.environ.get("GEOMECH_DEM_RUNS")
+    if not r:
+        return None                       # tools.direct_shear default: runs/
+    p = Path(r)
+    return p if p.is_absolute() else ROOT / p
+
+
 def _declared(template):
     return set(ParamSet(params_file(template)).params)
 
 
-def _overrides(template, switches, params, seed, mechanical_only=False):
+def _overrides(template, switches, params, seed, mechanical_only=False, deck=None):
     decl = _declared(template)
     ov = {}
-    for k, v in {**switches, **params}.items():
-        if mechanical_only and k not in MECH and k != "bond_model":
+    for k, v in {**(deck or {}), **switches, **params}.items():
+        if mechanical_only and k not in MECH and k != "bond_model" and k not in (deck or {}):
             continue
         if k not in decl:
+            if k in (deck or {}):         # a [dem].overrides key only the other deck has
+                continue
             raise KeyError(f"DEM adaptor: template {template!r} does not declare {k!r}")
         ov[k] = v
     if mechanical_only and ov.get("bond_model") in ("psc", "ageing"):
@@ -82,18 +101,30 @@ def _overrides(template, switches, params, seed, mechanical_only=False):
     return ov
 
 
-def _quick(ds, switches, params, seed):
+def _quick(case, ds, switches, params, seed):
     recs = []
+    deck = dict(_cfg(case).get("overrides", {}))
     for s in np.asarray(ds.conditions["sigma_n"], float):
-        ov = _overrides(QUICK, switches, params, seed, mechanical_only=True)
+        ov = _overrides(QUICK, switches, params, seed, mechanical_only=True, deck=deck)
         ov["sigma_n"] = float(s)
-        rd = DS.run_case(QUICK, _scale(), ov, _np())
+        rd = DS.run_case(QUICK, _scale(case), ov, _np(), run_root=_run_root(case), quiet=True)
         r = DS.quick_record(rd)
         recs.append({"strain": r["strain"], "stress": r["stress"]})
     return recs
 
 
-def _creep(ds, switches, params, seed):
+def _loaded_strains(rd):
+    """Shear strain at the end of each stage's loading phase (stage -> strain)."""
+    pr = DS.read_shear_print(rd)
+    out = {}
+    for k in sorted(set(pr["stage"][pr["stage"] > 0].astype(int))):
+        sel = np.nonzero((pr["stage"] == k) & (pr["phase"] == 1))[0]
+        if len(sel):
+            out[k] = (float(pr["tau_target_Pa"][sel[-1]]), float(pr["shear_strain"][sel[-1]]))
+    return out
+
+
+def _creep(case, ds, switches, params, seed):
     tau = np.asarray(ds.conditions["tau"], float)
     sig = np.asarray(ds.conditions["sigma_n"], float)
     dur = np.asarray(ds.conditions["duration"], float)
@@ -103,16 +134,32 @@ def _creep(ds, switches, params, seed):
     k = tau[order] / tau[order][0]
     if not np.allclose(k, np.arange(1, len(tau) + 1)):
         raise ValueError("DEM adaptor: creep stages must be tau_k = k * tau_1 (Table 3)")
-    ov = _overrides(CREEP, switches, params, seed)
+    ov = _overrides(CREEP, switches, params, seed, deck=_cfg(case).get("overrides", {}))
     ov.update(sigma_n=float(sig[0]), tau_step=float(tau[order][0]), n_stages=len(tau),
               stage_duration=float(dur[0]))
-    rd = DS.run_case(CREEP, _scale(), ov, _np())
+    rd = DS.run_case(CREEP, _scale(case), ov, _np(), run_root=_run_root(case), quiet=True)
+    summ = DS.read_summary(rd)
+    failed = bool(summ.get("failed", 0))
+    recs = [None] * len(tau)
+    if ov.get("bond_model", "psc") not in ("psc", "ageing"):
+        # the deck runs no creep clock without a time-dependent bond law: nothing changes at
+        # constant load, so each stage is a constant strain over its duration
+        loaded = {round(t): e for t, e in _loaded_strains(rd).values()}
+        for i in range(len(tau)):
+            e = loaded.get(round(tau[i]))
+            if e is None:                 # never reached (failure on an earlier loading)
+                recs[i] = {"t": np.array([0.0, 1.0, 2.0]), "strain": np.zeros(3), "duration": dur[i],
+                           "t_failure": 0.0}
+            else:
+                recs[i] = {"t": np.array([0.0, 0.5, 1.0]) * dur[i], "strain": np.full(3, e),
+                           "duration": dur[i], "t_failure": math.inf}
+        return recs, rd
     stages, _ = DS.creep_records(rd)
     by_tau = {round(s["tau"]): s for s in stages}
-    recs = [None] * len(tau)
     for i in range(len(tau)):
         s = by_tau.get(round(tau[i]))
-        if s is None:        # never reached (earlier failure)
+        if s is None or (s["metrics"] is None and (failed or s["t_failure"] == 0.0)):
+            # never reached (earlier failure) -> failure at load application
             recs[i] = {"t": np.array([0.0, 1.0, 2.0]), "strain": np.zeros(3), "duration": dur[i],
                        "t_failure": 0.0}
         else:
@@ -121,15 +168,158 @@ def _creep(ds, switches, params, seed):
     return recs, rd
 
 
-def simulate(case, switches, params, seed):
-    out = {}
-    recs = {}
-    run_dirs = {}
+# ------------------------------------------------------------------ seed 003 triaxial decks
+TRIAX_SHEAR, TRIAX_CREEP, CYLINDER = "sand_triaxial", "sand_triaxial_creep", "specimen_cylinder"
+# The catalogue's switch and parameter names -> deck parameters of the seed 003 triaxial
+# templates (they call the switches 'rolling' (bool) and 'burgers_creep' (0/1)). The schema check
+# (schema.deck_declarations) accepts exactly these names and values for these templates.
+ALIASES = {
+    "switches": {"tangential_model": {"mindlin": {"burgers_creep": 0}, "burgers": {"burgers_creep": 1}},
+                 "rolling_model": {"off": {"rolling": False}, "iwashita_oda": {"rolling": True}}},
+    "params": {"Ck": "burgers_ck", "Cm": "burgers_cm", "eta_r": "rolling_eta"},
+}
+TEMPLATE_ALIASES = {TRIAX_SHEAR: ALIASES, TRIAX_CREEP: ALIASES}
+CREEP_ONLY = ("burgers_creep", "burgers_ck", "burgers_cm")   # no effect on a shearing run
+
+
+def aliased(template, switches, params):
+    """Deck overrides of ``template`` for the loop's switches and parameters (aliases applied)."""
+    al = TEMPLATE_ALIASES.get(template)
+    ov = {}
+    for k, v in switches.items():
+        if al and k in al["switches"]:
+            ov.update(al["switches"][k][v])
+        else:
+            ov[k] = v
+    for k, v in params.items():
+        ov[al["params"].get(k, k) if al else k] = v
+    return ov
+
+
+def _cached_run(case, name, ov, run_fn, tag=""):
+    """Render ``name`` with ``ov`` and run it with run_fn(deck, run_dir) unless a finished run of
+    the same deck text (and ``tag``: the specimen folder a restart comes from) exists; returns
+    the run folder."""
+    from ..deck import render
+    root = (_run_root(case) or ROOT / "runs") / name
+    tmp = root / "_render"
+    if tmp.exists():
+        import shutil
+        shutil.rmtree(tmp)
+    deck = render(name, _scale(case), ov, outdir=tmp)
+    run_dir = root / f"{_scale(case)}-{DS._body_hash(deck, _np())}{tag}"
+    if (run_dir / "done").exists():
+        return run_dir
+    import shutil
+    if run_dir.exists():
+        shutil.rmtree(run_dir)
+    shutil.copytree(tmp, run_dir)
+    res = run_fn(run_dir / deck.name, run_dir)
+    (run_dir / "done").write_text(f"{getattr(res, 'wall_s', 0.0):.1f}\n")
+    return run_dir
+
+
+def _specimen(case, seed):
+    from ..runner import run_liggghts
+    ov = dict(_cfg(case).get("specimen", {}))
+    s_ins, s_size = SEEDS[(int(seed) - 1) % len(SEEDS)]
+    ov["seed"], ov["seed_sizes"] = s_ins, s_size
+    return _cached_run(case, CYLINDER, ov,
+                       lambda deck, rd: run_liggghts(deck, rd, np=_np(), timeout=3600))
+
+
+def _triax(case, name, ov, seed):
+    import shutil
+    from ..runner import run_liggghts
+    spec = _specimen(case, seed)
+
+    def run(deck, rd):
+        shutil.copy(spec / "specimen.restart", rd / "specimen.restart")
+        return run_liggghts(deck, rd, np=_np(), timeout=3600)
+    return _cached_run(case, name, ov, run, tag=f"-{spec.name}")
+
+
+def _triax_overrides(case, template, switches, params, drop=()):
+    decl = _declared(template)
+    ov = {}
+    for k, v in {**dict(_cfg(case).get("overrides", {})), **aliased(template, switches, params)}.items():
+        if k in drop:
+            continue
+        if k not in decl:
+            raise KeyError(f"DEM adaptor: template {template!r} does not declare {k!r}")
+        ov[k] = v
+    return ov
+
+
+def _triax_shear(case, ds, switches, params, seed):
+    from .. import triaxial_run as TR
+    recs = []
+    for s3 in np.asarray(ds.conditions["sigma3"], float):
+        ov = _triax_overrides(case, TRIAX_SHEAR, switches, params, drop=CREEP_ONLY)
+        ov.update(mode="shear", sigma3=float(s3))
+        rd = _triax(case, TRIAX_SHEAR, ov, seed)
+        tab = TR.read_record(rd)
+        br = tab[(tab["creep"] == 0) & (tab["eps_a"] > 0)]
+        recs.append({"strain": br["eps_a"].to_numpy(float), "stress": br["q_Pa"].to_numpy(float),
+                     "sigma3": br["sig3_Pa"].to_numpy(float)})
+    return recs
+
+
+def _triax_creep(case, ds, switches, params, seed):
+    from .. import triaxial_run as TR
+    recs = []
+    q = np.asarray(ds.conditions["q"], float)
+    s3 = np.asarray(ds.conditions.get("sigma3", np.full(len(q), 4.0e5)), float)
+    for qi, si in zip(q, s3):
+        ov = _triax_overrides(case, TRIAX_CREEP, switches, params)
+        ov.update(mode="creep", q_creep=float(qi), sigma3=float(si))
+        rd = _triax(case, TRIAX_CREEP, ov, seed)
+        summ = TR.read_summary(rd / "triaxial.summary")
+        c = TR.creep_curve(rd, strain="eps_a", time_factor=float(summ.get("creep_time_factor", 1.0)))
+        tab = TR.read_record(rd)
+        e0 = float(tab[tab["creep"] == 0]["eps_a"].to_numpy(float)[-1])
+        t = np.concatenate([[0.0], c["t"]])
+        e = np.concatenate([[e0], e0 + c["strain"]])
+        stop = float(ov.get("eps_creep_stop", _param_value(TRIAX_CREEP, "eps_creep_stop", case)))
+        t_fail = float(t[-1]) if e[-1] > stop else math.inf
+        recs.append({"t": t, "strain": e, "duration": float(t[-1]), "t_failure": t_fail})
+    return recs
+
+
+def _param_value(template, name, case):
+    ps = ParamSet(params_file(template))
+    return ps.resolve(_scale(case), {})[name]
+
+
+_MEMO: dict = {}
+
+
+def simulate_direct(case, switches, params, seed):
+    """DEM runs at exactly ``params`` (no response surface): the truth of synthetic data."""
+    return _direct(case, switches, params, seed)
+
+
+def _direct(case, switches, params, seed):
+    """One DEM evaluation of every dataset of the case (memoised per switches/params/seed)."""
+    key = (str(case.path), json.dumps(switches, sort_keys=True),
+           json.dumps({k: float(v) if isinstance(v, (int, float)) else v for k, v in params.items()},
+                      sort_keys=True), int(seed))
+    if key in _MEMO:
+        return _MEMO[key]
+    out, recs, run_dirs = {}, {}, {}
+    triax = case.deck_template in TEMPLATE_ALIASES
     for ds_id, ds in case.datasets.items():
-        if ds.test == "quick_shear":
-            recs[ds_id] = _quick(ds, switches, params, seed)
+        if triax and ds.test == "triaxial_shear":
+            recs[ds_id] = _triax_shear(case, ds, switches, params, seed)
+            run_dirs[ds_id] = "triaxial"
+        elif triax and ds.test == "creep_stage":
+            recs[ds_id] = _triax_creep(case, ds, switches, params, seed)
+            run_dirs[ds_id] = "triaxial"
+        elif ds.test == "quick_shear":
+            recs[ds_id] = _quick(case, ds, switches, params, seed)
+            run_dirs[ds_id] = "quick"
         elif ds.test == "creep_stage":
-            recs[ds_id], run_dirs[ds_id] = _creep(ds, switches, params, seed)
+            recs[ds_id], run_dirs[ds_id] = _creep(case, ds, switches, params, seed)
         else:
             raise ValueError(f"DEM adaptor: test {ds.test!r} not supported")
     for o in case.observables:
@@ -137,6 +327,67 @@ def simulate(case, switches, params, seed):
     CALLS.append({"switches": dict(switches), "params": {k: float(v) for k, v in params.items()},
                   "seed": int(seed), "runs": {k: str(v) for k, v in run_dirs.items()},
                   "outputs": {k: v.tolist() for k, v in out.items()}})
+    _MEMO[key] = out
+    return out
+
+
+# ------------------------------------------------------------------ response surface
+def _specs(case) -> dict:
+    """Calibrated parameter specs of the case: baseline free ones and every candidate's."""
+    out = {n: s for n, s in case.baseline_params.items() if s.calibrate}
+    for cand in case.candidates:
+        out.update({n: s for n, s in cand.params.items() if s.calibrate})
+    return out
+
+
+def surface_nodes(case, params):
+    """Grid nodes and weights of the multilinear response surface at ``params``.
+
+    ``[dem].response_surface.cells = n`` divides the calibration coordinate u in [0, 1] of every
+    calibrated parameter (log10-scaled where its spec says so, schema.ParamSpec.to_unit) into n
+    cells; a value is evaluated as the multilinear interpolation of DEM runs at the 2^d corners
+    of its cell (d = number of calibrated parameters in ``params``).  Nodes are DEM runs, memoised
+    and cached on disk, so the loop's pre-search and least-squares steps re-use them.
+    Returns [(weight, params_at_node)].
+    """
+    n = int(_cfg(case).get("response_surface", {}).get("cells", 0))
+    specs = _specs(case)
+    free = [k for k in params if k in specs] if n > 0 else []
+    nodes = [(1.0, dict(params))]
+    for k in free:
+        s = specs[k]
+        u = min(max(s.to_unit(float(params[k])), 0.0), 1.0)
+        i = min(int(math.floor(u * n)), n - 1)
+        w = u * n - i
+        new = []
+        for wt, p in nodes:
+            for j, wj in ((i, 1.0 - w), (i + 1, w)):
+                if wj <= 1e-12:
+                    continue
+                q = dict(p)
+                q[k] = s.from_unit(j / n)
+                new.append((wt * wj, q))
+        nodes = new
+    return nodes
+
+
+def simulate(case, switches, params, seed):
+    """The loop's simulator contract. Direct DEM runs, or (``[dem].response_surface``) the
+    multilinear interpolation of DEM runs at grid nodes, taken in each observable's residual
+    space (log10 for log observables)."""
+    nodes = surface_nodes(case, params)
+    if len(nodes) == 1 and nodes[0][0] == 1.0:
+        return _direct(case, switches, nodes[0][1], seed)
+    acc = {}
+    for w, p in nodes:
+        r = _direct(case, switches, p, seed)
+        for o in case.observables:
+            key = f"{o.dataset}.{o.name}"
+            acc[key] = acc.get(key, 0.0) + w * OBS.transform(o.name, r[key])
+    out = {}
+    for o in case.observables:
+        key = f"{o.dataset}.{o.name}"
+        out[key] = 10 ** acc[key] if OBS.REGISTRY[o.name].space == "log" else acc[key]
     return out
 
 
@@ -194,7 +445,7 @@ _PREDICT_MODE = [False]
 
 
 def _at_exit():
-    if CALLS and not _PREDICT_MODE[0]:
+    if CALLS and not _PREDICT_MODE[0] and "pytest" not in sys.modules:
         try:
             (ROOT / "runs").mkdir(exist_ok=True)
             with open(ROOT / "runs" / "dem_calls.jsonl", "a") as f:

@@ -26,7 +26,8 @@ from .schema import Case, ParamSpec
 NO_DISCREPANCY = "no significant discrepancy"
 DEFAULT_LOOP = {"alpha": 0.01, "bic_threshold": 10.0, "n_presearch": 24, "n_starts": 2,
                 "max_nfev": 80, "calibration_replicas": 1, "ambiguity_margin": 2.0,
-                "screen_by_signature": False}
+                "screen_by_signature": False, "ci_replicas": 2,
+                "refit_baseline": True, "presearch_grid": 0}
 
 
 @dataclass
@@ -182,6 +183,9 @@ def calibrate(case, simulate, switches, fixed: dict, free: dict, seeds, opts, rn
     npre = int(opts["n_presearch"])
     if npre > 0 and dims:
         pts = qmc.Halton(d=len(dims), seed=rng_seed).random(npre)
+        g = int(opts.get("presearch_grid", 0))
+        if g > 0:       # pre-search on the nodes of a response surface (one evaluation per point)
+            pts = np.round(pts * g) / g
         full = np.tile(u0, (npre, 1))
         full[:, dims] = pts
         costs = [float(np.sum(resid(u) ** 2)) for u in full]
@@ -216,7 +220,7 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
     """Run the loop on one case; returns the results dict the report writer consumes."""
     opts = dict(DEFAULT_LOOP)
     opts.update(case.loop)
-    n_rep = case.replicas if scale == "paper" else min(case.replicas, 2)
+    n_rep = case.replicas if scale == "paper" else min(case.replicas, int(opts["ci_replicas"]))
     n_rep = max(n_rep, 1)
     seeds = list(range(1, n_rep + 1))
     cal_seeds = seeds[: max(1, min(int(opts["calibration_replicas"]), n_rep))]
@@ -272,13 +276,18 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
             continue
         sw = dict(case.baseline_switches)
         sw.update(cand.switches)
-        free = {n: ParamSpec(**{**s.__dict__, "default": base_fit.params[n]}) for n, s in free_b.items()}
+        if opts["refit_baseline"]:       # the baseline's free parameters are re-fitted with the candidate's
+            free = {n: ParamSpec(**{**s.__dict__, "default": base_fit.params[n]}) for n, s in free_b.items()}
+        else:                            # budget: the candidate is calibrated on the calibrated baseline
+            free = {}
         free.update({n: s for n, s in cand.params.items() if s.calibrate})
         fx = dict(fixed)
+        if not opts["refit_baseline"]:
+            fx.update({n: base_fit.params[n] for n in free_b})
         fx.update({n: s.default for n, s in cand.params.items() if not s.calibrate})
         fit = calibrate(case, simulate, sw, fx, free, cal_seeds, opts,
                         search=[n for n, s in cand.params.items() if s.calibrate],
-                        extra_starts=[{n: s.default for n, s in free_b.items()}])
+                        extra_starts=[{n: s.default for n, s in free_b.items()}] if opts["refit_baseline"] else [])
         mean, sd, per = predict(case, simulate, sw, fit.params, seeds)
         z = zscores(meas, mean, sd, compare_on)
         k = sum(1 for s in cand.params.values() if s.calibrate)

@@ -7,6 +7,8 @@ the test kind:
     ``{"t": s array from load application, "strain": array, "duration": s,
        "t_failure": s or inf}`` -- the record ends at failure when ``t_failure < duration``.
 ``quick_shear``  monotonic shear to failure: ``{"strain": array, "stress": Pa array}``.
+``triaxial_shear`` drained triaxial shearing: ``{"strain": eps_a, "stress": q (Pa),
+       "sigma3": Pa array}``.
 
 Every observable has a name, the test it reads, its SI unit, a *tag* used by the residual
 signatures (``time_dependent``, ``failure``, ``strength``, ``stiffness``), the space in which
@@ -81,6 +83,33 @@ register(Observable("time_to_failure", "creep_stage", "s", "failure", "log", 0.0
 register(Observable("tau_peak", "quick_shear", "Pa", "strength", "linear", 1e3,
                     "peak shear stress of a quick shear test",
                     lambda r: float(np.max(r["stress"]))))
+
+
+def _phi_peak(r):
+    """Peak mobilised friction angle, sin(phi) = (s1 - s3)/(s1 + s3) = q/(q + 2 s3) (radians)."""
+    q, s3 = np.asarray(r["stress"], float), np.asarray(r["sigma3"], float)
+    return float(np.max(np.arcsin(np.clip(q / (q + 2.0 * s3), -1.0, 1.0))))
+
+
+register(Observable("q_peak", "triaxial_shear", "Pa", "strength", "linear", 1e3,
+                    "peak deviator stress q = s1 - s3 of a drained triaxial test",
+                    lambda r: float(np.max(r["stress"]))))
+register(Observable("phi_peak", "triaxial_shear", "rad", "strength", "linear", 1e-3,
+                    "peak friction angle asin(q / (q + 2 s3)) of a drained triaxial test", _phi_peak))
+
+
+PRIMARY_MIN = 1.0e-4    # creep strain after decelerating creep that counts as primary creep
+
+
+def _primary(r):
+    """1 if the record shows primary (decelerating) creep of at least PRIMARY_MIN, else 0: the
+    yes/no statement a paper makes when it gives no creep numbers (seed 003 Section 4)."""
+    return 1.0 if _metrics(r).creep_strain_after_decel >= PRIMARY_MIN else 0.0
+
+
+register(Observable("primary_creep", "creep_stage", "1", "time_dependent", "linear", 0.05,
+                    f"primary creep present (1) or not (0): creep strain after decelerating creep "
+                    f">= {PRIMARY_MIN:g}", _primary))
 
 
 def compute(name: str, record: dict) -> float:

@@ -14,8 +14,10 @@ import numpy as np
 from .. import units as U
 from .loop import NO_DISCREPANCY
 
-EDGE = {"Pa": ("kPa", 1 / U.KPA), "s": ("h", 1 / U.HOUR), "1/s": ("1/h", U.HOUR), "1": ("1", 1.0)}
-X_EDGE = {"tau": ("kPa", 1 / U.KPA), "sigma_n": ("kPa", 1 / U.KPA), "q": ("kPa", 1 / U.KPA)}
+EDGE = {"Pa": ("kPa", 1 / U.KPA), "s": ("h", 1 / U.HOUR), "1/s": ("1/h", U.HOUR), "1": ("1", 1.0),
+        "rad": ("deg", 180.0 / math.pi)}
+X_EDGE = {"tau": ("kPa", 1 / U.KPA), "sigma_n": ("kPa", 1 / U.KPA), "q": ("kPa", 1 / U.KPA),
+          "sigma3": ("kPa", 1 / U.KPA)}
 
 
 def _jsonable(o):

@@ -17,10 +17,10 @@ from .. import ROOT, TEMPLATES
 from . import observables as OBS
 from .datasets import Dataset, DatasetError, load_dataset, to_si
 
-TESTS = ("creep_stage", "quick_shear")
+TESTS = ("creep_stage", "quick_shear", "triaxial_shear")
 UNIT_DIMENSION = {"1": "1", "-": "1", "pct": "1", "%": "1", "Pa": "Pa", "kPa": "Pa", "MPa": "Pa",
                   "GPa": "Pa", "s": "s", "min": "s", "h": "s", "1/s": "1/s", "1/h": "1/s",
-                  "per_h": "1/s", "per_s": "1/s"}
+                  "per_h": "1/s", "per_s": "1/s", "deg": "rad", "rad": "rad"}
 DEFAULT_CATALOGUE = ROOT / "validation" / "catalogue.toml"
 
 
@@ -162,7 +162,14 @@ def deck_declarations(template: str, simulator: str):
         raise FileNotFoundError(str(exc)) from exc
     switches = {k: (list(v.choices) if v.choices else None) for k, v in ps.params.items()
                 if v.type in ("str", "bool")}
-    return switches, set(ps.params)
+    names = set(ps.params)
+    # the DEM adaptor's translation of catalogue names to this template's (tools/validation/dem.py)
+    from .dem import TEMPLATE_ALIASES
+    al = TEMPLATE_ALIASES.get(template)
+    if al:
+        switches.update({k: list(v) for k, v in al["switches"].items()})
+        names |= set(al["params"])
+    return switches, names
 
 
 def _resolve(case_path: Path, rel: str) -> Path:
@@ -303,6 +310,36 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
                 raise SchemaError(path, f"candidates.{n}.params.{p} (catalogue)",
                                   f"deck template {c['deck_template']!r} does not declare this parameter")
         cands.append(cand)
+    # calibration budget: catalogue parameters held at their defaults in this case
+    held = data.get("loop", {}).get("catalogue_fixed", [])
+    known = {p for cand in cands for p in cand.params}
+    for i, p in enumerate(held):
+        if p not in known:
+            raise SchemaError(path, f"loop.catalogue_fixed[{i}]", f"{p!r} is not a parameter of "
+                              f"the case's candidates ({', '.join(sorted(known))})")
+    ranges = data.get("loop", {}).get("catalogue_ranges", {})
+    for p, r in ranges.items():
+        where = f"loop.catalogue_ranges.{p}"
+        if p not in known:
+            raise SchemaError(path, where, f"{p!r} is not a parameter of the case's candidates")
+        if not (isinstance(r, list) and len(r) == 2 and float(r[0]) < float(r[1])):
+            raise SchemaError(path, where, "must be [min, max] with min < max (SI)")
+    if ranges:
+        def narrow(s):
+            if s.name not in ranges:
+                return s
+            lo, hi = (float(x) for x in ranges[s.name])
+            if s.scale == "log" and lo <= 0:
+                raise SchemaError(path, f"loop.catalogue_ranges.{s.name}", "log-scaled: min must be > 0")
+            return ParamSpec(**{**s.__dict__, "vmin": lo, "vmax": hi,
+                                "default": min(max(s.default, lo), hi)})
+        cands = [Candidate(cd.name, cd.title, cd.switches, {n: narrow(s) for n, s in cd.params.items()},
+                           cd.signature, cd.source, cd.description) for cd in cands]
+    if held:
+        cands = [Candidate(cd.name, cd.title, cd.switches,
+                           {n: (ParamSpec(**{**s.__dict__, "calibrate": False}) if n in held else s)
+                            for n, s in cd.params.items()},
+                           cd.signature, cd.source, cd.description) for cd in cands]
     return Case(path=path, name=c["name"], title=c.get("title", c["name"]),
                 deck_template=c["deck_template"], simulator=sim, replicas=int(c.get("replicas", 3)),
                 datasets=dsets, observables=obs, baseline_switches=bsw, baseline_params=bparams,

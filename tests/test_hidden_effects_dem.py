@@ -1,0 +1,209 @@
+"""Hidden-effect tests of the validation loop on the REAL DEM model (LIGGGHTS decks).
+
+Synthetic 'measured' data are made by the DEM model itself with one hidden mechanism switched
+on (its parameter drawn from a seeded RNG, a packing seed that no replica uses, measurement
+noise added), written to neutrally named files. The loop gets only the data, the case file
+(baseline model + the candidate list, the same in every test) and the catalogue; it must name
+the mechanism and show a held-out gain of at least GAIN_MIN. A no-effect control must report no
+significant discrepancy; one case has its hidden rate far outside the default calibration start.
+
+Deck: templates/mudstone_shear_creep at CI particle sizes in a 50 mm box (288 spheres, ~850
+parallel bonds), stepwise shear creep at sigma_n = 200 kPa, 4 stages tau = 80...320 kPa of
+168 h each (creep clock, fixed 8 h increments; 2,000 loading steps per stage).  Weak bonds (c = 8e4 Pa: sigma_c = 4.8 MPa) so
+that the catalogue's default thresholds (PSC sigma_a/sigma_c = 0.3, ageing beta1 = 0.4) are
+reached by some bonds at these stresses.
+
+Calibration budget: one rate parameter per candidate (psc_beta1, ageing_beta3; the shape
+parameters stay at the catalogue defaults: ``[loop].catalogue_fixed``), on a
+response surface whose nodes are DEM runs (tools.validation.dem.surface_nodes: 12 cells over the
+calibration range, narrowed for this case to 6 decades: 0.5 decade per cell, linear
+interpolation in log10 of the rate; the pre-search runs on the nodes).  Runs are cached on disk under
+build/validation_runs/ (deck hash), so a second session re-uses them.
+
+The candidates that act in this deck are the two bond laws; Burgers creep and rolling
+resistance need a granular deck (not in this file: see the report of the validation helper).
+"""
+import math
+import re
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from tools import ROOT
+from tools.validation import load_case, load_catalogue, run_case, NO_DISCREPANCY
+from tools.validation import dem
+
+GAIN_MIN = 0.5            # the held-out RMS z must fall by at least half
+TRUTH_SEED = 4            # packing of the 'measured' specimen (replicas use 1..3)
+HOUR = 3600.0
+TAUS_KPA = [80, 160, 240, 320]
+HELD_OUT_KPA = [240]
+# hidden rate ranges (log10 uniform), chosen where the effect is visible at these stresses
+# without failing the specimen in the first stage
+# (with 8 h creep increments a faster rate breaks every activated bond in the first increment:
+# the response then saturates and no longer depends on the rate)
+HIDDEN = {"bond_stress_corrosion": ("psc_beta1", 1e-8, 1e-7),
+          "bond_ageing": ("ageing_beta3", 2e-9, 2e-8)}
+BASE = {"G": 1.0e8, "c": 8.0e4, "mu_p": 0.2}
+
+CASE = """
+[case]
+name = "specimen_{tag}"
+title = "bonded specimen {tag}"
+deck_template = "mudstone_shear_creep"
+simulator = "dem"
+replicas = 3
+candidates = ["bond_stress_corrosion", "bond_ageing"]
+
+[[datasets]]
+id = "creep"
+file = "{data}"
+test = "creep_stage"
+conditions = {{ tau = "tau_kPa", sigma_n = "sigma_n_kPa", duration = "stage_duration_h" }}
+
+[[observables]]
+name = "instantaneous_strain"
+dataset = "creep"
+column = "eps_inst_1"
+noise_rel = 0.15
+[[observables]]
+name = "creep_strain_end"
+dataset = "creep"
+column = "eps_creep_1"
+noise_rel = 0.15
+noise_abs = 1.0e-4
+[[observables]]
+name = "steady_rate"
+dataset = "creep"
+column = "rate_per_h"
+noise_rel = 0.2
+noise_abs = 2.0e-7
+[[observables]]
+name = "time_to_failure"
+dataset = "creep"
+column = "t_end_h"
+noise_rel = 0.1
+noise_abs = 0.05
+
+[split]
+held_out = [ {{ dataset = "creep", column = "tau_kPa", values = {held} }} ]
+
+[baseline]
+switches = {{ bond_model = "parallel" }}
+fixed = {{ G = {G}, c = {c}, mu_p = {mu_p} }}
+
+[loop]
+catalogue_fixed = ["psc_beta2", "psc_sigma_a_ratio", "ageing_beta1", "ageing_beta2"]
+catalogue_ranges = {{ psc_beta1 = [1.0e-11, 1.0e-5], ageing_beta3 = [1.0e-12, 1.0e-6] }}
+ci_replicas = 3
+presearch_grid = 12
+n_presearch = 4
+n_starts = 1
+max_nfev = 6
+bic_threshold = 10.0
+
+[dem]
+scale = "ci"
+runs = "build/validation_runs"
+overrides = {{ L = 0.05, creep_cap = 28800.0, load_steps = 2000, hold_steps = 1500 }}
+response_surface = {{ cells = 12 }}
+"""
+
+COLUMNS = [("eps_inst_1", "instantaneous_strain", 1.0), ("eps_creep_1", "creep_strain_end", 1.0),
+           ("rate_per_h", "steady_rate", HOUR), ("t_end_h", "time_to_failure", 1 / HOUR)]
+
+
+def hidden_truth(effect, rng, rate=None):
+    sw, p = {"bond_model": "parallel"}, dict(BASE)
+    if effect is not None:
+        name, lo, hi = HIDDEN[effect]
+        sw = {"bond_model": {"bond_stress_corrosion": "psc", "bond_ageing": "ageing"}[effect]}
+        p[name] = rate if rate is not None else 10 ** rng.uniform(math.log10(lo), math.log10(hi))
+    return sw, p
+
+
+def make_synthetic(tmp_path, effect, seed, tag="a", rate=None):
+    """Neutral files data_<tag>.csv and case_<tag>.toml; returns (case path, hidden params)."""
+    rng = np.random.default_rng(seed)
+    sw, hidden = hidden_truth(effect, rng, rate)
+    df = pd.DataFrame({"tau_kPa": TAUS_KPA, "sigma_n_kPa": 200, "stage_duration_h": 168})
+    for col, _, _ in COLUMNS:
+        df[col] = np.nan
+    df["seed"], df["source"], df["kind"] = "synthetic", "generated", "measured"
+    f = tmp_path / f"data_{tag}.csv"
+    df.to_csv(f, index=False)
+    case_path = tmp_path / f"case_{tag}.toml"
+    case_path.write_text(CASE.format(tag=tag, data=f.name, held=HELD_OUT_KPA,
+                                     **BASE))
+    case = load_case(case_path)
+    truth = dem.simulate_direct(case, sw, hidden, seed=TRUTH_SEED)   # DEM runs, no response surface
+    for o in case.observables:
+        col, _, to_edge = next(c for c in COLUMNS if c[1] == o.name)
+        v = np.asarray(truth[f"creep.{o.name}"], float)
+        if o.name == "time_to_failure":      # a stage that did not fail stays censored at its end
+            noisy = v * 10 ** rng.normal(0, math.hypot(o.noise_abs, o.noise_rel / math.log(10)), v.size)
+            v = np.where(v < 168 * HOUR, np.minimum(noisy, 168 * HOUR), v)
+        else:
+            v = v + rng.normal(0, 1, v.size) * np.sqrt((o.noise_rel * v) ** 2 + o.noise_abs ** 2)
+        df[col] = v * to_edge
+    df.to_csv(f, index=False)
+    return case_path, hidden
+
+
+def _neutral(tmp_path, case_path, effect):
+    """Nothing in the files names the mechanism: the data carry numbers and neutral provenance
+    only, and the case file is the same text for every hidden effect."""
+    data = "".join(p.read_text() for p in tmp_path.glob("data_*.csv")).lower()
+    for word in ("psc", "ageing", "aging", "corrosion", "hidden", "beta", "burgers", "rolling"):
+        assert word not in data, word
+    tag = re.search(r'name = "specimen_(\w+)"', case_path.read_text()).group(1)
+    assert case_path.read_text() == CASE.format(tag=tag, data=f"data_{tag}.csv", held=HELD_OUT_KPA,
+                                                **BASE)
+
+
+def _run(case_path):
+    return run_case(load_case(case_path), dem.simulate)
+
+
+def _surface_is_dem(res):
+    """Every evaluation the loop made went through DEM runs (memo of dem._direct)."""
+    assert dem.CALLS and all(c["runs"] for c in dem.CALLS)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("effect", ["bond_stress_corrosion", "bond_ageing"])
+def test_dem_loop_names_hidden_effect(tmp_path, effect):
+    case_path, hidden = make_synthetic(tmp_path, effect, seed=11 + list(HIDDEN).index(effect))
+    _neutral(tmp_path, case_path, effect)
+    res = _run(case_path)
+    _surface_is_dem(res)
+    v = res["verdict"]
+    assert v["discrepancy"], res["baseline"]["signature_calibration"]
+    assert v["cause"] == effect, (v, {k: c.get("delta_bic") for k, c in res["candidates"].items()})
+    assert v["gain"] >= GAIN_MIN, v
+
+
+@pytest.mark.slow
+def test_dem_no_effect_control(tmp_path):
+    case_path, _ = make_synthetic(tmp_path, None, seed=5)
+    _neutral(tmp_path, case_path, None)
+    res = _run(case_path)
+    assert res["baseline"]["signature_calibration"] == [NO_DISCREPANCY], res["baseline"]["details_calibration"]
+    assert res["baseline"]["signature_held_out"] == [NO_DISCREPANCY], res["baseline"]["details_held_out"]
+    assert res["verdict"]["cause"] is None and res["verdict"]["statement"] == NO_DISCREPANCY
+
+
+@pytest.mark.slow
+def test_dem_hidden_rate_far_from_default_start(tmp_path):
+    """Bond ageing with beta3 ~ 10^2.5 x the catalogue's calibration start (5e-11 1/s)."""
+    start = load_catalogue()["bond_ageing"].params["ageing_beta3"].default
+    rate = 10 ** 2.5 * start * 10 ** np.random.default_rng(31).uniform(-0.1, 0.1)
+    case_path, hidden = make_synthetic(tmp_path, "bond_ageing", seed=31, tag="b", rate=rate)
+    assert hidden["ageing_beta3"] > 100 * start
+    _neutral(tmp_path, case_path, "bond_ageing")
+    res = _run(case_path)
+    assert res["verdict"]["cause"] == "bond_ageing", res["verdict"]
+    assert res["verdict"]["gain"] >= GAIN_MIN
+    got = res["candidates"]["bond_ageing"]["params"]["ageing_beta3"]
+    assert abs(math.log10(got / hidden["ageing_beta3"])) < 1.0, (got, hidden)
