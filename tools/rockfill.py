@@ -181,6 +181,117 @@ def micro(run_dir, sphere_radius=None) -> dict:
                 final_contacts=contacts.at(frames[-1].timestep), spheres=spheres, H0=H0)
 
 
+# ---------------------------------------------------------------- rigid vs flexible
+def dump_frames(run_dir):
+    """(timesteps, list of id-sorted atom tables) of dump.rockfill (the loading stage)."""
+    from .readers import read_atom_dump
+    dump = read_atom_dump(Path(run_dir) / "dump.rockfill")
+    frames = [dump[i] for i in range(len(dump))]
+    return [fr.timestep for fr in frames], [fr.atoms.sort_values("id").reset_index(drop=True) for fr in frames]
+
+
+def particle_bulge(ref, cur, nbins=12, q=0.9):
+    """Lateral surface of the specimen from the particles (same measure for both boundaries):
+    per height bin (bins of the normalised height z/H between the platens), the q-quantile of
+    sqrt(x^2 + y^2) + r; returns the bin centres (z/H in 0..1) and the change cur - ref (m)."""
+    def prof(at):
+        z = at["z"].to_numpy(float)
+        zl, zh = z.min(), z.max()
+        zeta = (z - zl) / (zh - zl)
+        ro = np.hypot(at["x"].to_numpy(float), at["y"].to_numpy(float)) + at["radius"].to_numpy(float)
+        edges = np.linspace(0.0, 1.0, nbins + 1)
+        k = np.clip(np.digitize(zeta, edges) - 1, 0, nbins - 1)
+        return 0.5 * (edges[1:] + edges[:-1]), np.array([np.quantile(ro[k == b], q) if np.any(k == b)
+                                                           else np.nan for b in range(nbins)])
+    zc, r0 = prof(ref)
+    _, r1 = prof(cur)
+    return zc, r1 - r0
+
+
+def local_strain(ref, cur, cutoff):
+    """Per-particle equivalent (von Mises) Green strain of the best-fit local deformation gradient
+    over the neighbours within `cutoff` (reference frame): F = argmin sum |dx - F dX|^2,
+    E = (F^T F - I)/2, eps_eq = sqrt(2/3 dev(E):dev(E)). Localised values mark the shear band."""
+    from scipy.spatial import cKDTree
+    X = ref[["x", "y", "z"]].to_numpy(float)
+    x = cur[["x", "y", "z"]].to_numpy(float)
+    tree = cKDTree(X)
+    out = np.full(len(X), np.nan)
+    for i, nb in enumerate(tree.query_ball_point(X, cutoff)):
+        nb = [j for j in nb if j != i]
+        if len(nb) < 4:
+            continue
+        dX = X[nb] - X[i]
+        dx = x[nb] - x[i]
+        A = dX.T @ dX
+        if np.linalg.cond(A) > 1e8:
+            continue
+        F = np.linalg.solve(A, dX.T @ dx).T
+        E = 0.5 * (F.T @ F - np.eye(3))
+        dev = E - np.trace(E) / 3.0 * np.eye(3)
+        out[i] = np.sqrt(2.0 / 3.0 * np.sum(dev * dev))
+    return out
+
+
+def compare_boundaries(flex_dir, rigid_dir) -> dict:
+    """Peak, post-peak, bulging and localisation of the same specimen with the flexible membrane
+    and with rigid servo sectors (one grid point)."""
+    out = {}
+    for tag, d in (("flexible", flex_dir), ("rigid", rigid_dir)):
+        summ = read_summary(d)
+        res = shear_result(d)
+        steps, frames = dump_frames(d)
+        ref, cur = frames[0], frames[-1]
+        zc, dr = particle_bulge(ref, cur)
+        eq = local_strain(ref, cur, 2.5 * float(summ["d50_m"]))
+        c = res.curve
+        st = res.states
+        out[tag] = dict(summary=summ, result=res, zc=zc, bulge=dr, strain=eq, ref=ref, cur=cur,
+                        q_peak=res.q_peak, eps_peak=float(st.loc["C", "eps_a"]) if st.loc["C", "found"] else float("nan"),
+                        q_end=float(c["q"].iloc[-1]) if "q" in c else float("nan"),
+                        epsv_end=float(c["eps_v"].iloc[-1]), drop=res.drop, behaviour=res.behaviour,
+                        strain_p90=float(np.nanpercentile(eq, 90)), strain_median=float(np.nanmedian(eq)),
+                        e_start=float(summ["void_ratio_start"]))
+    return out
+
+
+def plot_compare(cmp: dict, path, title=""):
+    from .plots import _plt, _save
+    plt = _plt()
+    fig = plt.figure(figsize=(13, 9))
+    ax1 = fig.add_subplot(2, 3, 1)
+    ax2 = fig.add_subplot(2, 3, 2)
+    ax3 = fig.add_subplot(2, 3, 3)
+    for tag, ls in (("flexible", "-"), ("rigid", "--")):
+        c = cmp[tag]["result"].curve
+        ax1.plot(100 * c["eps_a"], c["q"] / 1e3, ls, label=tag)
+        ax2.plot(100 * c["eps_a"], 100 * c["eps_v"], ls, label=tag)
+        ax3.plot(1e3 * cmp[tag]["bulge"], cmp[tag]["zc"], ls + "o", label=tag)
+    ax1.set_xlabel("axial strain εa (%)"); ax1.set_ylabel("q (kPa)"); ax1.legend(); ax1.grid(alpha=0.3)
+    ax2.set_xlabel("axial strain εa (%)"); ax2.set_ylabel("εv (%) (+ contraction)"); ax2.grid(alpha=0.3)
+    ax3.set_xlabel("change of the lateral particle surface (mm), 90 % quantile per slice")
+    ax3.set_ylabel("normalised height z/H"); ax3.axvline(0, color="0.6", lw=0.7); ax3.legend(); ax3.grid(alpha=0.3)
+    vmax = np.nanpercentile(np.concatenate([cmp[t]["strain"] for t in ("flexible", "rigid")]), 98)
+    for k, tag in enumerate(("flexible", "rigid")):
+        ax = fig.add_subplot(2, 3, 4 + k)
+        ref, eq = cmp[tag]["ref"], cmp[tag]["strain"]
+        cur = cmp[tag]["cur"]
+        sl = np.abs(cur["y"].to_numpy(float)) < 0.05
+        sc = ax.scatter(cur["x"][sl], cur["z"][sl], s=(cur["radius"][sl] * 400) ** 2 / 12, c=eq[sl],
+                        cmap="magma", vmin=0, vmax=vmax)
+        ax.set_aspect("equal"); ax.set_title(f"{tag}: local equivalent strain, slice |y| < 5 cm", fontsize=8)
+        ax.set_xlabel("x (m)"); ax.set_ylabel("z (m)")
+        fig.colorbar(sc, ax=ax, shrink=0.8)
+    ax = fig.add_subplot(2, 3, 6)
+    for tag, ls in (("flexible", "-"), ("rigid", "--")):
+        eq = cmp[tag]["strain"]
+        ax.hist(eq[np.isfinite(eq)], bins=40, histtype="step", ls=ls, label=tag, density=True)
+    ax.set_xlabel("local equivalent strain (first to last loading frame)"); ax.set_ylabel("density")
+    ax.legend(); ax.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=9)
+    return _save(fig, path)
+
+
 # ---------------------------------------------------------------- tables and plots
 def grid_table(results: dict) -> str:
     """Markdown: one row per (Dr, sigma3) run: e, q_peak, phi_p, phi_cs, behaviour, paper."""
