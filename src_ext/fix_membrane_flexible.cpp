@@ -70,6 +70,12 @@ const double PLATEN_FLAT_TOL = 1.0e-9;
 const double RESTART_VERSION = 1.0;
 const double TWO_PI = 6.283185307179586476925286766559;
 const int MAX_CONTACTS_PER_PARTICLE = 64;
+// candidate pruning in contacts(): a triangle is skipped only when it cannot touch the sphere
+// (its bounding box, widened by the radius, misses the centre) or cannot meet the radial ray
+// (the centre's height or angle lies outside the triangle's ranges); the margins keep the
+// pruning conservative against rounding (relative to the radius / one radian)
+const double PRUNE_BOX_MARGIN = 1.0e-9;
+const double PRUNE_ANGLE_MARGIN = 1.0e-9;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -458,17 +464,27 @@ void FixMembraneFlexible::build_bins()
     node_r_[n] = std::sqrt(dx*dx + dy*dy);
   }
   range_.resize(4 * ntri_);
+  tri_box_.resize(6 * ntri_);
+  tri_th_.resize(2 * ntri_);
+  zrow_rin_.assign(nbz_, 1e300);
   std::vector<int> &range = range_;
   bin_start_.assign(nbt_ * nbz_ + 1, 0);
   r_inner_ = 1e300;
   for (int t = 0; t < ntri_; ++t) {
     double th[3], z0 = 1e300, z1 = -1e300, rmin = 1e300;
+    double *box = &tri_box_[6*t];
+    box[0] = box[1] = box[2] = 1e300;
+    box[3] = box[4] = box[5] = -1e300;
     for (int a = 0; a < 3; ++a) {
       const int n = tri_[3*t+a];
       th[a] = node_th_[n];
       rmin = std::min(rmin, node_r_[n]);
       z0 = std::min(z0, x_[3*n+2]);
       z1 = std::max(z1, x_[3*n+2]);
+      for (int j = 0; j < 3; ++j) {
+        box[j] = std::min(box[j], x_[3*n+j]);
+        box[3+j] = std::max(box[3+j], x_[3*n+j]);
+      }
     }
     double t0 = th[0], tmin = t0, tmax = t0;
     for (int a = 1; a < 3; ++a) {
@@ -479,7 +495,10 @@ void FixMembraneFlexible::build_bins()
       tmax = std::max(tmax, t0 + d);
     }
     const double span = tmax - tmin;
-    r_inner_ = std::min(r_inner_, span < M_PI ? rmin * std::cos(0.5 * span) : 0.0);
+    const double rin = span < M_PI ? rmin * std::cos(0.5 * span) : 0.0;
+    r_inner_ = std::min(r_inner_, rin);
+    tri_th_[2*t] = tmin;
+    tri_th_[2*t+1] = span < M_PI ? span : TWO_PI;     // TWO_PI: no angular pruning
     int ib0 = static_cast<int>(std::floor(tmin / TWO_PI * nbt_));
     int ib1 = static_cast<int>(std::floor(tmax / TWO_PI * nbt_));
     if (ib1 - ib0 >= nbt_) { ib0 = 0; ib1 = nbt_ - 1; }
@@ -488,6 +507,7 @@ void FixMembraneFlexible::build_bins()
     jz0 = std::max(0, std::min(nbz_ - 1, jz0));
     jz1 = std::max(0, std::min(nbz_ - 1, jz1));
     range[4*t] = ib0; range[4*t+1] = ib1; range[4*t+2] = jz0; range[4*t+3] = jz1;
+    for (int jz = jz0; jz <= jz1; ++jz) zrow_rin_[jz] = std::min(zrow_rin_[jz], rin);
     for (int ib = ib0; ib <= ib1; ++ib)
       for (int jz = jz0; jz <= jz1; ++jz) bin_start_[((ib % nbt_ + nbt_) % nbt_) * nbz_ + jz + 1]++;
   }
@@ -530,15 +550,23 @@ void FixMembraneFlexible::contacts(long &nout_all)
     const double rxy = std::sqrt(dx*dx + dy*dy);
     if (z < zb || z > zt) { nout += 1.0; continue; }
     if (rxy + r < r_inner_) continue;
+    int jz0 = static_cast<int>(std::floor((z - r - bz_lo_) / bz_h_));
+    int jz1 = static_cast<int>(std::floor((z + r - bz_lo_) / bz_h_));
+    jz0 = std::max(0, std::min(nbz_ - 1, jz0));
+    jz1 = std::max(0, std::min(nbz_ - 1, jz1));
+    // inner radius of the rows of bins the sphere spans: every triangle there lies farther out
+    // than the sphere reaches (no contact), and the radial ray meets the mantle once (inside)
+    double rin_rows = 1e300;
+    for (int jz = jz0; jz <= jz1; ++jz) rin_rows = std::min(rin_rows, zrow_rin_[jz]);
+    if (rxy + r < rin_rows) continue;
     const double thp = std::atan2(dy, dx);
     const double half = rxy > r ? std::asin(r / rxy) : M_PI;
     int ib0 = static_cast<int>(std::floor((thp - half) / TWO_PI * nbt_));
     int ib1 = static_cast<int>(std::floor((thp + half) / TWO_PI * nbt_));
     if (ib1 - ib0 >= nbt_) { ib0 = 0; ib1 = nbt_ - 1; }
-    int jz0 = static_cast<int>(std::floor((z - r - bz_lo_) / bz_h_));
-    int jz1 = static_cast<int>(std::floor((z + r - bz_lo_) / bz_h_));
-    jz0 = std::max(0, std::min(nbz_ - 1, jz0));
-    jz1 = std::max(0, std::min(nbz_ - 1, jz1));
+    const double rb = r * (1.0 + PRUNE_BOX_MARGIN);
+    const double zmarg = PRUNE_BOX_MARGIN * (std::fabs(z) + R0_);
+    const double *xi = x[i];
     if (++stamp_now_ == 0x7fffffff) { stamp_now_ = 1; std::fill(stamp_.begin(), stamp_.end(), 0); }
     int nc = 0;
     bool any_face = false;
@@ -552,8 +580,21 @@ void FixMembraneFlexible::contacts(long &nout_all)
           if (stamp_[t] == stamp_now_) continue;
           stamp_[t] = stamp_now_;
           const double *a = &x_[3 * tri_[3*t]], *bb = &x_[3 * tri_[3*t+1]], *c = &x_[3 * tri_[3*t+2]];
-          const double s = mk::radial_ray_hit(cx_, cy_, z, ux, uy, a, bb, c);
-          if (s > rxy) ++crossings;
+          const double *box = &tri_box_[6*t];
+          // the horizontal radial ray at height z and angle thp can meet the triangle only
+          // within its z range and its angular range
+          if (z >= box[2] - zmarg && z <= box[5] + zmarg) {
+            double dth = thp - tri_th_[2*t];
+            while (dth < 0.0) dth += TWO_PI;
+            while (dth >= TWO_PI) dth -= TWO_PI;
+            if (dth <= tri_th_[2*t+1] + PRUNE_ANGLE_MARGIN || dth >= TWO_PI - PRUNE_ANGLE_MARGIN) {
+              const double s = mk::radial_ray_hit(cx_, cy_, z, ux, uy, a, bb, c);
+              if (s > rxy) ++crossings;
+            }
+          }
+          // a contact needs a triangle point closer than r: the box widened by r holds the centre
+          if (xi[0] + rb <= box[0] || xi[0] - rb >= box[3] || xi[1] + rb <= box[1] ||
+              xi[1] - rb >= box[4] || xi[2] + rb <= box[2] || xi[2] - rb >= box[5]) continue;
           if (nc < MAX_CONTACTS_PER_PARTICLE && mk::sphere_triangle(x[i], r, a, bb, c, cts[nc])) {
             if (cts[nc].region == mk::FACE) any_face = true;
             tri_of[nc++] = t;
@@ -841,6 +882,7 @@ void FixMembraneFlexible::restart(char *buf)
 double FixMembraneFlexible::memory_usage()
 {
   return (X0_.size() + x_.size() + v_.size() + f_.size() + fc_.size() + m_.size() + ref_dN_.size() +
-          ref_area0_.size()) * sizeof(double) + (tri_.size() + bin_list_.size() + bin_start_.size() +
+          ref_area0_.size() + tri_box_.size() + tri_th_.size() + zrow_rin_.size() + node_th_.size() +
+          node_r_.size() + fp_.size()) * sizeof(double) + (tri_.size() + bin_list_.size() + bin_start_.size() +
           stamp_.size()) * sizeof(int);
 }

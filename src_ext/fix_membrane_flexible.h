@@ -93,6 +93,9 @@ class FixMembraneFlexible : public Fix {
   double bz_lo_, bz_h_;
   std::vector<int> bin_start_, bin_list_, stamp_, range_, fill_;
   std::vector<double> node_th_, node_r_, fp_;
+  // per triangle, rebuilt with the bins: bounding box (lo xyz, hi xyz), angular range
+  // (start, span) about the axis, inner radius; per z row of bins: smallest inner radius
+  std::vector<double> tri_box_, tri_th_, zrow_rin_;
   int stamp_now_;
   double r_inner_;
 

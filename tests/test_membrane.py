@@ -132,6 +132,25 @@ def test_restart_round_trip(run_deck, tmp_path, assets):
     assert a["volstrain"] != 0.0
 
 
+def test_pressure_force_balance_deformed_membrane(run_deck, assets):
+    """Empty membrane, clamped ends, internal pressure 500 kPa: a barrel (mid ring ~10 % beyond
+    the clamped radius, ends at R). On the deformed, non-cylindrical surface the triangle loads
+    add up to p x the current lateral area exactly and the nodal (lumped) pressure forces within
+    0.5 % (issue 7; the difference is the angle between neighbouring facets, 1 - cos(pi/nseg)
+    = 0.2 % around the ring). (A membrane shortened by 20 % under a low pressure folds axially:
+    the sum of nodal force magnitudes is then 4-7 % below p A, the vector sum stays consistent.)"""
+    assets("barrel")
+    p_in = 5.0e5
+    deck = md.empty_membrane_deck(R=R, H=H, nseg=48, nz=12, ends="fixed", pressure=-p_in, steps=12000)
+    r = md.results(run_deck(deck, subdir="barrel").stdout)
+    assert r["height"] == pytest.approx(H, rel=1e-9)
+    assert r["hoop_mid"] > 0.05              # a real bulge, not the straight cylinder
+    assert r["rmin"] == pytest.approx(R, rel=1e-12)   # clamped rings stay at R
+    assert r["pforce"] == pytest.approx(p_in * r["area"], rel=1e-12)
+    assert r["pforce_nodes"] == pytest.approx(p_in * r["area"], rel=TOL_PRESSURE_AREA)
+    assert r["area"] > md.polygon_perimeter(R, 48) * H * 1.02
+
+
 BAD = [
     ("thickness 0", "thickness"),
     ("thickness -1e-3", "thickness"),

@@ -14,10 +14,14 @@ runs it (skipped when its ``rockfill.summary`` exists).  Post-processing:
   rotation (sum of the interval-mean angular velocity x interval), strong contacts
   (normal force above the mean: :func:`tools.analysis.fabric.strong_mask`) and their
   verticality;
-* :func:`grid_table` -- behaviour over the Dr x sigma3 grid next to seed 001's statements.
+* :func:`grid_table` -- behaviour over the Dr x sigma3 grid next to seed 001's statements;
+* :func:`compare_boundaries` / :func:`plot_compare` -- the same specimen with the flexible
+  membrane and with rigid servo sectors: peak, post-peak, lateral particle surface vs height
+  (:func:`particle_bulge`) and local equivalent strain (:func:`local_strain`, shear band).
 
-CLI: ``python -m tools.rockfill grid [--subset corners|all] [--np 1]``,
-``python -m tools.rockfill report`` (plots + validation/results/seed001.md numbers).
+CLI: ``python -m tools.rockfill grid [--subset corners|all] [--np 1]``, ``... rigid``,
+``python -m tools.rockfill report [--subset all]`` (grid table, ``seed001_grid.png``),
+``python -m tools.rockfill compare`` (Dr 0.90 / 300 kPa, ``seed001_rigid_vs_flexible.png``).
 """
 from __future__ import annotations
 
@@ -398,7 +402,7 @@ def collect(subset, boundary="flexible", scale="ci", root=None):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m tools.rockfill")
-    ap.add_argument("what", choices=["grid", "rigid", "report"])
+    ap.add_argument("what", choices=["grid", "rigid", "report", "compare"])
     ap.add_argument("--subset", choices=["corners", "all"], default="corners")
     ap.add_argument("--np", type=int, default=1)
     ap.add_argument("--scale", default="ci")
@@ -412,9 +416,20 @@ def main(argv=None):
         for dr, s3 in [("0.90", 3.0e5), ("0.30", 9.0e5)]:
             d = run_case(dr, s3, "rigid", a.scale, a.np)
             print(d, read_summary(d).get("qpeak_Pa"), flush=True)
+    elif a.what == "compare":
+        root = Path(RUNS) / "rockfill"
+        c = compare_boundaries(root / case_name("0.90", 3.0e5, "flexible", a.scale),
+                               root / case_name("0.90", 3.0e5, "rigid", a.scale))
+        plot_compare(c, ROOT / "validation" / "results" / "seed001_rigid_vs_flexible.png",
+                     "seed 001 CI, Dr 0.90, σ3 300 kPa: flexible membrane vs 8 rigid servo sectors")
+        for tag in ("flexible", "rigid"):
+            print(tag, {k: c[tag][k] for k in ("q_peak", "eps_peak", "q_end", "epsv_end", "drop", "behaviour",
+                                               "strain_median", "strain_p90", "e_start")})
     else:
         res = collect(subset, "flexible", a.scale)
         print(grid_table(res))
+        if res:
+            plot_grid(res, ROOT / "validation" / "results" / "seed001_grid.png")
 
 
 if __name__ == "__main__":
