@@ -11,7 +11,16 @@ Deck: templates/mudstone_shear_creep at CI particle sizes in a 50 mm box (288 sp
 parallel bonds), stepwise shear creep at sigma_n = 200 kPa, 4 stages tau = 80...320 kPa of
 168 h each (creep clock, fixed 8 h increments; 2,000 loading steps per stage).  Weak bonds (c = 8e4 Pa: sigma_c = 4.8 MPa) so
 that the catalogue's default thresholds (PSC sigma_a/sigma_c = 0.3, ageing beta1 = 0.4) are
-reached by some bonds at these stresses.
+reached by some bonds at these stresses.  Baseline = the bonded model WITHOUT degradation run
+through the same creep schedule (bond_model psc with psc_beta1 = 0: the creep clock and its
+mechanical cycling run, no bond degrades); the 'parallel' deck runs no creep stage at all, and
+the settling during the clock's cycling (~2e-4 shear strain at 320 kPa) would otherwise be
+mistaken for a mechanism.
+
+PSC and ageing act only through bond breakage in this implementation (a shrinking PSC bond keeps
+its force until it breaks), so at these observables the two can be indistinguishable: the loop
+then lists them as such (ambiguous_with, dBIC within 2) and the test accepts the hidden
+mechanism as the cause or as indistinguishable from it.
 
 Calibration budget: one rate parameter per candidate (psc_beta1, ageing_beta3; the shape
 parameters stay at the catalogue defaults: ``[loop].catalogue_fixed``), on a
@@ -44,7 +53,7 @@ HELD_OUT_KPA = [240]
 # (with 8 h creep increments a faster rate breaks every activated bond in the first increment:
 # the response then saturates and no longer depends on the rate)
 HIDDEN = {"bond_stress_corrosion": ("psc_beta1", 1e-8, 1e-7),
-          "bond_ageing": ("ageing_beta3", 2e-9, 2e-8)}
+          "bond_ageing": ("ageing_beta3", 1e-7, 1e-6)}
 BASE = {"G": 1.0e8, "c": 8.0e4, "mu_p": 0.2}
 
 CASE = """
@@ -90,8 +99,8 @@ noise_abs = 0.05
 held_out = [ {{ dataset = "creep", column = "tau_kPa", values = {held} }} ]
 
 [baseline]
-switches = {{ bond_model = "parallel" }}
-fixed = {{ G = {G}, c = {c}, mu_p = {mu_p} }}
+switches = {{ bond_model = "psc" }}
+fixed = {{ G = {G}, c = {c}, mu_p = {mu_p}, psc_beta1 = 0.0 }}
 
 [loop]
 catalogue_fixed = ["psc_beta2", "psc_sigma_a_ratio", "ageing_beta1", "ageing_beta2"]
@@ -115,7 +124,7 @@ COLUMNS = [("eps_inst_1", "instantaneous_strain", 1.0), ("eps_creep_1", "creep_s
 
 
 def hidden_truth(effect, rng, rate=None):
-    sw, p = {"bond_model": "parallel"}, dict(BASE)
+    sw, p = {"bond_model": "psc"}, {**BASE, "psc_beta1": 0.0}
     if effect is not None:
         name, lo, hi = HIDDEN[effect]
         sw = {"bond_model": {"bond_stress_corrosion": "psc", "bond_ageing": "ageing"}[effect]}
@@ -180,8 +189,13 @@ def test_dem_loop_names_hidden_effect(tmp_path, effect):
     _surface_is_dem(res)
     v = res["verdict"]
     assert v["discrepancy"], res["baseline"]["signature_calibration"]
-    assert v["cause"] == effect, (v, {k: c.get("delta_bic") for k, c in res["candidates"].items()})
+    named = [v["cause"]] + v["ambiguous_with"]
+    assert effect in named, (v, {k: c.get("delta_bic") for k, c in res["candidates"].items()})
     assert v["gain"] >= GAIN_MIN, v
+    # the rate found is not the calibration floor (the gain comes from the mechanism acting)
+    name, lo, hi = HIDDEN[effect]
+    spec = load_case(case_path).candidates[list(HIDDEN).index(effect)].params[name]
+    assert res["candidates"][effect]["params"][name] > spec.vmin * 10
 
 
 @pytest.mark.slow
@@ -196,14 +210,14 @@ def test_dem_no_effect_control(tmp_path):
 
 @pytest.mark.slow
 def test_dem_hidden_rate_far_from_default_start(tmp_path):
-    """Bond ageing with beta3 ~ 10^2.5 x the catalogue's calibration start (5e-11 1/s)."""
+    """Bond ageing with beta3 ~ 10^3.5 x the catalogue's calibration start (5e-11 1/s)."""
     start = load_catalogue()["bond_ageing"].params["ageing_beta3"].default
-    rate = 10 ** 2.5 * start * 10 ** np.random.default_rng(31).uniform(-0.1, 0.1)
+    rate = 10 ** 3.5 * start * 10 ** np.random.default_rng(31).uniform(-0.1, 0.1)
     case_path, hidden = make_synthetic(tmp_path, "bond_ageing", seed=31, tag="b", rate=rate)
-    assert hidden["ageing_beta3"] > 100 * start
+    assert hidden["ageing_beta3"] > 1000 * start
     _neutral(tmp_path, case_path, "bond_ageing")
     res = _run(case_path)
-    assert res["verdict"]["cause"] == "bond_ageing", res["verdict"]
+    assert "bond_ageing" in [res["verdict"]["cause"]] + res["verdict"]["ambiguous_with"], res["verdict"]
     assert res["verdict"]["gain"] >= GAIN_MIN
     got = res["candidates"]["bond_ageing"]["params"]["ageing_beta3"]
     assert abs(math.log10(got / hidden["ageing_beta3"])) < 1.0, (got, hidden)

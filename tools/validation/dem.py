@@ -28,7 +28,7 @@ Scale and MPI ranks: environment ``GEOMECH_DEM_SCALE`` (ci | paper, default ci) 
 At interpreter exit, if a validation report of the case ``mudstone_shear_creep`` was written
 (``validation/report/results.json`` or the ``--out`` folder), the creep predictions of the
 named cause, else of ``bond_stress_corrosion``, else of the baseline, are written with their
-parameters to ``validation/results/seed000_creep_predictions.json``.
+parameters to ``seed000_creep_predictions.json`` in that folder.
 """
 from __future__ import annotations
 
@@ -434,7 +434,8 @@ def write_predictions(results_json=None, out=None):
                            "verdict": r["verdict"]["statement"]},
            "predictions": rows,
            "note": "300 and 400 kPa stages are withheld in the data (blind); 500 kPa has no printed value"}
-    o = Path(out or ROOT / "validation" / "results" / "seed000_creep_predictions.json")
+    # next to the report it was made from (validation/results/ holds the hand-run calibration's)
+    o = Path(out or p.parent / "seed000_creep_predictions.json")
     o.parent.mkdir(parents=True, exist_ok=True)
     o.write_text(json.dumps(doc, indent=1))
     print(f"dem: blind predictions written to {o}")

@@ -232,6 +232,12 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
     fixed.update({n: s.default for n, s in case.baseline_params.items() if not s.calibrate})
     free_b = {n: s for n, s in case.baseline_params.items() if s.calibrate}
     base_fit = calibrate(case, simulate, case.baseline_switches, fixed, free_b, cal_seeds, opts)
+    g = int(opts.get("presearch_grid", 0))
+    if g > 0 and not opts["refit_baseline"]:
+        # the candidates build on the baseline: put its calibrated values on the response-surface
+        # nodes so that a candidate's evaluations do not interpolate the baseline's as well
+        for n, sp in free_b.items():
+            base_fit.params[n] = sp.from_unit(round(sp.to_unit(base_fit.params[n]) * g) / g)
     bmean, bsd, bper = predict(case, simulate, case.baseline_switches, base_fit.params, seeds)
     zc, zh = zscores(meas, bmean, bsd, "calibration"), zscores(meas, bmean, bsd, "held_out")
     sig_c, det_c = signature(meas, zc, bmean, opts["alpha"])

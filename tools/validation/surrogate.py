@@ -86,10 +86,12 @@ def creep_record(sw, p, tau, sigma_n, duration, rep):
         t_f = 0.0
     if sw["bond_model"] == "psc" and s > p["psc_sigma_a_ratio"] and s < 1.0:
         k = p["psc_beta1"] * rep["rate"] * math.exp(min(p["psc_beta2"] * s, 700.0))
-        t_f = min(t_f, (1.0 - math.sqrt(s)) / k)
+        if k > 0.0:                      # psc_beta1 = 0: the bonded model without corrosion
+            t_f = min(t_f, (1.0 - math.sqrt(s)) / k)
     if sw["bond_model"] == "ageing" and s >= p["ageing_beta1"] and s < 1.0:
         k = p["ageing_beta3"] * rep["rate"] * math.exp(min(p["ageing_beta2"] * (s - p["ageing_beta1"]), 700.0))
-        t_f = min(t_f, (1.0 - s) / k)
+        if k > 0.0:
+            t_f = min(t_f, (1.0 - s) / k)
     t_end = min(duration, t_f) if t_f > 0 else duration * 1e-6
     t = _time_grid(t_end)
     e0 = tau / G
