@@ -5,6 +5,8 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# no core binding: Open MPI binds every single-rank run to core 0 otherwise (tools/runner.py)
+export OMPI_MCA_hwloc_base_binding_policy=none
 mkdir -p build/test-reports
 .venv/bin/python -m pytest -ra --durations=15 --junitxml=build/test-reports/pytest.xml "$@" tests
 rc=$?

@@ -32,6 +32,10 @@ def mpi_env():
     # oversubscribe quietly on small CI machines; no shared-memory warnings
     env.setdefault("OMPI_MCA_rmaps_base_oversubscribe", "1")
     env.setdefault("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
+    # Open MPI 4.1 binds a single rank to core 0 by default: every `mpirun -np 1` of a test
+    # session, a calibration or a second user then shares one core while the other idles
+    # (measured: 2 s of CPU in 7 s of wall). Let the kernel place the ranks.
+    env.setdefault("OMPI_MCA_hwloc_base_binding_policy", "none")
     return env
 
 
