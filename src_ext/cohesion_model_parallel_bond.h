@@ -24,6 +24,10 @@
      its record exists, so it never re-bonds.
    * Bond creation, the creep clock and the crack log are delegated to fix parallel/bond
      (fix_parallel_bond.h), which must exist.
+   * Cost per bond and step (tools/bench.py parallel_bond_cost): the update is one inlined
+     function; with no degrading type pair (pbDegradation absent or all 0) the creep bookkeeping
+     is compiled out (act_t<false>, chosen once per pair); the break test first runs a division-
+     and sqrt-free pre-test (pbond::may_break) whose decision equals the exact stress check.
    * With newton_pair off a pair with a ghost partner is computed on both ranks, identically;
      bookkeeping (counts, crack records) is done only by the copy with j local or tag_i<tag_j.
 
@@ -93,7 +97,7 @@ namespace ContactModels {
 
     CohesionModel(LAMMPS * lmp, IContactHistorySetup * hsetup, class ContactModelBase * cmb) :
       CohesionModelBase(lmp, hsetup, cmb),
-      errbuf_(), is_wall_(cmb->is_wall()), history_offset(-1), fix_(NULL),
+      errbuf_(), is_wall_(cmb->is_wall()), any_degradation_(false), history_offset(-1), fix_(NULL),
       lambda(NULL), kn(NULL), ks(NULL), sc_mean(NULL), sc_sd(NULL), tc_mean(NULL), tc_sd(NULL),
       bondable(NULL), degradation(NULL), sigma_a(NULL), beta1(NULL), beta2(NULL), beta3(NULL)
     {
@@ -154,6 +158,7 @@ namespace ContactModels {
             if (d == bdeg::DEGRADE_AGEING) any_ageing = true;
           }
         }
+      any_degradation_ = any_psc || any_ageing;
       if (any_psc || any_ageing) {
         connect(registry, "pbBeta1", &MODEL_PARAMS::createPbBeta1, beta1, caller);
         connect(registry, "pbBeta2", &MODEL_PARAMS::createPbBeta2, beta2, caller);
@@ -223,25 +228,31 @@ namespace ContactModels {
     }
 
     // the bond of one pair: create / update / degrade / break / apply. true if it added loads.
-    bool act(SurfacesCloseData & d, ForceData & i_forces, ForceData & j_forces)
+    // Dispatch once per pair on whether any type pair degrades (set in connectToProperties):
+    // without degradation the creep-time bookkeeping is not compiled into the bond update.
+    inline bool act(SurfacesCloseData & d, ForceData & i_forces, ForceData & j_forces)
+    {
+      return any_degradation_ ? act_t<true>(d, i_forces, j_forces) : act_t<false>(d, i_forces, j_forces);
+    }
+
+    template<bool DEGRADE>
+    bool act_t(SurfacesCloseData & d, ForceData & i_forces, ForceData & j_forces)
     {
       if (!d.contact_history)
         error->one(FLERR, "cohesion model parallel/bond: the pair has no contact history (pair gran without history?)");
       double * const h = &d.contact_history[history_offset];
       const int state = (int) h[H_STATE];
-      const int i = d.i, j = d.j;
-      const int itype = d.itype, jtype = d.jtype;
-      int * const tag = atom->tag;
-      double ** const x = atom->x;
-      const int nlocal = atom->nlocal;
-      const bool counts_here = force->newton_pair || j < nlocal || tag[i] < tag[j];
-      const double r = std::sqrt(d.rsq);
-      const double Ri = d.radi, Rj = d.radj;
-
       if (state == STATE_BROKEN) {
         if (d.contact_flags) *d.contact_flags |= CONTACT_COHESION_MODEL;   // keep "broken" record
         return false;
       }
+      const int i = d.i, j = d.j;
+      const int itype = d.itype, jtype = d.jtype;
+      int * const tag = atom->tag;
+      const bool counts_here = force->newton_pair || j < atom->nlocal || tag[i] < tag[j];
+      const double r = std::sqrt(d.rsq);
+      const double Ri = d.radi, Rj = d.radj;
+
       if (state == STATE_NONE) {
         if (!fix_->create_now()) {
           if (d.contact_flags) *d.contact_flags &= ~CONTACT_COHESION_MODEL;
@@ -259,61 +270,81 @@ namespace ContactModels {
       }
       if (d.contact_flags) *d.contact_flags |= CONTACT_COHESION_MODEL;
 
-      double n[3] = {(x[i][0] - x[j][0]) / r, (x[i][1] - x[j][1]) / r, (x[i][2] - x[j][2]) / r};
-      const double di = r * Ri / (Ri + Rj), dj = r * Rj / (Ri + Rj);
-      double xc[3] = {x[i][0] - di * n[0], x[i][1] - di * n[1], x[i][2] - di * n[2]};
+      // geometry from what pair gran has already computed: delta = x_i - x_j, rsq = |delta|²
+      // one division for both 1/r and r/(Ri+Rj): q = 1/(r·(Ri+Rj))
+      const double q = 1.0 / (r * (Ri + Rj));
+      const double rinv = q * (Ri + Rj);
+      const double n[3] = {d.delta[0] * rinv, d.delta[1] * rinv, d.delta[2] * rinv};
+      const double r_over_sum = q * d.rsq;
+      const double di = Ri * r_over_sum, dj = Rj * r_over_sum;   // d_i = r·Ri/(Ri+Rj)
 
       pbond::State s;
       s.Fn = h[H_FN]; s.Mt = h[H_MT];
       for (int c = 0; c < 3; ++c) { s.Fs[c] = h[H_FS + c]; s.Mb[c] = h[H_MB + c]; }
       pbond::Geometry g = pbond::geometry_from_radius(h[H_R]);
-      const pbond::Stiffness k = {kn[itype][jtype], ks[itype][jtype]};
-      double * const vi = atom->v[i], * const vj = atom->v[j];
-      double * const wi = atom->omega[i], * const wj = atom->omega[j];
-      const double dt = update->dt;
 
       if (d.shearupdate && d.computeflag) {
+        double * const vi = atom->v[i], * const vj = atom->v[j];
+        double * const wi = atom->omega[i], * const wj = atom->omega[j];
+        const double dt = update->dt;
+        const pbond::Stiffness k = {kn[itype][jtype], ks[itype][jtype]};
         double vrel[3];
         pbond::rotate_with_bond_plane(s, n, wi, wj, dt);
         pbond::contact_velocity(n, di, dj, vi, vj, wi, wj, vrel);
         pbond::increment(s, g, k, n, vrel, wi, wj, dt);
       }
 
-      // time-dependent degradation over the creep increment of this force evaluation
-      pbond::Stress st = pbond::max_stress(s, g);
-      const int mode_d = degradation ? (int) degradation[itype][jtype] : bdeg::DEGRADE_NONE;
-      const double cdt = fix_->creep_dt_now();
+      pbond::Stress st = {0.0, 0.0};
       double max_cdt = bdeg::unlimited();
-      if (mode_d == bdeg::DEGRADE_PSC) {
-        const bdeg::PscParams p = {sigma_a[itype][jtype], beta1[itype][jtype], beta2[itype][jtype]};
-        if (cdt > 0.0 && st.sigma < h[H_SC]) {
-          const double D = bdeg::psc_advance(2.0 * h[H_R], st.sigma, h[H_SC], p, cdt);
-          h[H_R] = 0.5 * D;
-          g = pbond::geometry_from_radius(h[H_R]);
-          st = pbond::max_stress(s, g);
+      if (DEGRADE) {
+        // time-dependent degradation over the creep increment of this force evaluation
+        st = pbond::max_stress(s, pbond::stress_factors(g));
+        const int mode_d = (int) degradation[itype][jtype];
+        const double cdt = fix_->creep_dt_now();
+        if (mode_d == bdeg::DEGRADE_PSC) {
+          const bdeg::PscParams p = {sigma_a[itype][jtype], beta1[itype][jtype], beta2[itype][jtype]};
+          if (cdt > 0.0 && st.sigma < h[H_SC]) {
+            const double D = bdeg::psc_advance(2.0 * h[H_R], st.sigma, h[H_SC], p, cdt);
+            h[H_R] = 0.5 * D;
+            g = pbond::geometry_from_radius(h[H_R]);
+            st = pbond::max_stress(s, pbond::stress_factors(g));
+          }
+          max_cdt = bdeg::psc_max_dt(2.0 * h[H_R], st.sigma, h[H_SC], p, fix_->creep_fraction());
+        } else if (mode_d == bdeg::DEGRADE_AGEING) {
+          const bdeg::AgeingParams p = {beta1[itype][jtype], beta2[itype][jtype], beta3[itype][jtype]};
+          if (cdt > 0.0 && st.sigma < h[H_SC]) {
+            h[H_G] = bdeg::ageing_advance(h[H_G], st.sigma, h[H_SC0], p, cdt);
+            const double f = bdeg::ageing_factor(h[H_G], p);
+            h[H_SC] = h[H_SC0] * f;
+            h[H_TC] = h[H_TC0] * f;
+          }
+          max_cdt = bdeg::ageing_max_dt(h[H_G], st.sigma, h[H_SC0], p, fix_->creep_fraction());
         }
-        max_cdt = bdeg::psc_max_dt(2.0 * h[H_R], st.sigma, h[H_SC], p, fix_->creep_fraction());
-      } else if (mode_d == bdeg::DEGRADE_AGEING) {
-        const bdeg::AgeingParams p = {beta1[itype][jtype], beta2[itype][jtype], beta3[itype][jtype]};
-        if (cdt > 0.0 && st.sigma < h[H_SC]) {
-          h[H_G] = bdeg::ageing_advance(h[H_G], st.sigma, h[H_SC0], p, cdt);
-          const double f = bdeg::ageing_factor(h[H_G], p);
-          h[H_SC] = h[H_SC0] * f;
-          h[H_TC] = h[H_TC0] * f;
-        }
-        max_cdt = bdeg::ageing_max_dt(h[H_G], st.sigma, h[H_SC0], p, fix_->creep_fraction());
       }
 
-      int mode = (h[H_R] > 0.0) ? pbond::break_mode(st, h[H_SC], h[H_TC]) : pbond::BREAK_TENSILE;
+      // break check: the exact stresses only where the division-free pre-test cannot exclude
+      // a break (pbond::may_break; the decision equals max_stress + break_mode)
+      int mode = pbond::BREAK_NONE;
+      if (DEGRADE || !(h[H_R] > 0.0) || pbond::may_break(s, g, h[H_SC], h[H_TC])) {
+        if (!DEGRADE) st = pbond::max_stress(s, pbond::stress_factors(g));
+        mode = (h[H_R] > 0.0) ? pbond::break_mode(st, h[H_SC], h[H_TC]) : pbond::BREAK_TENSILE;
+      }
       if (mode == pbond::BREAK_NONE && r > kSeparationBreakRatio * neighbor->contactDistanceFactor * (Ri + Rj))
         mode = pbond::BREAK_TENSILE;
       if (mode != pbond::BREAK_NONE) {
-        if (counts_here) fix_->record_break(mode, tag[i], tag[j], xc, st.sigma, st.tau, h[H_SC], h[H_TC]);
+        if (counts_here) {
+          double ** const x = atom->x;
+          const double xc[3] = {x[i][0] - di * n[0], x[i][1] - di * n[1], x[i][2] - di * n[2]};
+          fix_->record_break(mode, tag[i], tag[j], xc, st.sigma, st.tau, h[H_SC], h[H_TC]);
+        }
         for (int c = H_R; c < H_N; ++c) h[c] = 0.0;
         h[H_STATE] = STATE_BROKEN;
         return false;
       }
-      if (counts_here) fix_->note_bond(max_cdt);
+      if (counts_here) {
+        if (DEGRADE) fix_->note_bond(max_cdt);
+        else fix_->note_intact();
+      }
 
       h[H_FN] = s.Fn; h[H_MT] = s.Mt;
       for (int c = 0; c < 3; ++c) { h[H_FS + c] = s.Fs[c]; h[H_MB + c] = s.Mb[c]; }
@@ -342,6 +373,7 @@ namespace ContactModels {
 
     std::string errbuf_;
     bool is_wall_;
+    bool any_degradation_;       // some type pair has pbDegradation psc or ageing
     int history_offset;
     LAMMPS_NS::FixParallelBond *fix_;
     double **lambda, **kn, **ks, **sc_mean, **sc_sd, **tc_mean, **tc_sd;

@@ -35,7 +35,8 @@ FixParallelBond::FixParallelBond(LAMMPS *lmp, int narg, char **arg) :
   creep_dt_ivar_(-1), creep_fraction_(kDefaultCreepFraction), logname_(NULL), logfp_(NULL),
   creep_time_(0.0), creep_dt_now_(0.0), pending_creep_dt_(0.0),
   n_tensile_(0.0), n_shear_(0.0), n_created_(0.0), n_intact_(0.0), max_creep_dt_(0.0),
-  pass_intact_(0), pass_created_(0), pass_min_dt_(0.0)
+  pass_intact_(0), pass_created_(0), pass_min_dt_(0.0),
+  local_every_(0), published_step_(-1)
 {
   create_step_ = update->ntimestep;   // default: the next force evaluation (setup of next run)
   bool have_seed = false;
@@ -67,6 +68,9 @@ FixParallelBond::FixParallelBond(LAMMPS *lmp, int narg, char **arg) :
       creep_fraction_ = force->numeric(FLERR, arg[iarg+1]);
       if (creep_fraction_ <= 0.0 || creep_fraction_ >= 1.0)
         error->fix_error(FLERR, this, "creep_fraction must be in (0,1)");
+    } else if (strcmp(arg[iarg], "local_every") == 0) {
+      local_every_ = force->inumeric(FLERR, arg[iarg+1]);
+      if (local_every_ <= 0) error->fix_error(FLERR, this, "local_every must be > 0");
     } else if (strcmp(arg[iarg], "file") == 0) {
       int n = strlen(arg[iarg+1]) + 1;
       logname_ = new char[n];
@@ -96,6 +100,13 @@ FixParallelBond::FixParallelBond(LAMMPS *lmp, int narg, char **arg) :
   extscalar = 1;
   extvector = 0;
   restart_global = 1;
+  if (local_every_ > 0) {
+    local_flag = 1;
+    local_freq = local_every_;
+    size_local_cols = NREC;
+    size_local_rows = 0;
+    array_local = NULL;
+  }
 }
 
 FixParallelBond::~FixParallelBond()
@@ -128,6 +139,12 @@ void FixParallelBond::setup_pre_force(int)
 void FixParallelBond::setup(int)
 {
   reduce_and_log();
+  // a dump at this setup must not list again the rows it (or another dump) wrote before;
+  // breaks of this setup force evaluation wait in the window for the next multiple of N
+  if (local_every_ > 0 && published_step_ != update->ntimestep) {
+    published_.clear();
+    publish_rows();
+  }
 }
 
 void FixParallelBond::pre_force(int)
@@ -146,6 +163,25 @@ void FixParallelBond::end_of_step()
   creep_time_ += creep_dt_now_;
   creep_dt_now_ = 0.0;
   reduce_and_log();
+  if (local_every_ > 0 && update->ntimestep % local_every_ == 0) publish_local();
+}
+
+// end of a window: its records become the local array (one row per break on this rank)
+void FixParallelBond::publish_local()
+{
+  published_.swap(window_);
+  window_.clear();
+  published_step_ = update->ntimestep;
+  publish_rows();
+}
+
+void FixParallelBond::publish_rows()
+{
+  const int nrows = (int) (published_.size() / NREC);
+  published_rows_.resize(nrows > 0 ? nrows : 1);
+  for (int r = 0; r < nrows; ++r) published_rows_[r] = &published_[r * NREC];
+  size_local_rows = nrows;
+  array_local = nrows > 0 ? &published_rows_[0] : NULL;
 }
 
 void FixParallelBond::begin_pass()
@@ -155,12 +191,6 @@ void FixParallelBond::begin_pass()
   pass_min_dt_ = std::numeric_limits<double>::infinity();
 }
 
-void FixParallelBond::note_bond(double max_creep_dt)
-{
-  ++pass_intact_;
-  if (max_creep_dt < pass_min_dt_) pass_min_dt_ = max_creep_dt;
-}
-
 void FixParallelBond::record_break(int mode, int tag_i, int tag_j, const double *xc,
                                    double sigma, double tau, double sigma_c, double tau_c)
 {
@@ -168,48 +198,46 @@ void FixParallelBond::record_break(int mode, int tag_i, int tag_j, const double 
                             (double) mode, (double) (tag_i < tag_j ? tag_i : tag_j),
                             (double) (tag_i < tag_j ? tag_j : tag_i), sigma, tau, sigma_c, tau_c};
   breaks_.insert(breaks_.end(), rec, rec + NREC);
+  if (local_every_ > 0) window_.insert(window_.end(), rec, rec + NREC);
 }
 
-// collective: sum counts, gather new crack records to rank 0 and write them
+// collective: sum counts, gather new crack records to rank 0 and write them.
+// Two reductions per step (counts by sum, safe creep increment by min); the records travel to
+// rank 0 only when a crack file is written and some rank has a new break.
 void FixParallelBond::reduce_and_log()
 {
-  double loc[2] = {(double) pass_intact_, (double) pass_created_}, glob[2];
-  MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_SUM, world);
+  const int nloc = (int) breaks_.size();
+  double loc[4] = {(double) pass_intact_, (double) pass_created_, 0.0, 0.0}, glob[4];
+  for (int r = 0; r < nloc / NREC; ++r) loc[(int) breaks_[r * NREC + 5] == 1 ? 2 : 3] += 1.0;
+  MPI_Allreduce(loc, glob, 4, MPI_DOUBLE, MPI_SUM, world);
   n_intact_ = glob[0];
   n_created_ += glob[1];
+  n_tensile_ += glob[2];
+  n_shear_ += glob[3];
   pass_created_ = 0;
   double mdt = pass_min_dt_, gmdt;
   MPI_Allreduce(&mdt, &gmdt, 1, MPI_DOUBLE, MPI_MIN, world);
   // no degrading bond: report a huge but finite number so variables stay usable
   max_creep_dt_ = std::isinf(gmdt) ? std::numeric_limits<double>::max() : gmdt;
 
-  int nloc = (int) breaks_.size();
-  int nprocs = comm->nprocs;
-  std::vector<int> counts(nprocs), displs(nprocs);
-  MPI_Gather(&nloc, 1, MPI_INT, &counts[0], 1, MPI_INT, 0, world);
-  int ntot = 0;
-  if (comm->me == 0) for (int p = 0; p < nprocs; ++p) { displs[p] = ntot; ntot += counts[p]; }
-  MPI_Bcast(&ntot, 1, MPI_INT, 0, world);
-  if (ntot > 0) {
-    std::vector<double> all(comm->me == 0 ? ntot : 1);
+  if (logname_ && glob[2] + glob[3] > 0.0) {
+    const int nprocs = comm->nprocs;
+    std::vector<int> counts(nprocs), displs(nprocs);
+    MPI_Gather(&nloc, 1, MPI_INT, &counts[0], 1, MPI_INT, 0, world);
+    int ntot = 0;
+    if (comm->me == 0) for (int p = 0; p < nprocs; ++p) { displs[p] = ntot; ntot += counts[p]; }
+    std::vector<double> all(comm->me == 0 && ntot > 0 ? ntot : 1);
     MPI_Gatherv(nloc ? &breaks_[0] : NULL, nloc, MPI_DOUBLE, &all[0], &counts[0], &displs[0],
                 MPI_DOUBLE, 0, world);
-    double nt = 0.0, ns = 0.0;
-    if (comm->me == 0) {
+    if (comm->me == 0 && logfp_) {
       for (int r = 0; r < ntot / NREC; ++r) {
         const double *c = &all[r * NREC];
-        if ((int) c[5] == 1) nt += 1.0; else ns += 1.0;
-        if (logfp_)
-          fprintf(logfp_, "%ld %.10g %.10g %.10g %.10g %d %d %d %.8g %.8g %.8g %.8g\n",
-                  (long) c[0], c[1], c[2], c[3], c[4], (int) c[5], (int) c[6], (int) c[7],
-                  c[8], c[9], c[10], c[11]);
+        fprintf(logfp_, "%ld %.10g %.10g %.10g %.10g %d %d %d %.8g %.8g %.8g %.8g\n",
+                (long) c[0], c[1], c[2], c[3], c[4], (int) c[5], (int) c[6], (int) c[7],
+                c[8], c[9], c[10], c[11]);
       }
-      if (logfp_) fflush(logfp_);
+      fflush(logfp_);
     }
-    double cnt[2] = {nt, ns};
-    MPI_Bcast(cnt, 2, MPI_DOUBLE, 0, world);
-    n_tensile_ += cnt[0];
-    n_shear_ += cnt[1];
   }
   breaks_.clear();
 }
@@ -230,6 +258,12 @@ double FixParallelBond::compute_vector(int n)
     case 5: return n_created_;
   }
   return 0.0;
+}
+
+double FixParallelBond::memory_usage()
+{
+  return (double) (breaks_.capacity() + window_.capacity() + published_.capacity()) * sizeof(double)
+         + (double) published_rows_.capacity() * sizeof(double *);
 }
 
 void FixParallelBond::write_restart(FILE *fp)

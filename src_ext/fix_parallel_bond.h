@@ -6,7 +6,9 @@
      * when and between which atoms bonds are created (group, gap, step, seed),
      * the creep clock hook: the physical creep time increment applied to the bond
        degradation laws in a force evaluation (keyword creep_dt, or add_creep_increment()),
-     * the crack log (file) and running counts for thermo (global vector).
+     * the crack log (file) and running counts for thermo (global vector),
+     * the break events as a local array for dump local (keyword local_every N): each rank
+       lists the breaks it detected in the N steps that end at the current multiple of N.
    Documentation: src_ext/doc/fix_parallel_bond.txt
 ------------------------------------------------------------------------- */
 
@@ -39,6 +41,7 @@ class FixParallelBond : public Fix {
   double compute_scalar();
   double compute_vector(int);
   void write_restart(FILE *);
+  double memory_usage();
   void restart(char *);
 
   // ---- hooks used by the cohesion model (called on every rank inside the pair loop) ----
@@ -50,7 +53,12 @@ class FixParallelBond : public Fix {
   double creep_time_now() const { return creep_time_ + creep_dt_now_; }  // creep time at its end
   double creep_fraction() const { return creep_fraction_; }
   void begin_pass();
-  void note_bond(double max_creep_dt);      // an intact bond, counted once over all ranks
+  // an intact bond, counted once over all ranks (inline: called once per bond and step)
+  void note_bond(double max_creep_dt) {
+    ++pass_intact_;
+    if (max_creep_dt < pass_min_dt_) pass_min_dt_ = max_creep_dt;
+  }
+  void note_intact() { ++pass_intact_; }   // the same for a bond that does not degrade
   void note_created() { ++pass_created_; }
   // a break, counted once over all ranks: mode 1 tensile, 2 shear
   void record_break(int mode, int tag_i, int tag_j, const double *xc, double sigma, double tau,
@@ -82,6 +90,16 @@ class FixParallelBond : public Fix {
   long pass_intact_, pass_created_;
   double pass_min_dt_;
   std::vector<double> breaks_;  // NREC doubles per local break record since last reduction
+
+  // local output (dump local): breaks detected on this rank in the current window of
+  // local_every_ steps, and the rows published at the end of the last window
+  void publish_local();
+  void publish_rows();
+  int local_every_;             // 0: no local output
+  std::vector<double> window_;          // NREC doubles per record, current window
+  std::vector<double> published_;       // NREC doubles per record, last published window
+  std::vector<double *> published_rows_;
+  long published_step_;
 };
 
 }

@@ -448,3 +448,120 @@ run 10
     res = run_deck(deck, subdir="restrict")
     step, nb, nc = thermo_rows(res, 3)[-1]
     assert (nb, nc) == (2, 2)
+
+
+# ---------------------------------------------------------------- break events for dump local
+# Twelve dimers, each pulled apart by prescribed motions (fix move linear, both atoms, opposite
+# velocities ±v_k): tension along the dimer axis (breaks when k̄n·Δu = σ̄c, Δu = 2·v_k·t), shear
+# across it (k̄s·Δu = τ̄c; the normal stretch is second order, ~1e-3 σ̄c) or at rest (never
+# breaks). The speeds differ per dimer so the breaks fall into several output windows; dimers at
+# x ≈ 0 straddle the boundary of the 2-rank decomposition.
+LOCAL_EVERY = 250
+N_DIMERS = 12
+V_PULL = 0.05                  # [m/s] of each atom, dimer k pulled at V_PULL*(1 + 0.15k)
+LOCAL_COLS = "step creep_time x y z mode id1 id2 sigma tau sigma_c tau_c".split()
+
+
+def dimer_kind(k):
+    return ("tension", "shear", "rest")[k % 3]
+
+
+def dimer_speed(k):
+    return V_PULL * (1 + 0.15 * k)
+
+
+def dimer_break_step(k):
+    """closed form: the bond stress reaches the strength after this many steps (None: never)."""
+    strength, stiff = {"tension": (SC, KN), "shear": (TC, KS)}.get(dimer_kind(k), (None, None))
+    return None if strength is None else strength / (stiff * 2 * dimer_speed(k) * DT)
+
+
+def dimer_centre(k):
+    """bond centre of dimer k: fixed, the two atoms move with opposite velocities."""
+    L = 2 * R + GAP
+    return (k - 3) * 1.3 * L, (k % 4 - 1.5) * 3 * L     # dimer 3 (tension) straddles x = 0
+
+
+def dimers_deck(nsteps, procs=""):
+    L = 2 * R + GAP
+    atoms, moves = [], []
+    for k in range(N_DIMERS):
+        xc, y0 = dimer_centre(k)
+        x0 = xc - L / 2
+        atoms += [f"create_atoms 1 single {x0:.10g} {y0:.10g} 0 units box",
+                  f"create_atoms 1 single {x0 + L:.10g} {y0:.10g} 0 units box"]
+        v = dimer_speed(k)
+        vel = {"tension": (v, 0.0), "shear": (0.0, v), "rest": (0.0, 0.0)}[dimer_kind(k)]
+        for a, sgn in ((2 * k + 1, -1), (2 * k + 2, 1)):
+            moves += [f"group g{a} id {a}",
+                      f"fix mv{a} g{a} move linear {sgn * vel[0]:.10g} {sgn * vel[1]:.10g} 0"]
+    cols = " ".join(f"f_pb[{c + 1}]" for c in range(len(LOCAL_COLS)))
+    return header(box=0.03, procs=procs) + "\n".join(atoms) + f"""
+set atom * diameter {2*R} density 2500
+fix pb all parallel/bond seed 5 gap 1e-5 file cracks.txt local_every {LOCAL_EVERY}
+""" + "\n".join(moves) + f"""
+dump brk all local {LOCAL_EVERY} breaks.local {cols}
+dump_modify brk format "%.0f %g %.12g %.12g %.12g %.0f %.0f %.0f %.8g %.8g %.8g %.8g"
+thermo_style custom step f_pb[1] f_pb[2] f_pb[3] f_pb[6]
+thermo_modify format float %.12g
+thermo {LOCAL_EVERY}
+run {nsteps}
+"""
+
+
+def read_dump_local(path):
+    """[(dump step, row dict)] of every entry of every snapshot of a dump local file."""
+    lines = path.read_text().splitlines()
+    out, k = [], 0
+    while k < len(lines):
+        if lines[k].startswith("ITEM: TIMESTEP"):
+            snap = int(lines[k + 1])
+            n = int(lines[k + 3])
+            head = next(j for j in range(k, len(lines)) if lines[j].startswith("ITEM: ENTRIES"))
+            for ln in lines[head + 1: head + 1 + n]:
+                out.append((snap, dict(zip(LOCAL_COLS, map(float, ln.split())))))
+            k = head + 1 + n
+        else:
+            k += 1
+    return out
+
+
+def test_break_events_in_dump_local(run_deck):
+    nsteps = int(1.1 * max(dimer_break_step(k) or 0 for k in range(N_DIMERS)))
+    nsteps = (nsteps // LOCAL_EVERY + 1) * LOCAL_EVERY
+    runs = {np_: run_deck(dimers_deck(nsteps, procs="processors 2 1 1" if np_ == 2 else ""),
+                          np=np_, subdir=f"np{np_}") for np_ in (1, 2)}
+    expected = {(2 * k + 1, 2 * k + 2): (1 if dimer_kind(k) == "tension" else 2)
+                for k in range(N_DIMERS) if dimer_kind(k) != "rest"}
+    sets = {}
+    for np_, res in runs.items():
+        entries = read_dump_local(res.workdir / "breaks.local")
+        got = {(int(e["id1"]), int(e["id2"])): int(e["mode"]) for _, e in entries}
+        assert len(entries) == len(expected), f"np {np_}: each break listed exactly once"
+        assert got == expected, f"np {np_}"
+        for snap, e in entries:
+            k = int(e["id1"]) // 2
+            # listed in the window that contains its step, at the predicted step (closed form)
+            assert snap - LOCAL_EVERY < e["step"] <= snap
+            assert e["step"] == pytest.approx(dimer_break_step(k), rel=0.01, abs=2)
+            assert (e["x"], e["y"], e["z"]) == pytest.approx((*dimer_centre(k), 0.0), abs=1e-9)
+            if e["mode"] == 1:
+                assert e["sigma"] == pytest.approx(SC, rel=0.01)
+            else:
+                assert e["tau"] == pytest.approx(TC, rel=0.01)
+        # same records as the crack log file, and as the running counts
+        log = {(int(r[6]), int(r[7])): (int(r[0]), int(r[5])) for r in cracks(res)}
+        assert log == {(int(e["id1"]), int(e["id2"])): (int(e["step"]), int(e["mode"])) for _, e in entries}
+        step, nt, ns, nb, nc = thermo_rows(res, 5)[-1]
+        assert (nt, ns) == (sum(m == 1 for m in expected.values()), sum(m == 2 for m in expected.values()))
+        assert nb == nc - len(expected) and nc == N_DIMERS
+        assert len({snap for snap, _ in entries}) >= 3          # spread over several windows
+        sets[np_] = sorted((int(e["step"]), int(e["id1"]), int(e["id2"]), int(e["mode"])) for _, e in entries)
+    assert sets[1] == sets[2]
+
+
+@pytest.mark.parametrize("value", ["0", "-3"])
+def test_local_every_must_be_positive(liggghts_bin, tmp_path, value):
+    deck = pair_deck("", 10, fixpb=f"fix pb all parallel/bond seed 1 local_every {value}")
+    errors = error_lines(liggghts_bin, deck, tmp_path / f"le{value}")
+    assert any("parallel/bond" in e and "local_every must be > 0" in e for e in errors), errors

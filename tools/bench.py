@@ -160,12 +160,17 @@ fix pb all parallel/bond seed 7 gap {BOND_GAP}
 """
 
 
-def lammps_block_deck(data, nsteps):
+def lammps_block_deck(data, nsteps, bonds=True):
+    """bonds=False: the same bonds under bond_style zero (no bond forces): the CPU-time baseline."""
     A = np.pi * R**2
     I = np.pi * R**4 / 4
     J = np.pi * R**4 / 2
     kr, ks, kt, kb = KN * A, KS * A, KS * J, KN * I
     big = STRONG * A          # critical force / torque: nothing breaks
+    bpm = f"""special_bonds lj 0 1 1 coul 1 1 1
+bond_style bpm/rotational
+bond_coeff 1 {kr} {ks} {kt} {kb} {big} {big} {big * R} {big * R} 0 0 0 0
+"""
     return f"""units si
 atom_style bpm/sphere
 boundary f f f
@@ -182,10 +187,7 @@ pair_coeff * * {kr} {2*R} 0
 bond_style zero
 bond_coeff *
 create_bonds many all all 1 0.0 {2*R + BOND_GAP}
-special_bonds lj 0 1 1 coul 1 1 1
-bond_style bpm/rotational
-bond_coeff 1 {kr} {ks} {kt} {kb} {big} {big} {big * R} {big * R} 0 0 0 0
-timestep {DT}
+{bpm if bonds else ""}timestep {DT}
 fix nve all nve/bpm/sphere
 thermo_style custom step ke
 thermo {nsteps}
@@ -300,6 +302,33 @@ def _count(pattern, text, default=None):
 # ---------------------------------------------------------------- benchmark (a): bond cost
 GOAL_US_PER_BOND_STEP = 0.15
 BOND_COST_REPEATS = 3
+# `mpirun -np 1` (tools.runner) binds its rank to core 0 (Open MPI's default for np <= 2),
+# while the LAMMPS peer runs unbound: on a shared machine every bound job queues on core 0 and
+# the LIGGGHTS timings inflate against the peer's. The bond benchmarks run their LIGGGHTS jobs
+# unbound too, so that both codes compete for the cores alike.
+_UNBOUND = {"OMPI_MCA_hwloc_base_binding_policy": "none"}
+
+
+class _unbound_mpi:
+    def __enter__(self):
+        self.saved = {k: os.environ.get(k) for k in _UNBOUND}
+        os.environ.update(_UNBOUND)
+
+    def __exit__(self, *exc):
+        for k, v in self.saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def _children_cpu_s() -> float:
+    """CPU seconds (user + system) of all waited-for child processes so far: the difference
+    around a run is the CPU time of that run, which time slicing on a loaded machine does not
+    inflate (wall-clock section timers do)."""
+    import resource
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
 
 
 @benchmark("parallel_bond_cost", "Parallel bond: µs per bond-step vs LAMMPS bpm/rotational")
@@ -329,18 +358,24 @@ fix p11 all property/global pbBeta2 peratomtypepair 1 4"""
         clock = tag == "clock"
         deck = liggghts_block_deck("../block.liggghts.data", nsteps, bondable=bondable,
                                    extra_props=clock_props if clock else "", body=clock_body if clock else body)
-        r = run_liggghts(deck, rd, np=1, timeout=600)
+        c0 = _children_cpu_s()
+        with _unbound_mpi():
+            r = run_liggghts(deck, rd, np=1, timeout=600)
+        cpu = _children_cpu_s() - c0
         log = r.log.read_text(errors="replace")
         t = parse_liggghts_timing(log)
         rows = [ln.split() for ln in log.splitlines() if re.match(rf"^\s*{nsteps}\s+\d", ln)]
         t["bonds"] = float(rows[-1][1]) if rows else 0.0
+        t["cpu"] = cpu
         return t
 
-    def lammps(rep):
-        rd = d / f"lammps_{rep}"
+    def lammps(rep, bonds=True):
+        rd = d / (f"lammps_{rep}" if bonds else f"lammps_zero_{rep}")
         rd.mkdir()
-        log, wall = run_lammps(lammps_block_deck("../block.lammps.data", nsteps), rd)
+        c0 = _children_cpu_s()
+        log, wall = run_lammps(lammps_block_deck("../block.lammps.data", nsteps, bonds=bonds), rd)
         t = parse_lammps_timing(log)
+        t["cpu"] = _children_cpu_s() - c0
         t["bonds"] = _count(r"Added (\d+) bonds", log, 0.0)
         return t
 
@@ -350,7 +385,7 @@ fix p11 all property/global pbBeta2 peratomtypepair 1 4"""
     except Exception as exc:  # the peer is optional for the table, never silently: reported
         lmp_error = str(exc)[:800]
     # repeats, interleaved; the minimum of each is reported (the machine is shared)
-    runs = {"bonded": [], "unbonded": [], "clock": [], "lammps": []}
+    runs = {"bonded": [], "unbonded": [], "clock": [], "lammps": [], "lammps_zero": []}
     for rep in range(BOND_COST_REPEATS):
         runs["bonded"].append(liggghts("bonded", 1, rep))
         runs["unbonded"].append(liggghts("unbonded", 0, rep))
@@ -358,6 +393,7 @@ fix p11 all property/global pbBeta2 peratomtypepair 1 4"""
         if lmp_error is None:
             try:
                 runs["lammps"].append(lammps(rep))
+                runs["lammps_zero"].append(lammps(rep, bonds=False))
             except Exception as exc:
                 lmp_error = str(exc)[:800]
 
@@ -365,12 +401,14 @@ fix p11 all property/global pbBeta2 peratomtypepair 1 4"""
         return min(t[key] for t in lst)
 
     res = {tag: {"loop": best(runs[tag], "loop"), "pair": best(runs[tag], "pair"),
+                 "cpu": best(runs[tag], "cpu"),
                  "bonds": runs[tag][0]["bonds"]} for tag in ("bonded", "unbonded", "clock")}
     nb = res["bonded"]["bonds"]
     bond_steps = nb * nsteps
     lig_total = res["bonded"]["loop"] / bond_steps * 1e6
     lig_bond_only = (res["bonded"]["pair"] - res["unbonded"]["pair"]) / bond_steps * 1e6
     lig_pair = res["bonded"]["pair"] / bond_steps * 1e6
+    lig_cpu_bond_only = (res["bonded"]["cpu"] - res["unbonded"]["cpu"]) / bond_steps * 1e6
 
     out = {"atoms": len(x), "steps": nsteps, "liggghts_bonds": nb,
            "bonds_per_atom": 2 * nb / len(x), "lattice_bonds": lattice_bonds(n),
@@ -379,6 +417,8 @@ fix p11 all property/global pbBeta2 peratomtypepair 1 4"""
            "liggghts_us_per_bond_step_total": lig_total,
            "liggghts_us_per_bond_step_pair": lig_pair,
            "liggghts_us_per_bond_step_bond_only": lig_bond_only,
+           "liggghts_cpu_bonded_s": res["bonded"]["cpu"], "liggghts_cpu_unbonded_s": res["unbonded"]["cpu"],
+           "liggghts_cpu_us_per_bond_step_bond_only": lig_cpu_bond_only,
            "goal_us_per_bond_step": GOAL_US_PER_BOND_STEP,
            "liggghts_loop_with_creep_clock_s": res["clock"]["loop"],
            "creep_clock_overhead_fraction": res["clock"]["loop"] / res["bonded"]["loop"] - 1.0}
@@ -392,6 +432,12 @@ fix p11 all property/global pbBeta2 peratomtypepair 1 4"""
                     "lammps_us_per_bond_step_bond_only": t_bond / lmp_bond_steps * 1e6})
         out["ratio_bond_only_liggghts_over_lammps"] = lig_bond_only / out["lammps_us_per_bond_step_bond_only"]
         out["ratio_total_liggghts_over_lammps"] = lig_total / out["lammps_us_per_bond_step_total"]
+        if runs["lammps_zero"]:
+            c_b, c_z = best(runs["lammps"], "cpu"), best(runs["lammps_zero"], "cpu")
+            out.update({"lammps_cpu_bonds_s": c_b, "lammps_cpu_zero_bonds_s": c_z,
+                        "lammps_cpu_us_per_bond_step_bond_only": (c_b - c_z) / lmp_bond_steps * 1e6})
+            out["ratio_cpu_bond_only_liggghts_over_lammps"] = (
+                lig_cpu_bond_only / out["lammps_cpu_us_per_bond_step_bond_only"])
     else:
         out["lammps_error"] = lmp_error or "no LAMMPS run"
     out["repeats"] = BOND_COST_REPEATS
@@ -402,6 +448,8 @@ fix p11 all property/global pbBeta2 peratomtypepair 1 4"""
             ("LIGGGHTS parallel/bond, bond only [µs/bond-step]", f"{lig_bond_only:.4f}"),
             ("LIGGGHTS pair gran incl. bond [µs/bond-step]", f"{lig_pair:.4f}"),
             ("LIGGGHTS whole step [µs/bond-step]", f"{lig_total:.4f}"),
+            ("LIGGGHTS bond only, process CPU time (bonded − unbonded run) [µs/bond-step]",
+             f"{lig_cpu_bond_only:.4f}"),
             ("LIGGGHTS whole step with a creep/clock defined (contact-force store)",
              f"{100 * out['creep_clock_overhead_fraction']:+.1f} %")]
     if "lammps_bonds" in out:
@@ -410,6 +458,11 @@ fix p11 all property/global pbBeta2 peratomtypepair 1 4"""
                  ("LAMMPS whole step [µs/bond-step]", f"{out['lammps_us_per_bond_step_total']:.4f}"),
                  ("ratio LIGGGHTS / LAMMPS, bond only", f"{out['ratio_bond_only_liggghts_over_lammps']:.3f}"),
                  ("ratio LIGGGHTS / LAMMPS, whole step", f"{out['ratio_total_liggghts_over_lammps']:.3f}")]
+        if "lammps_cpu_us_per_bond_step_bond_only" in out:
+            rows += [("LAMMPS bonds only, process CPU time (bpm/rotational − bond_style zero run) [µs/bond-step]",
+                      f"{out['lammps_cpu_us_per_bond_step_bond_only']:.4f}"),
+                     ("ratio LIGGGHTS / LAMMPS, bond only, CPU time",
+                      f"{out['ratio_cpu_bond_only_liggghts_over_lammps']:.3f}")]
     else:
         rows += [("LAMMPS peer", "not run: " + out.get("lammps_error", "")[:200])]
     rows += [(f"goal <= {GOAL_US_PER_BOND_STEP} µs/bond-step (bond only)", "met" if out["meets_goal_bond_only"] else "NOT met")]
@@ -472,7 +525,8 @@ label finished
 print "CREEP_DONE ${{done}}"
 """
     deck = liggghts_block_deck("../block.data", 0, extra_props=props, body=body, strength=CREEP_STRENGTH, sd=CREEP_SD)
-    r = run_liggghts(deck, d / "run", np=1, timeout=600)
+    with _unbound_mpi():
+        r = run_liggghts(deck, d / "run", np=1, timeout=600)
     log = r.log.read_text(errors="replace")
     rows = [ln.split() for ln in log.splitlines() if len(ln.split()) == 8 and re.match(r"^\s*\d+\s", ln)]
     rows = [list(map(float, p)) for p in rows if all(re.match(r"^[0-9.eE+-]+$", t) for t in p)]

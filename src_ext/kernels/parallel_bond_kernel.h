@@ -30,11 +30,27 @@
 //
 // Torques on the particles from the bond (force applied at x_c plus the bond moments):
 //   T_i = −d_i n × Fs + Mt n + Mb,     T_j = −d_j n × Fs − Mt n − Mb.
+//
+// COST (profiled with perf/callgrind on tools/bench.py parallel_bond_cost): the update is bound
+// by the latency of divisions, square roots and cos/sin. The functions below therefore use one
+// cos/sin pair per bond (series for the ~1e-7 rad turns of a DEM step), a series for the
+// projection scale, stress factors with one division set per radius, and a division-free
+// break pre-test (may_break) whose decision equals max_stress + break_mode. All agree with
+// the direct formulas to round-off (tests/kernels/test_parallel_bond.cpp).
 #ifndef GEOMECH_PARALLEL_BOND_KERNEL_H
 #define GEOMECH_PARALLEL_BOND_KERNEL_H
 
 #include <cmath>
 #include <cstdint>
+
+// The per-bond functions are called once per bond and DEM step; GCC's -O2 heuristics leave some
+// of them out of line, and the call boundary then costs store-forwarding stalls on the State
+// struct. PBOND_INLINE forces them inline (GCC/Clang), plain inline elsewhere.
+#if defined(__GNUC__)
+#define PBOND_INLINE inline __attribute__((always_inline))
+#else
+#define PBOND_INLINE inline
+#endif
 
 namespace pbond {
 
@@ -55,13 +71,13 @@ struct Stress { double sigma, tau; };          // σ̄max, τ̄max (+ tension)
 
 enum BreakMode { BREAK_NONE = 0, BREAK_TENSILE = 1, BREAK_SHEAR = 2 };
 
-inline double dot3(const double a[3], const double b[3]) { return a[0]*b[0] + a[1]*b[1] + a[2]*b[2]; }
-inline double norm3(const double a[3]) { return std::sqrt(dot3(a, a)); }
-inline void cross3(const double a[3], const double b[3], double c[3]) {
+PBOND_INLINE double dot3(const double a[3], const double b[3]) { return a[0]*b[0] + a[1]*b[1] + a[2]*b[2]; }
+PBOND_INLINE double norm3(const double a[3]) { return std::sqrt(dot3(a, a)); }
+PBOND_INLINE void cross3(const double a[3], const double b[3], double c[3]) {
   c[0] = a[1]*b[2] - a[2]*b[1]; c[1] = a[2]*b[0] - a[0]*b[2]; c[2] = a[0]*b[1] - a[1]*b[0];
 }
 
-inline Geometry geometry_from_radius(double R) {
+PBOND_INLINE Geometry geometry_from_radius(double R) {
   Geometry g;
   g.R = R;
   g.A = kPi * R * R;
@@ -77,38 +93,77 @@ inline void zero_state(State &s) {
   for (int k = 0; k < 3; ++k) { s.Fs[k] = 0.0; s.Mb[k] = 0.0; }
 }
 
-// project v onto the plane ⊥ n keeping |v| (first-order rotation with the plane)
-inline void project_keep_magnitude(double v[3], const double n[3]) {
-  const double mag = norm3(v);
-  if (mag == 0.0) return;
+// project v onto the plane ⊥ n keeping |v| (first-order rotation with the plane):
+//   v ← (v − (v·n)n)·s,   s = |v|/|v − (v·n)n| = sqrt(1 + y),  y = (v·n)²/|v − (v·n)n|²  (|n| = 1).
+// In a DEM step the bond plane turns by ~1e-7 rad, so y ~ 1e-14: below kSeriesY the series
+// s = 1 + y/2 − y²/8 is used (first omitted term y³/16 < 1e-19, below double rounding), which
+// saves the square root; the general case takes sqrt(|v|²/|v − (v·n)n|²). Both equal the
+// direct |v|/|v − (v·n)n| to round-off.
+static const double kSeriesY = 1e-6;
+PBOND_INLINE void project_keep_magnitude(double v[3], const double n[3]) {
+  const double m2 = dot3(v, v);
+  if (m2 == 0.0) return;
   const double vn = dot3(v, n);
   for (int k = 0; k < 3; ++k) v[k] -= vn * n[k];
-  const double mnew = norm3(v);
-  if (mnew == 0.0) return;
-  const double s = mag / mnew;
+  const double mnew2 = dot3(v, v);
+  if (mnew2 == 0.0) return;
+  const double vn2 = vn * vn;
+  double s;
+  if (vn2 < kSeriesY * mnew2) {
+    const double y = vn2 / mnew2;
+    s = 1.0 + y * (0.5 - 0.125 * y);
+  } else {
+    s = std::sqrt(m2 / mnew2);
+  }
   for (int k = 0; k < 3; ++k) v[k] *= s;
 }
 
-// rotate v (⊥ n) about n by angle phi (Rodrigues, v·n = 0)
-inline void rotate_about(double v[3], const double n[3], double phi) {
-  if (phi == 0.0) return;
+// cos and sin of a rotation angle. Below kSeriesAngle the Taylor series to phi^4 / phi^5 is
+// used: the first omitted terms (phi^6/720, phi^7/5040) are < 2e-21 relative there, far below
+// the double precision rounding (1.1e-16), so the result is the libm value to round-off; a DEM
+// step turns a bond by ~|omega|*dt ~ 1e-7 rad, so the libm call is almost never needed.
+static const double kSeriesAngle = 1e-3;
+PBOND_INLINE void small_angle_sincos(double phi, double &c, double &s) {
+  if (std::fabs(phi) < kSeriesAngle) {
+    const double p2 = phi * phi;
+    c = 1.0 - 0.5 * p2 * (1.0 - p2 * (1.0 / 12.0));
+    s = phi * (1.0 - p2 * (1.0 / 6.0) * (1.0 - p2 * (1.0 / 20.0)));
+  } else {
+    c = std::cos(phi);
+    s = std::sin(phi);
+  }
+}
+
+// rotate v (⊥ n) by the angle with cosine cs and sine sn about n (Rodrigues, v·n = 0)
+PBOND_INLINE void rotate_about_cs(double v[3], const double n[3], double cs, double sn) {
   double c[3]; cross3(n, v, c);
-  const double cs = std::cos(phi), sn = std::sin(phi);
   for (int k = 0; k < 3; ++k) v[k] = v[k] * cs + c[k] * sn;
 }
 
+// rotate v (⊥ n) about n by angle phi (Rodrigues, v·n = 0)
+PBOND_INLINE void rotate_about(double v[3], const double n[3], double phi) {
+  if (phi == 0.0) return;
+  double cs, sn;
+  small_angle_sincos(phi, cs, sn);
+  rotate_about_cs(v, n, cs, sn);
+}
+
 // carry the stored shear force and bending moment with the bond plane
-inline void rotate_with_bond_plane(State &s, const double n[3], const double omega_i[3],
+// (one cos/sin evaluation for both vectors)
+PBOND_INLINE void rotate_with_bond_plane(State &s, const double n[3], const double omega_i[3],
                                    const double omega_j[3], double dt) {
   project_keep_magnitude(s.Fs, n);
   project_keep_magnitude(s.Mb, n);
   const double spin = 0.5 * (dot3(omega_i, n) + dot3(omega_j, n)) * dt;
-  rotate_about(s.Fs, n, spin);
-  rotate_about(s.Mb, n, spin);
+  if (spin == 0.0) return;
+  double cs, sn;
+  small_angle_sincos(spin, cs, sn);
+  rotate_about_cs(s.Fs, n, cs, sn);
+  rotate_about_cs(s.Mb, n, cs, sn);
 }
 
 // relative velocity of i w.r.t. j at the bond centre
-inline void contact_velocity(const double n[3], double di, double dj, const double v_i[3],
+PBOND_INLINE void contact_velocity(const double n[3], double di, double dj, const double v_i[3],
                              const double v_j[3], const double omega_i[3], const double omega_j[3],
                              double vrel[3]) {
   double w[3];
@@ -118,7 +173,7 @@ inline void contact_velocity(const double n[3], double di, double dj, const doub
 }
 
 // one incremental step of the force-displacement law (no rotation; call rotate first)
-inline void increment(State &s, const Geometry &g, const Stiffness &k, const double n[3],
+PBOND_INLINE void increment(State &s, const Geometry &g, const Stiffness &k, const double n[3],
                       const double vrel[3], const double omega_i[3], const double omega_j[3],
                       double dt) {
   const double vn = dot3(vrel, n);
@@ -131,21 +186,59 @@ inline void increment(State &s, const Geometry &g, const Stiffness &k, const dou
   for (int c = 0; c < 3; ++c) s.Mb[c] -= k.kn * g.I * (dth[c] - dtn * n[c]);
 }
 
-inline Stress max_stress(const State &s, const Geometry &g) {
+PBOND_INLINE Stress max_stress(const State &s, const Geometry &g) {
   Stress st;
   st.sigma = -s.Fn / g.A + norm3(s.Mb) * g.R / g.I;
   st.tau = norm3(s.Fs) / g.A + std::fabs(s.Mt) * g.R / g.J;
   return st;
 }
 
-inline int break_mode(const Stress &st, double sigma_c, double tau_c) {
+// the same stresses with the divisions by A, I, J done once per bond radius:
+// invA = 1/A, RI = R̄/I, RJ = R̄/J = RI/2 (J = 2I exactly in floating point, see geometry_from_radius)
+struct StressFactors { double invA, RI, RJ; };
+PBOND_INLINE StressFactors stress_factors(const Geometry &g) {
+  StressFactors f;
+  f.invA = 1.0 / g.A;
+  f.RI = g.R / g.I;
+  f.RJ = 0.5 * f.RI;
+  return f;
+}
+PBOND_INLINE Stress max_stress(const State &s, const StressFactors &f) {
+  Stress st;
+  st.sigma = -s.Fn * f.invA + norm3(s.Mb) * f.RI;
+  st.tau = norm3(s.Fs) * f.invA + std::fabs(s.Mt) * f.RJ;
+  return st;
+}
+
+PBOND_INLINE int break_mode(const Stress &st, double sigma_c, double tau_c) {
   if (st.sigma >= sigma_c) return BREAK_TENSILE;
   if (st.tau >= tau_c) return BREAK_SHEAR;
   return BREAK_NONE;
 }
 
+// Cheap conservative pre-test of the break criteria without divisions or square roots:
+// false only if BOTH σ̄max < σ̄c and τ̄max < τ̄c hold with a relative margin kSafeMargin, far above
+// the rounding of either formulation; true means "evaluate max_stress and break_mode exactly".
+// With I/A = R̄²/4 and A·R̄/J = 2/R̄ the criteria read (all terms ≥ 0 on the right):
+//   σ̄max ≥ σ̄c  ⇔  |Mb| ≥ (σ̄c·A + Fn)·R̄/4
+//   τ̄max ≥ τ̄c  ⇔  |Fs|·R̄ ≥ τ̄c·A·R̄ − 2|Mt|
+// so an intact bond far from failure costs no division and no square root in its stress check,
+// and the break decision is exactly that of max_stress + break_mode.
+static const double kSafeMargin = 1e-11;
+PBOND_INLINE bool may_break(const State &s, const Geometry &g, double sigma_c, double tau_c) {
+  const double ac = sigma_c * g.A;
+  const double mb_cap = (ac + s.Fn) * g.R * 0.25;                       // bending capacity left
+  const double mb_tol = kSafeMargin * (ac + std::fabs(s.Fn)) * g.R * 0.25;
+  const double mb_lim = mb_cap - mb_tol;
+  if (!(mb_lim > 0.0) || dot3(s.Mb, s.Mb) >= mb_lim * mb_lim) return true;
+  const double tr = tau_c * g.A * g.R, mt2 = 2.0 * std::fabs(s.Mt);
+  const double fs_lim = (tr - mt2) - kSafeMargin * (tr + mt2);         // |Fs|·R̄ capacity left
+  if (!(fs_lim > 0.0) || dot3(s.Fs, s.Fs) * g.R * g.R >= fs_lim * fs_lim) return true;
+  return false;
+}
+
 // force on i (force on j = −F_i) and torques on i and j
-inline void loads(const State &s, const double n[3], double di, double dj, double F_i[3],
+PBOND_INLINE void loads(const State &s, const double n[3], double di, double dj, double F_i[3],
                   double T_i[3], double T_j[3]) {
   double nxF[3]; cross3(n, s.Fs, nxF);
   for (int k = 0; k < 3; ++k) {

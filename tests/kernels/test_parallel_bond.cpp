@@ -135,5 +135,47 @@ int main() {
     CHECK_ABS(m, 10.0, 0.01);
     CHECK_ABS(std::sqrt(m2), 1.0, 0.01);
   }
+  // fast paths used per bond and step must agree with the direct formulas to round-off
+  {
+    // small-angle cos/sin (series below kSeriesAngle, libm above) vs libm
+    const double angles[] = {1e-9, -3e-7, 2.5e-4, -9.99e-4, 1.5e-3, 0.3};
+    for (double a : angles) {
+      double c, sn;
+      small_angle_sincos(a, c, sn);
+      CHECK_REL(c, std::cos(a), 4e-16);
+      CHECK_REL(sn, std::sin(a), 4e-16);
+    }
+    // projection: series (tiny tilt) and sqrt branch (large tilt) keep |v| and remove v·n
+    const double tilts[] = {1e-7, 1e-4, 0.2};
+    for (double t : tilts) {
+      double v[3] = {2.0, -1.0, 0.0};   // ⊥ z
+      const double nn[3] = {std::sin(t) * 0.6, std::sin(t) * 0.8, std::cos(t)};
+      const double mz = norm3(v);
+      project_keep_magnitude(v, nn);
+      CHECK_REL(norm3(v), mz, 4e-16);
+      CHECK_ABS(dot3(v, nn) / mz, 0.0, 1e-15);
+    }
+    // stresses with precomputed factors vs the direct divisions
+    State s; s.Fn = -3.0; s.Fs[0] = 1.0; s.Fs[1] = -2.0; s.Fs[2] = 0.5; s.Mt = -0.7;
+    s.Mb[0] = 0.03; s.Mb[1] = -0.01; s.Mb[2] = 0.02;
+    const Stress a = max_stress(s, g), b = max_stress(s, stress_factors(g));
+    CHECK_REL(b.sigma, a.sigma, 1e-15);
+    CHECK_REL(b.tau, a.tau, 1e-15);
+    // division-free pre-test: never says "safe" when the exact check breaks, and says "safe"
+    // for strengths clearly above the stresses; scan strengths across the exact thresholds
+    int wrong = 0, safe_far = 0;
+    for (int k = -2000; k <= 2000; ++k) {
+      const double f = 1.0 + k * 1e-4;
+      const double sc = a.sigma * f, tc = a.tau * f;
+      const int exact_t = break_mode(a, sc, 1e300), exact_s = break_mode(a, 1e300, tc);
+      if (!may_break(s, g, sc, 1e300) && exact_t != BREAK_NONE) ++wrong;
+      if (!may_break(s, g, 1e300, tc) && exact_s != BREAK_NONE) ++wrong;
+      if (f > 1.0 + 1e-9 && !may_break(s, g, sc, 1e300) && !may_break(s, g, 1e300, tc)) ++safe_far;
+    }
+    CHECK(wrong == 0);
+    CHECK(safe_far >= 1990);              // every strength > 1e-9 above the stress is excluded
+    CHECK(may_break(s, g, 0.0, 1e300));   // zero strength: always evaluated exactly
+    CHECK(may_break(s, g, 1e300, 0.0));
+  }
   return check_summary("test_parallel_bond");
 }
