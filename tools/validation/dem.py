@@ -352,7 +352,10 @@ def surface_nodes(case, params):
     """
     n = int(_cfg(case).get("response_surface", {}).get("cells", 0))
     specs = _specs(case)
-    free = [k for k in params if k in specs] if n > 0 else []
+    # a value outside its calibration range is not being calibrated (e.g. the baseline's
+    # psc_beta1 = 0): it is passed to the runs as it is
+    free = [k for k in params if k in specs and specs[k].vmin <= float(params[k]) <= specs[k].vmax] \
+        if n > 0 else []
     nodes = [(1.0, dict(params))]
     for k in free:
         s = specs[k]
