@@ -1066,14 +1066,14 @@ def _slim(r):
 
 
 def seed004_results(oed="runs/seed004/summary.json", shear="runs/seed004_shear/summary.json",
-                    out="validation/results", tag="seed004", crack_level=None):
+                    out="validation/results", tag="seed004", crack_level=None, note=""):
     """Figures and the numbers JSON of the seed-004 CI matrices (1D compression, direct shear):
     mean displacement-time curves, end displacement and creep breaks vs load, crack maps, and
     the trend checks of seed 004 (1D: angular > rounded; shear: rounded > angular)."""
     out = Path(out)
     res = {"provenance": "measured here, tools.bonded.seed004_sweep / seed004_shear_sweep (CI scale, "
                          "monolayer 60 mm specimens, 1 MPI rank), LIGGGHTS 3.8.0 + src_ext",
-           "units": {"disp": "m", "stress": "Pa", "time": "s"}}
+           "units": {"disp": "m", "stress": "Pa", "time": "s"}, "note": note}
     figs = []
     for key, path, lvl, xl in (("sigma_v", oed, "sigma_v", "sigma_v (kPa)"), ("tau", shear, "tau", "tau (kPa)")):
         if not Path(path).exists():
@@ -1088,6 +1088,11 @@ def seed004_results(oed="runs/seed004/summary.json", shear="runs/seed004_shear/s
                 for k in ("sigma_meas_Pa", "breaks", "tau_meas_Pa"):
                     if k in r:
                         r[k] = r[k][:1] + r[k]
+        excluded = [{"shape": r["shape"], "seed": r["seed"], key: r[key], "prep": r["prep"].get("converged"),
+                     "load": r["load"].get("converged"), "shear": (r.get("shear") or {}).get("converged")}
+                    for r in runs if not r["equilibrium_ok"]]
+        all_runs = runs
+        runs = [r for r in runs if r["equilibrium_ok"]]      # means and figures: equilibrium runs only
         if key == "tau":
             figs.append(plot_creep_curves(runs, out / f"{tag}_shear_curves.png", "tau", "tau",
                                           ykey="creep_shear_disp_m", ylabel="shear creep displacement (mm)"))
@@ -1109,8 +1114,8 @@ def seed004_results(oed="runs/seed004/summary.json", shear="runs/seed004_shear/s
             if a and b:
                 cmp.append({key: lv, "angular": a[ykey], "rounded": b[ykey],
                             "angular_breaks": a["breaks_mean"], "rounded_breaks": b["breaks_mean"]})
-        res[key] = {"table": table, "angular_vs_rounded": cmp, "runs": [_slim(r) for r in runs],
-                    "all_in_equilibrium": all(r["equilibrium_ok"] for r in runs)}
+        res[key] = {"table": table, "angular_vs_rounded": cmp, "runs": [_slim(r) for r in all_runs],
+                    "excluded_not_in_equilibrium": excluded}
         # crack maps: the first seed of each shape at the chosen level (default: the highest)
         lv = crack_level.get(key) if crack_level else levels[-1]
         dirs, titles = [], []
