@@ -42,9 +42,10 @@ def shear_numbers(run_dir) -> dict:
 
 
 # the first ~3 inertial times t_i = d sqrt(rho/sigma3) (~6 ms at CI scale) after the switch from
-# strain to stress control are a dynamic transient (present without contact creep as well):
-# the slope m is fitted from T_FIT_MIN on
-T_FIT_MIN = 0.02
+# strain to stress control are a dynamic transient (present without contact creep as well); its
+# tail still sets the first log bin from 0.02 s (e.g. q = 1100 kPa: 0.080 then 0.10 1/s), so
+# stages, minimum rates and the slope m are taken from T_FIT_MIN = 0.03 s (~5 t_i) on
+T_FIT_MIN = 0.03
 
 
 def stage_numbers(c: dict, q_target: float, suffix: str, t_start: float = T_FIT_MIN) -> dict:
@@ -154,18 +155,30 @@ def threshold_main(camp: Path, full: Path, out: Path) -> dict:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    rfull = shear_result(full)
-    comp = {"eps_a": rfull.curve["eps_a"].to_numpy(float), "q": rfull.curve["q"].to_numpy(float),
-            "q_peak": rfull.q_peak, "q_cs": rfull.q_cs,
-            "eps_a_max_dilation_rate": rfull.eps_a_max_dilation_rate}
+    def complete_curve(d):
+        r = shear_result(d)
+        return r, {"eps_a": r.curve["eps_a"].to_numpy(float), "q": r.curve["q"].to_numpy(float),
+                   "q_peak": r.q_peak, "q_cs": r.q_cs, "eps_a_max_dilation_rate": r.eps_a_max_dilation_rate}
+    rfull, comp = complete_curve(full)
+    # loose runs (loose_creep_q*) against the loose complete curve: the folder loose_<name> next
+    # to the dense one (the campaign's shear_roll / loose_shear_roll), if there
+    loose_full = full.parent / f"loose_{full.name}"
+    comp_loose = complete_curve(loose_full)[1] if (loose_full / "triaxial.print").exists() else None
     res, curves = {}, {}
     for d in sorted(camp.glob("*creep_q*")):
         if (d / "triaxial.print").exists():         # finished, or stopped early (partial)
-            res[d.name], curves[d.name] = threshold_numbers(d, comp)
+            loose = d.name.startswith("loose")
+            if loose and comp_loose is None:
+                continue
+            res[d.name], curves[d.name] = threshold_numbers(d, comp_loose if loose else comp)
             res[d.name]["partial"] = bool(curves[d.name]["q"]["summary"].get("partial", 0))
     nums = {"complete_curve": {"dir": full.name, "q_peak_Pa": rfull.q_peak, "q_cs_Pa": rfull.q_cs,
                                "q_min_post_peak_Pa": float(np.min(comp["q"][np.argmax(comp["q"]):])),
                                "eps_a_max_dilation_rate": rfull.eps_a_max_dilation_rate},
+            "complete_curve_loose": ({"dir": loose_full.name, "q_peak_Pa": comp_loose["q_peak"],
+                                      "q_cs_Pa": comp_loose["q_cs"],
+                                      "q_min_post_peak_Pa": float(np.min(comp_loose["q"][np.argmax(comp_loose["q"]):]))}
+                                     if comp_loose else None),
             "runs": res}
     (out / "seed003_threshold.json").write_text(json.dumps(nums, indent=2, default=float) + "\n")
     dense = sorted((k for k in res if not k.startswith("loose")), key=lambda k: res[k]["q_creep_Pa"])
