@@ -26,7 +26,9 @@ OBJECTS := $(patsubst $(SRC)/%.cpp,$(OBJDIR)/%.o,$(SOURCES))
 $(EXE): $(OBJECTS)
 	@mkdir -p $(dir $@)
 	@echo "liggghts.mk: VTK $(if $(VTK_DIR),$(VTK_VER) ($(VTK_DIR)),not used)"
-	@mpicxx $(OPT) $(OBJECTS) $(LDLIBS) -o $@
+	@# link to a temporary file and rename: a running liggghts keeps its old inode (relinking in place
+	@# crashed the runs that were using the binary with SIGILL)
+	@mpicxx $(OPT) $(OBJECTS) $(LDLIBS) -o $@.tmp.$$$$ && mv -f $@.tmp.$$$$ $@
 	@echo "liggghts.mk: linked $@"
 
 # the compile flags are a prerequisite: switching VTK on/off or OPT recompiles everything
