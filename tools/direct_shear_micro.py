@@ -33,6 +33,9 @@ def _strain_of_step(pr, steps):
     return np.interp(steps, pr["step"][sel], pr["shear_strain"][sel], left=0.0)
 
 
+EDGE_FRACTION = 0.25       # outer quarter of the half-width on each side = 'edge' of the shear plane
+
+
 def analyse_micro(run_dir: Path, plots: bool = True) -> dict:
     run_dir = Path(run_dir)
     pr = read_shear_print(run_dir)
@@ -46,8 +49,13 @@ def analyse_micro(run_dir: Path, plots: bool = True) -> dict:
     rows = []
     for e in STRAINS:
         m = test & (eps_c <= e)
+        # Table 4 reads the crack positions as "edges first, core later": edge = the outer
+        # EDGE_FRACTION of the box on either side in x (shear direction), core = the rest
+        xrel = np.abs(cr[:, 2]) / (0.5 * L) if len(cr) else np.zeros(0)
+        edge = xrel >= 1.0 - EDGE_FRACTION
         rows.append({"shear_strain": e, "tensile": int(np.sum(m & (cr[:, 5] == 1))),
                      "shear": int(np.sum(m & (cr[:, 5] == 2))),
+                     "edge": int(np.sum(m & edge)), "core": int(np.sum(m & ~edge)),
                      "reached": bool(pr["shear_strain"].max() >= e)})
     out["cracks"] = rows
     out["cracks_before_test"] = int(np.sum(~test)) if len(cr) else 0
