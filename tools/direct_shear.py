@@ -505,6 +505,48 @@ def calibrate_psc_joint(base: dict, beta2s=(10.0, 30.0), sigma_a_ratios=(0.0, 0.
     return best, log
 
 
+STAGE_HELD_FRACTION = 0.95   # a creep stage "holds" when its median creep-phase stress >= this x target
+
+
+def predict_stages(run_dir, calibration: dict, out=None) -> dict:
+    """Per-stage predictions of a five-stage creep run (Chen's superposition), for all stages:
+    creep strain after decelerating creep, its duration, creep share, creep strain at the stage
+    end, and whether the stage stress was held (median creep-phase shear stress >=
+    STAGE_HELD_FRACTION x target; a stage that is not held is reported as creep failure, its
+    curve metrics are then those of a specimen that could not carry the load). ``calibration``
+    (parameters and where they came from) is stored with the rows."""
+    recs, raw = creep_records(run_dir)
+    pr = read_shear_print(run_dir)
+    rows = []
+    status = {}
+    t = stages_table()
+    for _, row in t.iterrows():
+        status[round(float(row["tau_kPa"]) * 1e3)] = str(row["status"])
+    for r in sorted(recs, key=lambda r: r["tau"]):
+        k = round(r["tau"])
+        stg = int(round(r["tau"] / recs[0]["tau"])) if recs[0]["tau"] else 0
+        sel = (pr["phase"] == 2) & (np.abs(pr["tau_target_Pa"] - r["tau"]) < 1.0)
+        held_tau = float(np.median(pr["tau_Pa"][sel])) if sel.any() else float("nan")
+        held = bool(np.isfinite(held_tau) and held_tau >= STAGE_HELD_FRACTION * r["tau"])
+        m = r["metrics"] or {}
+        rows.append({"stage": stg, "tau_kPa": r["tau"] / 1e3, "data_status": status.get(k, "?"),
+                     "stress_held": held, "median_creep_stress_kPa": held_tau / 1e3,
+                     "prediction": "creep" if held else "creep failure (stage stress not sustained)",
+                     "instantaneous_strain": m.get("instantaneous_strain"),
+                     "creep_strain_after_decel": m.get("creep_strain_after_decel"),
+                     "decel_duration_h": (m["decel_duration"] / 3600.0) if m else None,
+                     "creep_share": m.get("creep_share"),
+                     "creep_strain_end": m.get("creep_strain_end")})
+    doc = {"model": "CI box (2,308 spheres), PFC linear contacts + parallel bond + stress corrosion",
+           "run": str(Path(run_dir).resolve().relative_to(ROOT)) if Path(run_dir).resolve().is_relative_to(ROOT) else str(run_dir),
+           "calibration": calibration, "predictions": rows,
+           "note": "300 and 400 kPa are withheld in the data (blind); 500 kPa has no printed value. "
+                   "Nothing was tuned to the 300-500 kPa stages."}
+    if out:
+        Path(out).write_text(json.dumps(doc, indent=1, default=float))
+    return doc
+
+
 def final_quick(c, mu_p, scale="ci", out=None, dump_sigma=4.0e5, dump_every=None, base=None):
     """Quick shear at the five Table 1 normal stresses with (c, mu_p) and the fixed deck
     parameters ``base`` (e.g. contact_law, G); fit and residual vs Table 1; writes
@@ -642,6 +684,10 @@ def main(argv=None):
     cj.add_argument("--secant", type=int, default=1)
     cj.add_argument("--set", action="append", default=[])
     cj.add_argument("--log", default=str(ROOT / "validation" / "results" / "seed000_psc_joint.json"))
+    pp = sub.add_parser("predict", help="per-stage predictions of a five-stage creep run -> JSON")
+    pp.add_argument("run_dir")
+    pp.add_argument("--calibration", default=str(ROOT / "validation" / "results" / "seed000_calibration.json"))
+    pp.add_argument("--out", default=str(ROOT / "validation" / "results" / "seed000_creep_predictions.json"))
     fq = sub.add_parser("final-quick")
     fq.add_argument("--c", type=float, required=True)
     fq.add_argument("--mu", type=float, required=True)
@@ -677,6 +723,11 @@ def main(argv=None):
         best, log = calibrate_psc_joint(_kv(a.set), tuple(a.beta2 or (10.0, 30.0)), tuple(a.sa or (0.0, 0.3)),
                                         a.beta1, a.secant, log_path=a.log)
         print(json.dumps(best, indent=1, default=float))
+    elif a.cmd == "predict":
+        cal = json.loads(Path(a.calibration).read_text())
+        doc = predict_stages(Path(a.run_dir), cal, out=a.out)
+        for r in doc["predictions"]:
+            print(r)
     elif a.cmd == "final-quick":
         print(json.dumps(final_quick(a.c, a.mu, dump_every=a.dump_every, base=_kv(a.set)), indent=1))
     elif a.cmd == "micro":
