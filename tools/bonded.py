@@ -588,7 +588,8 @@ def seed002_ratio_sweep(out_root="runs/seed002_ratio", ratios=(1.0, 2.0, 4.0, 8.
 
 def seed002_calibration(out_root="runs/seed002_calib", packing_dir="runs/seed002/packing",
                         reference="runs/seed002/summary.json", start=None, max_iter=5, tol=0.05,
-                        out_json="validation/results/seed002_calibration.json", log=print):
+                        out_json="validation/results/seed002_calibration.json", log=print,
+                        damping=1.0, max_factor=None):
     """Recovery calibration: the targets are the macro-properties measured with the Table 1 5U-4
     micro-parameters on this packing (reference summary: clustered E and UCS unconfined, nu and
     the envelope slope from the 0 / 5 MPa pair); calibrate002 starts from perturbed
@@ -603,10 +604,12 @@ def seed002_calibration(out_root="runs/seed002_calib", packing_dir="runs/seed002
     truth = {"E_b": SEED002["5U-4"]["E_b"], "sigma": SEED002["5U-4"]["sigma_inter"], "kratio": 0.4, "mu": 0.5}
     start = start or {"E_b": 35e9, "sigma": 7.0e6, "kratio": 0.6, "mu": 0.3}
     p = rock_specimen(packing_dir)
-    rec = calibrate002(p, targets, start, Path(out_root), sigma3=5e6, max_iter=max_iter, tol=tol, log=log)
+    rec = calibrate002(p, targets, start, Path(out_root), sigma3=5e6, max_iter=max_iter, tol=tol, log=log,
+                       damping=damping, max_factor=max_factor)
     out = {"what": "seed 002 calibration (recovery test), tools.bonded.calibrate002", "targets": targets,
            "target_source": f"{reference} (Table 1 5U-4 micro-parameters, clustered, same packing)",
            "truth_micro": truth, "start_micro": start, "tol": tol, "max_iter": max_iter,
+           "damping": damping, "max_factor": max_factor,
            "converged": bool(all(abs(e) <= tol for e in rec[-1]["rel_error"].values())),
            "record": rec, "units": {"E_Pa": "Pa", "ucs_Pa": "Pa", "E_b": "Pa", "sigma": "Pa",
                                      "nu": "-", "slope": "-", "kratio": "-", "mu": "-"}}
@@ -878,7 +881,7 @@ def seed004_shear_sweep(out_root="runs/seed004_shear", taus=(2e5, 3e5, 4e5, 5e5,
 
 # ----------------------------------------------------------------------------- calibration
 def calibrate002(packing, targets: dict, start: dict, workdir, sigma3=5e6, max_iter=5, tol=0.05,
-                 cluster_size=3, np_=1, log=print):
+                 cluster_size=3, np_=1, log=print, damping=1.0, max_factor=None):
     """Iterate micro-parameters to macro targets (any of E_Pa, nu, ucs_Pa, slope).
 
     Algorithm (documented in validation/results/seed002.md): each iteration runs an unconfined
@@ -890,7 +893,11 @@ def calibrate002(packing, targets: dict, start: dict, workdir, sigma3=5e6, max_i
       kratio<- kratio * (nu / nu_t)             (bond ks/kn; nu falls as ks/kn rises)
       mu    <- mu * (slope_t - 1)/(slope - 1)   (particle friction, clipped to [0.05, 1.5])
     Converged when every targeted property is within tol (relative). The record (every
-    iteration's micro- and macro-parameters) goes to workdir/calibration.json."""
+    iteration's micro- and macro-parameters) goes to workdir/calibration.json.
+    damping d (0 < d <= 1) and max_factor F damp each update in log space: the factor f of a
+    micro-parameter becomes clip(f**d, 1/F, F) (d = 1, F = None: the plain proportional update,
+    which overshoots when E and UCS are coupled, e.g. when a weak start fails before its
+    elastic range: measured in validation/results/seed002_calibration.md)."""
     workdir = Path(workdir)
     gap = 1e-3 * 2 * float(packing.r.mean())
     asm = C.cluster_packing(packing, cluster_size, seed=11, gap=gap)
@@ -909,14 +916,17 @@ def calibrate002(packing, targets: dict, start: dict, workdir, sigma3=5e6, max_i
         (workdir / "calibration.json").write_text(json.dumps({"targets": targets, "record": record}, indent=1))
         if all(abs(e) <= tol for e in err.values()):
             break
+        def fac(f):
+            f = f ** damping
+            return float(np.clip(f, 1 / max_factor, max_factor)) if max_factor else f
         if "E_Pa" in targets:
-            p["E_b"] *= targets["E_Pa"] / macro["E_Pa"]
+            p["E_b"] *= fac(targets["E_Pa"] / macro["E_Pa"])
         if "ucs_Pa" in targets:
-            p["sigma"] *= targets["ucs_Pa"] / macro["ucs_Pa"]
+            p["sigma"] *= fac(targets["ucs_Pa"] / macro["ucs_Pa"])
         if "nu" in targets and macro["nu"] > 0:
-            p["kratio"] *= macro["nu"] / targets["nu"]
+            p["kratio"] *= fac(macro["nu"] / targets["nu"])
         if "slope" in targets and macro["slope"] > 1:
-            p["mu"] = float(np.clip(p["mu"] * (targets["slope"] - 1) / (macro["slope"] - 1), 0.05, 1.5))
+            p["mu"] = float(np.clip(p["mu"] * fac((targets["slope"] - 1) / (macro["slope"] - 1)), 0.05, 1.5))
     return record
 
 
