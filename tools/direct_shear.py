@@ -684,8 +684,10 @@ def main(argv=None):
     cj.add_argument("--secant", type=int, default=1)
     cj.add_argument("--set", action="append", default=[])
     cj.add_argument("--log", default=str(ROOT / "validation" / "results" / "seed000_psc_joint.json"))
-    pp = sub.add_parser("predict", help="per-stage predictions of a five-stage creep run -> JSON")
-    pp.add_argument("run_dir")
+    pp = sub.add_parser("predict", help="per-stage predictions of a five-stage creep run -> JSON "
+                        "(RUN_DIR, or the run of the calibration file's parameters: run cached by deck hash)")
+    pp.add_argument("run_dir", nargs="?", default=None)
+    pp.add_argument("--scale", default=None, help="default: the calibration's scale")
     pp.add_argument("--calibration", default=str(ROOT / "validation" / "results" / "seed000_calibration.json"))
     pp.add_argument("--out", default=str(ROOT / "validation" / "results" / "seed000_creep_predictions.json"))
     fq = sub.add_parser("final-quick")
@@ -725,7 +727,12 @@ def main(argv=None):
         print(json.dumps(best, indent=1, default=float))
     elif a.cmd == "predict":
         cal = json.loads(Path(a.calibration).read_text())
-        doc = predict_stages(Path(a.run_dir), cal, out=a.out)
+        if a.run_dir:
+            rd = Path(a.run_dir)
+        else:                      # the five-stage test with the calibrated parameters
+            ov = {**cal.get("switches", {}), **cal["params"]}
+            rd = run_case("mudstone_shear_creep", a.scale or cal.get("scale", "ci"), ov)
+        doc = predict_stages(rd, cal, out=a.out)
         for r in doc["predictions"]:
             print(r)
     elif a.cmd == "final-quick":
