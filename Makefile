@@ -74,6 +74,8 @@ decks: venv
 
 validate: all
 	@$(PY) -m tools validate --scale $(SCALE) --np $(NP) $(if $(CASE),--case $(CASE),)
+	@# seed 000 blind predictions of the calibrated CI model (validation/results/seed000_calibration.json)
+	@if [ -z "$(CASE)" ] && [ "$(SCALE)" = "ci" ]; then $(PY) -m tools.direct_shear predict; fi
 
 bench: all
 	@$(PY) -m tools bench
