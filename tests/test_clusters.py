@@ -4,7 +4,9 @@
 * seeded generation: one seed -> one geometry (signature), and the clusters LIGGGHTS bonds are
   those the generator made, on 1 and 2 ranks (intra-cluster bond count = generator's count);
 * no intra-cluster bond breaks below its strength (crack log of loaded specimens);
-* the envelope slope (sigma1_peak vs sigma3) of a clustered CI specimen exceeds the unclustered one.
+* the envelope slope (sigma1_peak vs sigma3) of a clustered CI specimen exceeds the unclustered one;
+* seed 004: the creep clock starts only after the equilibrium criterion of the aggregate templates
+  (stress error, unbalanced-force ratio, wall speed), and then, without ageing, nothing creeps.
 """
 import numpy as np
 import pytest
