@@ -1,7 +1,16 @@
 """Bonded-particle lab tests on the monolayer specimens of tools.clusters (seeds 002 and 004).
 
-Decks are written as text by the functions below (like tests/servo_decks.py) and run in a run
-folder with tools.runner; the geometry always comes from a tools.clusters data file.
+Seed 004 (creep of rockfill aggregates): Jinja2 templates templates/aggregate_oedometer.in.j2
+(compaction, 1D loading, creep clock) and templates/aggregate_direct_shear.in.j2, rendered by
+tools.deck into the run folder with the specimen's geometry (aggregate_overrides); the data file
+(and the shear-box plates) come from tools.clusters / write_shear_box_meshes. Both decks hold an
+equilibrium criterion (stress error, unbalanced-force ratio, wall speed) before fix creep/clock
+starts. Drivers: prep_aggregates, run_oedometer, run_direct_shear, seed004_sweep,
+seed004_shear_sweep, seed004_results.
+
+Seed 002 (biaxial tests): decks are still written as text by the functions below (like
+tests/servo_decks.py) and run in a run folder with tools.runner; the geometry always comes from
+a tools.clusters data file.
 
 Pipeline, seed 002 (biaxial/"triaxial" compression of a bonded rock specimen, PFC2D stand-in):
 
