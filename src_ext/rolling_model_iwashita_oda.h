@@ -100,38 +100,72 @@ namespace ContactModels
         error->cg(FLERR, "rolling_friction iwashita_oda");
     }
 
-    void surfacesIntersect(SurfacesIntersectData & sidata, ForceData & i_forces, ForceData & j_forces)
+    // The common case, kept small so that the compiler can inline it into the pair loop: particle
+    // pair, pass that updates history. Fused kinematics + step (rolling_kernel.h pair_step), called
+    // with LIGGGHTS's normal e_n (from j to i) and dv = v_i - v_j, so that the stored twist is the
+    // moment along e_n as it is (pair_step's sign symmetry). Walls and passes without history update
+    // go to surfacesIntersectGeneral.
+    inline void surfacesIntersect(SurfacesIntersectData & sidata, ForceData & i_forces, ForceData & j_forces)
     {
       using namespace geomech::rolling;
+      if (sidata.is_wall || !(sidata.computeflag && sidata.shearupdate))
+      {
+        surfacesIntersectGeneral(sidata, i_forces, j_forces);
+        return;
+      }
       if(sidata.contact_flags) *sidata.contact_flags |= CONTACT_ROLLING_MODEL;
-
       double * const hist = &sidata.contact_history[history_offset];
-      const double * const en = sidata.en;
-      // kernel normal: from particle 1 (= i) to particle 2 (= j or the wall)
-      const double n12[3] = { -en[0], -en[1], -en[2] };
-      const double R1 = sidata.radi;
-      const double R2 = sidata.is_wall ? R1 : sidata.radj;  // min(R1, R_wall = inf) = R1
-      const double N = fmax(sidata.kn * sidata.deltan, 0.0);
-
+      const double Nel = sidata.kn * sidata.deltan;
+      const double N = Nel > 0.0 ? Nel : 0.0;
       Params p;
       p.Jn = Jn_[sidata.itype][sidata.jtype];
       p.eta = eta_[sidata.itype][sidata.jtype];
+      const double * const vi = sidata.v_i;
+      const double * const vj = sidata.v_j;
+      const double dv[3] = { vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2] };
+      State st;
+      st.Mt[0] = hist[0]; st.Mt[1] = hist[1]; st.Mt[2] = hist[2];
+      st.Mtw = hist[3];
+      double M[3];
+      pair_step(st, p, sidata.en, sidata.omega_i, sidata.omega_j, dv, sidata.radi, sidata.radj, sidata.rinv,
+                N, update->dt, torsion_, M);
+      hist[0] = st.Mt[0]; hist[1] = st.Mt[1]; hist[2] = st.Mt[2];
+      hist[3] = st.Mtw;
+      for (int k = 0; k < 3; k++)
+      {
+        i_forces.delta_torque[k] += M[k];
+        j_forces.delta_torque[k] -= M[k];
+      }
+    }
 
-      // state in the kernel's orientation (twist along n12 = -e_n)
+    // Walls (kinematics of a non-rotating wall), and passes that must not update history (moment of
+    // the stored state, re-capped); in the kernel's orientation: n12 from particle 1 = i to
+    // particle 2 = j or the wall, twist along n12 = -e_n.
+    void surfacesIntersectGeneral(SurfacesIntersectData & sidata, ForceData & i_forces, ForceData & j_forces)
+    {
+      using namespace geomech::rolling;
+      if(sidata.contact_flags) *sidata.contact_flags |= CONTACT_ROLLING_MODEL;
+      double * const hist = &sidata.contact_history[history_offset];
+      const double * const en = sidata.en;
+      const double n12[3] = { -en[0], -en[1], -en[2] };
+      const double R1 = sidata.radi;
+      const double R2 = sidata.is_wall ? R1 : sidata.radj;  // min(R1, R_wall = inf) = R1
+      const double Nel = sidata.kn * sidata.deltan;
+      const double N = Nel > 0.0 ? Nel : 0.0;
+      Params p;
+      p.Jn = Jn_[sidata.itype][sidata.jtype];
+      p.eta = eta_[sidata.itype][sidata.jtype];
+      const bool update_history = sidata.computeflag && sidata.shearupdate;
+
       State st;
       st.Mt[0] = hist[0]; st.Mt[1] = hist[1]; st.Mt[2] = hist[2];
       st.Mtw = -hist[3];
 
       double M[3];
-      const bool update_history = sidata.computeflag && sidata.shearupdate;
       if (update_history)
       {
         double W[3];
-        if (sidata.is_wall)
-          wall_rolling_velocity(R1, sidata.omega_i, sidata.v_i, sidata.v_j, n12, W);
-        else
-          pair_rolling_velocity(R1, R2, sidata.omega_i, sidata.omega_j, sidata.v_i, sidata.v_j,
-                                n12, sidata.r, W);
+        wall_rolling_velocity(R1, sidata.omega_i, sidata.v_i, sidata.v_j, n12, W);
         if (!torsion_)
         {
           const double Wn = W[0]*n12[0] + W[1]*n12[1] + W[2]*n12[2];

@@ -22,8 +22,10 @@
      with their kt at creation. Switching back to burgersCreep 0 turns a converted contact into the
      Hertz-Mindlin spring carrying the same force (s = F/kt).
    Integration per step (src_ext/kernels/burgers_kernel.h): Kelvin exact (exponential), Maxwell dashpot
-   implicit in F; exact for constant force at any dt, unconditionally stable. Slip beyond mu*|Fn| goes
-   into the Maxwell dashpot/slider displacement c.
+   implicit in F; exact for constant force at any dt, unconditionally stable. Slip beyond mu*|Fn| is
+   irreversible displacement like the Maxwell dashpot flow (not stored: the force does not depend
+   on it). dt/Cm and dt/Ck are kept per type pair (refreshed when dt changes); the Kelvin factor
+   1 - exp(-Kk*dt/Ck) is per contact (Kk is) and is a polynomial, not exp(), for Kk*dt/Ck < 1e-2.
 
    Units: LIGGGHTS units (SI: Km, Kk in N/m; Cm, Ck in N*s/m).
 
@@ -35,13 +37,14 @@
      burgersStiffnessFactorKelvin   fk > 0  (Kk = fk*kt)      default 2
    and (fix property/global burgersCreep scalar 0|1)           default 0.
 
-   History slots (per contact, in this order):
+   History slots (per contact, in this order; 8 values):
      shearx sheary shearz   Hertz-Mindlin phase: spring displacement s; creep phase: Maxwell spring
                             elongation a (so F = Km*a)
      burgers_kelvinx/y/z    Kelvin displacement k
-     burgers_dashpotx/y/z   Maxwell dashpot displacement + slider slip c (irreversible displacement)
      burgers_Km             Maxwell stiffness of this contact (0 = not converted)
      burgers_Kk             Kelvin stiffness of this contact
+   (Until Dec 2026 the layout had 11 values, with the irreversible displacement c in three more
+   slots; restart files of that layout are refused by LIGGGHTS's contact history.)
 
    Requires `model hertz` (the stiffness kt is taken from it). Works in pair_style gran and in
    fix wall/gran.
@@ -89,6 +92,8 @@ namespace ContactModels
     ContactModelBase * cmb_;
     int ntypes_;
     std::vector<double> Cm_, Ck_, fm_, fk_;   // (ntypes+1)^2, index itype*(ntypes+1)+jtype
+    std::vector<double> dtCm_, dtCk_;         // dt/Cm, dt/Ck for dt = dt_tables_ (same index)
+    double dt_tables_;
     bool creep_;
     bool creep_checked_;
     long n_creep_contacts_;
@@ -145,6 +150,7 @@ namespace ContactModels
         hsetup_(hsetup),
         cmb_(c),
         ntypes_(0),
+        dt_tables_(-1.0),
         creep_(false),
         creep_checked_(false),
         n_creep_contacts_(0)
@@ -155,9 +161,6 @@ namespace ContactModels
         hsetup->add_history_value("burgers_kelvinx", "1");
         hsetup->add_history_value("burgers_kelviny", "1");
         hsetup->add_history_value("burgers_kelvinz", "1");
-        hsetup->add_history_value("burgers_dashpotx", "1");
-        hsetup->add_history_value("burgers_dashpoty", "1");
-        hsetup->add_history_value("burgers_dashpotz", "1");
         hsetup->add_history_value("burgers_Km", "0");
         hsetup->add_history_value("burgers_Kk", "0");
         c->add_history_offset("burgers", history_offset);
@@ -200,9 +203,148 @@ namespace ContactModels
         }
         creep_checked_ = false;
         n_creep_contacts_ = 0;
+        dt_tables_ = -1.0;   // viscosities may have changed: tables rebuilt at the first creep step
     }
 
+    // dt/Cm and dt/Ck per type pair, rebuilt when dt changes (fix creep/clock, a new timestep command)
+    void refresh_dt_tables(double dt)
+    {
+        const size_t n = Cm_.size();
+        dtCm_.resize(n);
+        dtCk_.resize(n);
+        for (size_t ij = 0; ij < n; ij++)
+        {
+          dtCm_[ij] = dt / Cm_[ij];
+          dtCk_[ij] = dt / Ck_[ij];
+        }
+        dt_tables_ = dt;
+    }
+
+    // Slots of this model's block of the contact history (see the header comment).
+    enum { SLOT_SHEAR = 0, SLOT_KELVIN = 3, SLOT_KM = 6, SLOT_KK = 7, N_SLOTS = 8 };
+
+    // Dispatch: the two common cases of a pass that updates history at a particle pair get short
+    // paths (Hertz-Mindlin phase at a contact not converted; creep phase at a converted contact);
+    // everything else (conversion, back-conversion, walls, passes without history update) goes to
+    // surfacesIntersectGeneral. All paths give the same results as surfacesIntersectGeneral.
     inline void surfacesIntersect(const SurfacesIntersectData & sidata, ForceData & i_forces, ForceData & j_forces)
+    {
+        double * const hist = &sidata.contact_history[history_offset];
+        const bool pair_update = !sidata.is_wall && sidata.computeflag && sidata.shearupdate;
+        const bool converted = hist[SLOT_KM] > 0.0;
+        if (pair_update && !creep_ && !converted)
+          hertzMindlinPair(sidata, hist, i_forces, j_forces);
+        else if (pair_update && creep_ && converted)
+          creepPair(sidata, hist, i_forces, j_forces);
+        else
+          surfacesIntersectGeneral(sidata, i_forces, j_forces);
+    }
+
+    // Tangential force (Ft on particle i, -Ft on j) and its torques at a particle pair, as
+    // `tangential history` applies them.
+    inline void applyPairForce(const SurfacesIntersectData & sidata, const double Ft1, const double Ft2,
+                               const double Ft3, ForceData & i_forces, ForceData & j_forces)
+    {
+        const double * const en = sidata.en;
+        const double tor1 = en[1] * Ft3 - en[2] * Ft2;
+        const double tor2 = en[2] * Ft1 - en[0] * Ft3;
+        const double tor3 = en[0] * Ft2 - en[1] * Ft1;
+        i_forces.delta_F[0] += Ft1;
+        i_forces.delta_F[1] += Ft2;
+        i_forces.delta_F[2] += Ft3;
+        j_forces.delta_F[0] += -Ft1;
+        j_forces.delta_F[1] += -Ft2;
+        j_forces.delta_F[2] += -Ft3;
+        i_forces.delta_torque[0] += -sidata.cri * tor1;
+        i_forces.delta_torque[1] += -sidata.cri * tor2;
+        i_forces.delta_torque[2] += -sidata.cri * tor3;
+        j_forces.delta_torque[0] += -sidata.crj * tor1;
+        j_forces.delta_torque[1] += -sidata.crj * tor2;
+        j_forces.delta_torque[2] += -sidata.crj * tor3;
+    }
+
+    // Hertz-Mindlin phase, particle pair, contact not converted, pass that updates history: the same
+    // operations in the same order as `tangential history` (results equal bit for bit).
+    inline void hertzMindlinPair(const SurfacesIntersectData & sidata, double * const shear,
+                                 ForceData & i_forces, ForceData & j_forces)
+    {
+        if(sidata.contact_flags)
+            *sidata.contact_flags |= CONTACT_TANGENTIAL_MODEL;
+        const double * const en = sidata.en;
+        const double dt = update->dt;
+        shear[0] += sidata.vtr1 * dt;
+        shear[1] += sidata.vtr2 * dt;
+        shear[2] += sidata.vtr3 * dt;
+        const double rsht = shear[0]*en[0] + shear[1]*en[1] + shear[2]*en[2];
+        shear[0] -= rsht * en[0];
+        shear[1] -= rsht * en[1];
+        shear[2] -= rsht * en[2];
+        const double shrmag = sqrt(shear[0]*shear[0] + shear[1]*shear[1] + shear[2]*shear[2]);
+        const double kt = sidata.kt;
+        const double xmu = coeffFrict[sidata.itype][sidata.jtype];
+        double Ft1 = -(kt * shear[0]);
+        double Ft2 = -(kt * shear[1]);
+        double Ft3 = -(kt * shear[2]);
+        const double Ft_shear = kt * shrmag;
+        const double Ft_friction = xmu * fabs(sidata.Fn);
+        if (Ft_shear > Ft_friction)
+        {
+          if (shrmag != 0.0)
+          {
+            const double ratio = Ft_friction / Ft_shear;
+            Ft1 *= ratio;
+            Ft2 *= ratio;
+            Ft3 *= ratio;
+            shear[0] = -Ft1/kt;
+            shear[1] = -Ft2/kt;
+            shear[2] = -Ft3/kt;
+          }
+          else Ft1 = Ft2 = Ft3 = 0.0;
+        }
+        else
+        {
+          const double gammat = sidata.gammat;
+          Ft1 -= (gammat*sidata.vtr1);
+          Ft2 -= (gammat*sidata.vtr2);
+          Ft3 -= (gammat*sidata.vtr3);
+        }
+        applyPairForce(sidata, Ft1, Ft2, Ft3, i_forces, j_forces);
+    }
+
+    // Creep phase, particle pair, converted contact, pass that updates history (the creep branch of
+    // surfacesIntersectGeneral without its conversion step).
+    inline void creepPair(const SurfacesIntersectData & sidata, double * const hist,
+                          ForceData & i_forces, ForceData & j_forces)
+    {
+        using namespace geomech::burgers;
+        if(sidata.contact_flags)
+            *sidata.contact_flags |= CONTACT_TANGENTIAL_MODEL;
+        n_creep_contacts_++;
+        const double dt = update->dt;
+        if (dt != dt_tables_) refresh_dt_tables(dt);
+        const int ij = sidata.itype*(ntypes_+1) + sidata.jtype;
+        const StepCoeffs c = step_coeffs(hist[SLOT_KM], hist[SLOT_KK], dtCm_[ij], dtCk_[ij]);
+        State st;
+        for (int d = 0; d < 3; d++) { st.a[d] = hist[SLOT_SHEAR+d]; st.k[d] = hist[SLOT_KELVIN+d]; }
+        rotate_state(st, sidata.en);
+        const double du[3] = { sidata.vtr1 * dt, sidata.vtr2 * dt, sidata.vtr3 * dt };
+        const double Fmax = coeffFrict[sidata.itype][sidata.jtype] * fabs(sidata.Fn);
+        double F[3];
+        const bool sliding = step_force(st, c, du, Fmax, F);
+        for (int d = 0; d < 3; d++) { hist[SLOT_SHEAR+d] = st.a[d]; hist[SLOT_KELVIN+d] = st.k[d]; }
+        double Ft1 = -F[0], Ft2 = -F[1], Ft3 = -F[2];
+        if (!sliding)
+        {
+          const double gammat = sidata.gammat;
+          Ft1 -= gammat*sidata.vtr1;
+          Ft2 -= gammat*sidata.vtr2;
+          Ft3 -= gammat*sidata.vtr3;
+        }
+        applyPairForce(sidata, Ft1, Ft2, Ft3, i_forces, j_forces);
+    }
+
+    // Every case: both phases, conversion and back-conversion, walls, passes without history update.
+    void surfacesIntersectGeneral(const SurfacesIntersectData & sidata, ForceData & i_forces, ForceData & j_forces)
     {
         using namespace geomech::burgers;
         const double * const en = sidata.en;
@@ -211,11 +353,10 @@ namespace ContactModels
             *sidata.contact_flags |= CONTACT_TANGENTIAL_MODEL;
 
         double * const hist = &sidata.contact_history[history_offset];
-        double * const shear = &hist[0];
-        double * const kel = &hist[3];
-        double * const dash = &hist[6];
-        double & Km_c = hist[9];
-        double & Kk_c = hist[10];
+        double * const shear = &hist[SLOT_SHEAR];
+        double * const kel = &hist[SLOT_KELVIN];
+        double & Km_c = hist[SLOT_KM];
+        double & Kk_c = hist[SLOT_KK];
 
         const bool update_history = sidata.computeflag && sidata.shearupdate;
         const double dt = update->dt;
@@ -242,9 +383,9 @@ namespace ContactModels
             // creep switched off again: Hertz-Mindlin spring displacement carrying the same force
             Params p; p.Km = Km_c; p.Kk = Kk_c; p.Cm = 1.0; p.Ck = 1.0;
             State st;
-            for (int d = 0; d < 3; d++) { st.a[d] = shear[d]; st.k[d] = kel[d]; st.c[d] = dash[d]; }
+            for (int d = 0; d < 3; d++) { st.a[d] = shear[d]; st.k[d] = kel[d]; }
             to_elastic(st, p, kt, shear);
-            for (int d = 0; d < 3; d++) { kel[d] = 0.0; dash[d] = 0.0; }
+            for (int d = 0; d < 3; d++) kel[d] = 0.0;
             Km_c = Kk_c = 0.0;
           }
           if (update_history)
@@ -272,8 +413,7 @@ namespace ContactModels
         }
         else
         {
-          const double Cm = Cm_[itype*(ntypes_+1)+jtype];
-          const double Ck = Ck_[itype*(ntypes_+1)+jtype];
+          const int ij = itype*(ntypes_+1)+jtype;
           if (update_history)
           {
             n_creep_contacts_++;
@@ -283,17 +423,17 @@ namespace ContactModels
                 error->one(FLERR, "tangential_model burgers: Hertz-Mindlin stiffness kt <= 0 at creep switch-on");
               // conversion at switch-on (seed 003 §2.2.3): same force, Km = fm*kt, Kk = fk*kt
               State st; Params p;
-              from_elastic(shear, kt, fm_[itype*(ntypes_+1)+jtype], fk_[itype*(ntypes_+1)+jtype], st, p);
-              for (int d = 0; d < 3; d++) { shear[d] = st.a[d]; kel[d] = st.k[d]; dash[d] = st.c[d]; }
+              from_elastic(shear, kt, fm_[ij], fk_[ij], st, p);
+              for (int d = 0; d < 3; d++) { shear[d] = st.a[d]; kel[d] = st.k[d]; }
               Km_c = p.Km; Kk_c = p.Kk;
             }
-            Params p; p.Km = Km_c; p.Kk = Kk_c; p.Cm = Cm; p.Ck = Ck;
+            if (dt != dt_tables_) refresh_dt_tables(dt);
+            const StepCoeffs c = step_coeffs(Km_c, Kk_c, dtCm_[ij], dtCk_[ij]);
             State st;
-            for (int d = 0; d < 3; d++) { st.a[d] = shear[d]; st.k[d] = kel[d]; st.c[d] = dash[d]; }
+            for (int d = 0; d < 3; d++) { st.a[d] = shear[d]; st.k[d] = kel[d]; }
             rotate_state(st, en);
-            StepResult r = step(st, p, du, dt, Fmax);
-            for (int d = 0; d < 3; d++) { shear[d] = st.a[d]; kel[d] = st.k[d]; dash[d] = st.c[d]; F[d] = r.F[d]; }
-            sliding = r.sliding;
+            sliding = step_force(st, c, du, Fmax, F);
+            for (int d = 0; d < 3; d++) { shear[d] = st.a[d]; kel[d] = st.k[d]; }
           }
           else
           {
@@ -351,7 +491,7 @@ namespace ContactModels
         if(!scdata.contact_history)
           return;
         double * const hist = &scdata.contact_history[history_offset];
-        for (int d = 0; d < 11; d++) hist[d] = 0.0;
+        for (int d = 0; d < N_SLOTS; d++) hist[d] = 0.0;
     }
 
     inline void beginPass(SurfacesIntersectData&, ForceData&, ForceData&) {}

@@ -10,13 +10,15 @@ diameters drawn uniformly in [1.000, 1.010] x the lattice spacing, inside six fr
 primitive walls, relaxed with viscous damping until the overlaps have settled (the same deck then
 times every law on this packing: the contact network is the same, ~6 contacts per sphere).
 Laws timed, each for ``steps`` steps after a warm-up of 100 steps, in the order
-history, burgers (Hertz-Mindlin phase), burgers creep phase (burgersCreep 1), history again,
-burgers, burgers creep - the repeat cancels drift of a shared machine; the figure of merit is
-the loop time per particle-step, and the pair-only time per particle-step.
+history, burgers (Hertz-Mindlin phase), burgers creep phase (burgersCreep 1), repeated REPEATS
+times - the interleaving cancels drift of a shared machine; the figure of merit is the loop time
+per particle-step (pooled over the repeats), and the pair-only time per particle-step; the median
+of the per-repeat ratios is reported too (less sensitive to a burst of load in one block).
 """
 from __future__ import annotations
 
 import re
+import statistics
 
 from .decklib import granular_preamble
 from .runner import run_liggghts
@@ -28,6 +30,7 @@ except ImportError:                      # tools.bench not there: plain function
         return lambda fn: fn
 
 GOAL_RATIO = 1.15
+REPEATS = 4                # history / burgers / burgers creep blocks, interleaved
 A = 1.0e-3                 # lattice spacing [m]
 G, NU, RHO = 3.0e9, 0.2, 2650.0
 
@@ -38,7 +41,7 @@ LAWS = {
 }
 
 
-def contact_bench_deck(n: int, steps: int, settle: int = 3000) -> str:
+def contact_bench_deck(n: int, steps: int, settle: int = 3000, repeats: int = REPEATS) -> str:
     L = n * A
     E = 2 * G * (1 + NU)
     rmin = 0.5 * A
@@ -81,7 +84,7 @@ run {settle}
 unfix visc
 print "BENCH_SETTLED"
 """]
-    for rep in range(2):
+    for rep in range(repeats):
         for law in ("history", "burgers", "burgers_creep"):
             lines.append(f"fix creep all property/global burgersCreep scalar {1 if law == 'burgers_creep' else 0}")
             lines.append(LAWS[law])
@@ -112,13 +115,13 @@ def parse_contact_bench(log: str) -> dict:
 @benchmark("contact_models", "Seed 003 contact law: hertz+burgers+iwashita_oda vs hertz tangential history")
 def bench_contact_models(ctx) -> dict:
     n = 12 if ctx.quick else 28
-    steps = 200 if ctx.quick else 1500
+    steps = 200 if ctx.quick else 750
     d = ctx.rundir("contact_models")
     r = run_liggghts(contact_bench_deck(n, steps, settle=500 if ctx.quick else 3000), d, np=1, timeout=1800)
     log = r.log.read_text(errors="replace")
     data = parse_contact_bench(log)
     zc = [float(z) for z in _ZC.findall(log.split("BENCH_SETTLED")[0])]
-    res = {"n_particles": n ** 3, "steps_per_law_and_repeat": steps,
+    res = {"n_particles": n ** 3, "steps_per_law_and_repeat": steps, "repeats": REPEATS,
            "contacts_per_particle_settled": zc[-1] if zc else None}
     for law, rows in data.items():
         loop = sum(x[0] for x in rows)
@@ -131,6 +134,9 @@ def bench_contact_models(ctx) -> dict:
     for law in ("burgers", "burgers_creep"):
         res[f"{law}_ratio"] = res[f"{law}_us_per_particle_step"] / h
         res[f"{law}_pair_ratio"] = res[f"{law}_pair_us_per_particle_step"] / hp
+        per_rep = sorted(b[0] / a[0] for a, b in zip(data["history"], data[law]))
+        res[f"{law}_ratio_per_repeat"] = per_rep
+        res[f"{law}_ratio_median"] = statistics.median(per_rep)
     res["meets_goal"] = bool(res["burgers_ratio"] <= GOAL_RATIO and res["burgers_creep_ratio"] <= GOAL_RATIO)
     res["summary"] = [
         ("spheres (settled sc packing, 6 frictionless walls)", f"{n ** 3} ({res['contacts_per_particle_settled']} contacts/sphere)"),
@@ -139,6 +145,8 @@ def bench_contact_models(ctx) -> dict:
         ("hertz + burgers (creep phase) + iwashita_oda", f"{res['burgers_creep_us_per_particle_step']:.3f} ({res['burgers_creep_pair_us_per_particle_step']:.3f})"),
         ("ratio total / pair, HM phase", f"{res['burgers_ratio']:.3f} / {res['burgers_pair_ratio']:.3f}"),
         ("ratio total / pair, creep phase", f"{res['burgers_creep_ratio']:.3f} / {res['burgers_creep_pair_ratio']:.3f}"),
+        ("median of the per-repeat total ratios, HM / creep phase",
+         f"{res['burgers_ratio_median']:.3f} / {res['burgers_creep_ratio_median']:.3f}"),
         (f"goal total ratio <= {GOAL_RATIO}", "met" if res["meets_goal"] else "NOT met"),
     ]
     return res

@@ -83,21 +83,20 @@ inline double moment_cap(const Params& p, double R1, double R2, double N) {
 inline void zero_state(State& s) { s.Mt[0] = s.Mt[1] = s.Mt[2] = 0.0; s.Mtw = 0.0; }
 
 // Rolling velocity of a sphere pair (see header), n = unit normal from particle 1 to particle 2,
-// d = centre distance:
+// inv_d = 1/d the inverse centre distance (the contact framework has it; passing it saves divisions):
 //   tangential part: [R1 w1' - R2 w2']_t, w_i' = w_i - w_c, w_c = n x (v2 - v1)/d;
 //   twisting part:   2*R1*R2/(R1+R2) * (w1 - w2).n  (the contact frame spins about n at the radius
 //                    weighted mean (R1 w1.n + R2 w2.n)/(R1+R2), which makes the twist objective; for
 //                    equal radii it is R*(w1 - w2).n, i.e. Eq 9 about the normal).
+// Evaluated as W = R1*w1 - R2*w2 + (R2 - R1)*w_c (the same vector, one multiply per term).
 inline void pair_rolling_velocity(double R1, double R2, const double w1[3], const double w2[3],
-                                  const double v1[3], const double v2[3], const double n[3], double d,
+                                  const double v1[3], const double v2[3], const double n[3], double inv_d,
                                   double W[3]) {
-  double dv[3] = {v2[0] - v1[0], v2[1] - v1[1], v2[2] - v1[2]};
+  const double dv[3] = {v2[0] - v1[0], v2[1] - v1[1], v2[2] - v1[2]};
   double wc[3];
   cross3(n, dv, wc);
-  for (int k = 0; k < 3; ++k) {
-    wc[k] /= d;
-    W[k] = R1*(w1[k] - wc[k]) - R2*(w2[k] - wc[k]);
-  }
+  const double line = (R2 - R1)*inv_d;   // (R2 - R1)/d: weight of n x (v2 - v1) in W
+  for (int k = 0; k < 3; ++k) W[k] = R1*w1[k] - R2*w2[k] + line*wc[k];
   const double Wn = dot3(W, n);
   const double twist = 2.0*R1*R2/(R1 + R2)*(dot3(w1, n) - dot3(w2, n));
   for (int k = 0; k < 3; ++k) W[k] += (twist - Wn)*n[k];
@@ -117,30 +116,78 @@ inline void wall_rolling_velocity(double R1, const double w1[3], const double v1
 
 // One step: rotate the stored moment into the current plane, add -2*Jn*N*W*dt (Eq 10), cap at
 // Mmax = eta*min(R1,R2)*N (Eq 12) on the magnitude of the full 3D moment.
+// The cap test compares squares (|M|^2 > Mmax^2, the same test as |M| > Mmax for |M|, Mmax >= 0): the
+// square root, the scaling and the slip are computed only for a contact that slides.
 inline StepResult step(State& s, const Params& p, const double n[3], const double W[3], double N,
                        double R1, double R2, double dt) {
   StepResult r;
   const double mt_n = dot3(s.Mt, n);
   for (int k = 0; k < 3; ++k) s.Mt[k] -= mt_n*n[k];
   const double kr = stiffness(p, N);
+  const double krdt = kr*dt;
   const double Wn = dot3(W, n);
   double tr_t[3];
-  for (int k = 0; k < 3; ++k) tr_t[k] = s.Mt[k] - kr*(W[k] - Wn*n[k])*dt;
-  const double tr_tw = s.Mtw - kr*Wn*dt;
-  const double mag = std::sqrt(dot3(tr_t, tr_t) + tr_tw*tr_tw);
+  for (int k = 0; k < 3; ++k) tr_t[k] = s.Mt[k] - krdt*(W[k] - Wn*n[k]);
+  const double tr_tw = s.Mtw - krdt*Wn;
+  const double mag2 = dot3(tr_t, tr_t) + tr_tw*tr_tw;
   const double Mmax = moment_cap(p, R1, R2, N);
-  r.sliding = mag > Mmax;
-  const double scale = r.sliding ? (mag > 0.0 ? Mmax/mag : 0.0) : 1.0;
-  for (int k = 0; k < 3; ++k) {
-    const double m = tr_t[k]*scale;
-    r.slip[k] = (r.sliding && kr > 0.0) ? (m - tr_t[k])/(-kr) : 0.0;
-    s.Mt[k] = m;
+  r.sliding = mag2 > Mmax*Mmax;
+  if (!r.sliding) {
+    for (int k = 0; k < 3; ++k) { s.Mt[k] = tr_t[k]; r.slip[k] = 0.0; }
+    s.Mtw = tr_tw;
+    r.slip_tw = 0.0;
+  } else {
+    const double mag = std::sqrt(mag2);    // > 0: mag2 > Mmax^2 >= 0
+    const double scale = Mmax/mag;
+    // slip = (trial - capped)/kr: the rolling displacement the slider takes (none if kr = 0)
+    const double slip_per_trial = kr > 0.0 ? (1.0 - scale)/kr : 0.0;
+    for (int k = 0; k < 3; ++k) {
+      r.slip[k] = tr_t[k]*slip_per_trial;
+      s.Mt[k] = tr_t[k]*scale;
+    }
+    r.slip_tw = tr_tw*slip_per_trial;
+    s.Mtw = tr_tw*scale;
   }
-  const double mtw = tr_tw*scale;
-  r.slip_tw = (r.sliding && kr > 0.0) ? (mtw - tr_tw)/(-kr) : 0.0;
-  s.Mtw = mtw;
   for (int k = 0; k < 3; ++k) r.M[k] = s.Mt[k] + s.Mtw*n[k];
   return r;
+}
+
+// pair_rolling_velocity + step in one pass, for the DEM contact loop (fewer operations, same law):
+// the projection onto the contact plane is linear, so P(M) - kr*dt*P(W) = P(M - kr*dt*W~) with
+// W~ = R1*w1 - R2*w2 + (R2 - R1)*inv_d*(n x dv) (W before its normal part is replaced by the twist);
+// one projection then serves the stored moment and the rolling velocity. n from 1 to 2, dv = v2 - v1,
+// inv_d = 1/d; twist_on = false drops the twisting rate (the stored twist is kept). Writes the moment
+// on particle 1 to M and returns whether the cap acts. Same law as step(pair_rolling_velocity(...)),
+// equal to round-off (tests/kernels/test_rolling.cpp).
+// The result is unchanged, bit for bit, by (n, dv, s.Mtw) -> (-n, -dv, -s.Mtw) (every product changes
+// sign exactly): a caller may pass the normal from 2 to 1 with dv = v1 - v2 and keep the twist along it.
+inline bool pair_step(State& s, const Params& p, const double n[3], const double w1[3], const double w2[3],
+                      const double dv[3], double R1, double R2, double inv_d, double N, double dt,
+                      bool twist_on, double M[3]) {
+  const double krdt = stiffness(p, N)*dt;
+  const double line = (R2 - R1)*inv_d;
+  double c[3];
+  cross3(n, dv, c);
+  double A[3];
+  for (int k = 0; k < 3; ++k) A[k] = s.Mt[k] - krdt*(R1*w1[k] - R2*w2[k] + line*c[k]);
+  const double An = dot3(A, n);
+  for (int k = 0; k < 3; ++k) A[k] -= An*n[k];
+  const double dw[3] = {w1[0] - w2[0], w1[1] - w2[1], w1[2] - w2[2]};
+  const double Atw = twist_on ? s.Mtw - krdt*(2.0*R1*R2/(R1 + R2))*dot3(dw, n) : s.Mtw;
+  const double mag2 = dot3(A, A) + Atw*Atw;
+  const double Mmax = moment_cap(p, R1, R2, N);
+  const bool sliding = mag2 > Mmax*Mmax;
+  if (sliding) {
+    const double scale = Mmax/std::sqrt(mag2);   // mag2 > Mmax^2 >= 0
+    for (int k = 0; k < 3; ++k) A[k] *= scale;
+    s.Mtw = Atw*scale;
+  } else
+    s.Mtw = Atw;
+  for (int k = 0; k < 3; ++k) {
+    s.Mt[k] = A[k];
+    M[k] = A[k] + s.Mtw*n[k];
+  }
+  return sliding;
 }
 
 // Moment of a state without stepping (e.g. a pass that must not update history), re-capped at the
@@ -149,9 +196,9 @@ inline void moment(const State& s, const Params& p, const double n[3], double N,
                    double M[3]) {
   const double mt_n = dot3(s.Mt, n);
   double mt[3] = {s.Mt[0] - mt_n*n[0], s.Mt[1] - mt_n*n[1], s.Mt[2] - mt_n*n[2]};
-  const double mag = std::sqrt(dot3(mt, mt) + s.Mtw*s.Mtw);
+  const double mag2 = dot3(mt, mt) + s.Mtw*s.Mtw;
   const double Mmax = moment_cap(p, R1, R2, N);
-  const double scale = (mag > Mmax) ? (mag > 0.0 ? Mmax/mag : 0.0) : 1.0;
+  const double scale = (mag2 > Mmax*Mmax) ? Mmax/std::sqrt(mag2) : 1.0;
   for (int k = 0; k < 3; ++k) M[k] = (mt[k] + s.Mtw*n[k])*scale;
 }
 

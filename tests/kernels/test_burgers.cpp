@@ -35,7 +35,7 @@ static double creep_error(double dt, double t_end, double T) {
   // instantaneous loading at t = 0 (dt = 0: only the Maxwell spring responds)
   double du = du_for_force(s, p, 0.0, T);
   double dv[3] = {du, 0.0, 0.0};
-  step(s, p, dv, 0.0, NO_CAP);
+  double c = step(s, p, dv, 0.0, NO_CAP).irreversible[0];  // irreversible displacement
   u += du;
   double worst = std::fabs(u - creep_displacement(p, T, 0.0)) / creep_displacement(p, T, 0.0);
   const int n = static_cast<int>(std::floor(t_end / dt + 0.5));
@@ -44,13 +44,14 @@ static double creep_error(double dt, double t_end, double T) {
     dv[0] = du;
     StepResult r = step(s, p, dv, dt, NO_CAP);
     CHECK_REL(r.F[0], T, 1e-12);
+    c += r.irreversible[0];
     u += du;
     const double exact = creep_displacement(p, T, i * dt);
     const double err = std::fabs(u - exact) / exact;
     if (err > worst) worst = err;
   }
   // u is also the sum of the element displacements
-  CHECK_REL(s.a[0] + s.c[0] + s.k[0], u, 1e-10);  // round-off over up to 2e5 steps
+  CHECK_REL(s.a[0] + c + s.k[0], u, 1e-10);  // round-off over up to 2e5 steps
   return worst;
 }
 
@@ -166,11 +167,12 @@ static void test_slider() {
   const double inc = 2e-11;  // m per step
   double u[3] = {0, 0, 0};
   double slider_work = 0.0, slip_len = 0.0;
+  double c[3] = {0, 0, 0};  // irreversible displacement (Maxwell dashpot + slider)
   int nslide = 0;
   for (int i = 0; i < 2000; ++i) {
     double dv[3] = {inc * dir[0], inc * dir[1], inc * dir[2]};
     StepResult r = step(s, p, dv, dt, mu_N);
-    for (int d = 0; d < 3; ++d) u[d] += dv[d];
+    for (int d = 0; d < 3; ++d) { u[d] += dv[d]; c[d] += r.irreversible[d]; }
     CHECK(norm3(r.F) <= mu_N * (1 + 1e-14));
     if (r.sliding) {
       ++nslide;
@@ -184,7 +186,7 @@ static void test_slider() {
   CHECK(nslide > 1000);
   CHECK_REL(slider_work, mu_N * slip_len, 1e-12);
   // kinematic identity u = a + c + k holds through sliding
-  for (int d = 0; d < 2; ++d) CHECK_REL(s.a[d] + s.c[d] + s.k[d], u[d], 1e-10);
+  for (int d = 0; d < 2; ++d) CHECK_REL(s.a[d] + c[d] + s.k[d], u[d], 1e-10);
   // elastic (Hertz-Mindlin phase) slider
   double sh[3] = {0, 0, 0};
   const double kt = 1e9;
@@ -266,7 +268,48 @@ static void test_energy_balance() {
   CHECK_REL(work, (E1 - E0) + diss, 1e-9);
 }
 
+static void test_one_minus_exp_neg() {
+  // q = 1 - exp(-x) of the Kelvin update against expm1 (accurate to round-off) on both sides of the
+  // switch from the Taylor polynomial to expm1, and against the naive 1 - exp(-x) where that is exact
+  double worst = 0.0;
+  for (double x = 1e-12; x < 60.0; x *= 1.37) {
+    const double q = one_minus_exp_neg(x), ref = -std::expm1(-x);
+    const double err = std::fabs(q - ref) / ref;
+    if (err > worst) worst = err;
+  }
+  const double xs = KELVIN_SERIES_MAX * (1.0 - 1e-12), xe = KELVIN_SERIES_MAX;
+  CHECK_REL(one_minus_exp_neg(xs), -std::expm1(-xs), 4e-16);
+  CHECK_REL(one_minus_exp_neg(xe), -std::expm1(-xe), 4e-16);
+  CHECK(one_minus_exp_neg(0.0) == 0.0);
+  CHECK_REL(one_minus_exp_neg(2.0), 1.0 - std::exp(-2.0), 1e-15);
+  std::printf("1 - exp(-x): worst rel err vs -expm1(-x) %.3g over 1e-12 <= x < 60\n", worst);
+  CHECK(worst < 4e-16);
+}
+
+static void test_step_force_is_step() {
+  // the DEM path (step_force with coefficients from per-pair tables dt/Cm, dt/Ck) is step()'s update
+  const Params p = fig3();
+  const double dt = 1e-4, Fmax = 0.3;
+  const StepCoeffs c = step_coeffs(p.Km, p.Kk, dt / p.Cm, dt / p.Ck);
+  State s1; zero_state(s1);
+  State s2 = s1;
+  for (int i = 0; i < 500; ++i) {
+    const double du[3] = {1e-11 * std::cos(0.01 * i), 2e-11 * std::sin(0.013 * i), 0.0};
+    double F[3];
+    const bool sl = step_force(s1, c, du, Fmax, F);
+    const StepResult r = step(s2, p, du, dt, Fmax);
+    CHECK(sl == r.sliding);
+    for (int d = 0; d < 3; ++d) {
+      CHECK(F[d] == r.F[d]);
+      CHECK(s1.a[d] == s2.a[d] && s1.k[d] == s2.k[d]);
+    }
+  }
+  CHECK_REL(step_compliance(p, dt), 1.0 / p.Km + dt / p.Cm - std::expm1(-p.Kk * dt / p.Ck) / p.Kk, 1e-15);
+}
+
 int main() {
+  test_one_minus_exp_neg();
+  test_step_force_is_step();
   test_creep_constant_force();
   test_creep_rate();
   test_relaxation();

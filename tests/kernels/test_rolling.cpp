@@ -26,7 +26,7 @@ static void test_small_rotation_stiffness() {
   StepResult r;
   for (int i = 0; i < nstep; ++i) {
     double W[3];
-    pair_rolling_velocity(R, R, w1, w2, v0, v0, n, 2 * R, W);
+    pair_rolling_velocity(R, R, w1, w2, v0, v0, n, 1.0 / (2 * R), W);
     r = step(s, p, n, W, N, R, R, dt);
   }
   CHECK_REL(r.M[1], -2 * TABLE1_JN * N * R * theta, 1e-12);
@@ -39,7 +39,7 @@ static void test_small_rotation_stiffness() {
   zero_state(s);
   for (int i = 0; i < nstep; ++i) {
     double W[3];
-    pair_rolling_velocity(R1, R2, w1, w2, v0, v0, n, R1 + R2, W);
+    pair_rolling_velocity(R1, R2, w1, w2, v0, v0, n, 1.0 / (R1 + R2), W);
     r = step(s, p, n, W, N, R1, R2, dt);
   }
   CHECK_REL(r.M[1], -2 * TABLE1_JN * N * R1 * theta, 1e-12);
@@ -55,11 +55,11 @@ static void test_kinematics() {
   cross3(Om, x21, v2);
   const double v1[3] = {0, 0, 0};
   double W[3];
-  pair_rolling_velocity(R1, R2, Om, Om, v1, v2, n, d, W);
+  pair_rolling_velocity(R1, R2, Om, Om, v1, v2, n, 1.0 / d, W);
   CHECK(norm3(W) < 1e-15 * R2 * norm3(Om));
   // relative spin about the normal: W.n = 2 R1 R2/(R1+R2) (w1 - w2).n
   const double spin[3] = {0, 0, 4.0};
-  pair_rolling_velocity(R1, R2, spin, Om, v1, v2, n, d, W);
+  pair_rolling_velocity(R1, R2, spin, Om, v1, v2, n, 1.0 / d, W);
   CHECK_REL(W[2], 2 * R1 * R2 / (R1 + R2) * (4.0 - 2.0), 1e-12);
   // pure rolling of sphere 1 over fixed equal sphere 2: W = R w1 (contact line turns at w1/2)
   const double R = 2e-4;
@@ -70,7 +70,7 @@ static void test_kinematics() {
   const double Rn[3] = {0, 0, R};
   cross3(w1, Rn, wxn);
   const double v1r[3] = {-wxn[0], -wxn[1], -wxn[2]};
-  pair_rolling_velocity(R, R, w1, zero, v1r, zero, n, 2 * R, W);
+  pair_rolling_velocity(R, R, w1, zero, v1r, zero, n, 1.0 / (2 * R), W);
   CHECK_REL(W[0], R * w1[0], 1e-12);
   // same on a wall (n from particle to wall): W = 2 R w1
   double Ww[3];
@@ -78,7 +78,7 @@ static void test_kinematics() {
   CHECK_REL(Ww[0], 2 * R * w1[0], 1e-12);
   // wall limit of the pair formula: R2 -> large
   const double Rbig = 1e6 * R;
-  pair_rolling_velocity(R, Rbig, w1, zero, v1r, zero, n, R + Rbig, W);
+  pair_rolling_velocity(R, Rbig, w1, zero, v1r, zero, n, 1.0 / (R + Rbig), W);
   CHECK_REL(W[0], Ww[0], 1e-5);
 }
 
@@ -133,7 +133,7 @@ static void test_plastic_dissipation() {
     if (i >= quarter && (i - quarter) % (nper / 2) == 0) dir = -dir;
     const double w1[3] = {0, dir * rate, 0};
     double W[3];
-    pair_rolling_velocity(R, R, w1, zero, v0, v0, n, 2 * R, W);
+    pair_rolling_velocity(R, R, w1, zero, v0, v0, n, 1.0 / (2 * R), W);
     StepResult r = step(s, p, n, W, N, R, R, dt);
     theta += dir * rate * dt;
     if (i >= quarter + nper) {  // second full cycle: steady loop
@@ -167,7 +167,56 @@ static void test_plane_rotation() {
   for (int k = 0; k < 3; ++k) CHECK_REL(M2[k], r.M[k], 1e-12);
 }
 
+static void test_pair_step_is_step() {
+  // the fused DEM path (pair_step) against pair_rolling_velocity + step over a random walk of the
+  // kinematics (unequal radii, tilting normal, sliding and sticking), twist on and off
+  const double R1 = 1.1e-4, R2 = 2.9e-4, dt = 1e-6;
+  const Params p = table1();
+  for (int twist_on = 0; twist_on < 2; ++twist_on) {
+    State a; zero_state(a);
+    State b = a, c = a;  // c: the mirrored call (-n, -dv, twist along -n), as the LIGGGHTS adaptor makes it
+    int nslide = 0;
+    double worst = 0.0;
+    unsigned seed = 12345u;
+    auto rnd = [&seed]() { seed = seed * 1103515245u + 12345u; return ((seed >> 8) & 0xffff) / 32768.0 - 1.0; };
+    for (int i = 0; i < 4000; ++i) {
+      const double ang = 0.3 * std::sin(1e-3 * i);
+      const double n[3] = {std::cos(ang), std::sin(ang) * 0.6, std::sin(ang) * 0.8};
+      const double bias = std::sin(i / 1500.0 * 6.283185307179586) > 0 ? 300.0 : -300.0;  // load, then reverse
+      const double w1[3] = {50 * rnd(), bias + 50 * rnd(), 0.5 * bias + 50 * rnd()};
+      const double w2[3] = {50 * rnd(), 50 * rnd(), 50 * rnd()};
+      const double v1[3] = {1e-2 * rnd(), 1e-2 * rnd(), 1e-2 * rnd()};
+      const double v2[3] = {1e-2 * rnd(), 1e-2 * rnd(), 1e-2 * rnd()};
+      const double dv[3] = {v2[0] - v1[0], v2[1] - v1[1], v2[2] - v1[2]};
+      const double N = 1.0 + 0.5 * std::sin(2e-3 * i), inv_d = 1.0 / (R1 + R2 - 1e-7);
+      double W[3];
+      pair_rolling_velocity(R1, R2, w1, w2, v1, v2, n, inv_d, W);
+      if (!twist_on) { const double Wn = dot3(W, n); for (int k = 0; k < 3; ++k) W[k] -= Wn * n[k]; }
+      const StepResult r = step(a, p, n, W, N, R1, R2, dt);
+      double M[3];
+      const bool sl = pair_step(b, p, n, w1, w2, dv, R1, R2, inv_d, N, dt, twist_on != 0, M);
+      CHECK(sl == r.sliding);
+      const double nm[3] = {-n[0], -n[1], -n[2]}, dvm[3] = {-dv[0], -dv[1], -dv[2]};
+      double Mm[3];
+      const bool slm = pair_step(c, p, nm, w1, w2, dvm, R1, R2, inv_d, N, dt, twist_on != 0, Mm);
+      CHECK(slm == sl && c.Mtw == -b.Mtw);
+      for (int k = 0; k < 3; ++k) CHECK(Mm[k] == M[k] && c.Mt[k] == b.Mt[k]);
+      if (sl) ++nslide;
+      const double Mmag = norm3(r.M) + 1e-300;
+      for (int k = 0; k < 3; ++k) {
+        const double e = std::fabs(M[k] - r.M[k]) / Mmag;
+        if (e > worst) worst = e;
+      }
+    }
+    std::printf("pair_step vs step (twist %s): worst |dM|/|M| %.3g, %d sliding steps\n",
+                twist_on ? "on" : "off", worst, nslide);
+    CHECK(worst < 1e-12);
+    CHECK(nslide > 100 && nslide < 3900);
+  }
+}
+
 int main() {
+  test_pair_step_is_step();
   test_small_rotation_stiffness();
   test_kinematics();
   test_cap();
