@@ -10,6 +10,8 @@ SHELL   := /bin/bash
 BUILD   ?= build
 PY      := .venv/bin/python
 NP      ?= 2
+# the validation decks are small: one rank each (their run cache is keyed by the rank count)
+VALIDATE_NP ?= 1
 SCALE   ?= ci
 LIGGGHTS_SRC ?=
 JOBS    ?= $(shell nproc)
@@ -73,7 +75,7 @@ decks: venv
 	@$(PY) -m tools deck render-all
 
 validate: all
-	@$(PY) -m tools validate --scale $(SCALE) --np $(NP) $(if $(CASE),--case $(CASE),)
+	@$(PY) -m tools validate --scale $(SCALE) --np $(VALIDATE_NP) $(if $(CASE),--case $(CASE),)
 	@# seed 000 blind predictions of the calibrated CI model (validation/results/seed000_calibration.json)
 	@if [ -z "$(CASE)" ] && [ "$(SCALE)" = "ci" ]; then $(PY) -m tools.direct_shear predict; fi
 
