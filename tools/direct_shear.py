@@ -144,6 +144,29 @@ def table1():
     return np.round(t["sigma_n_MPa"].to_numpy() * 1e6), np.round(t["tau_peak_MPa"].to_numpy() * 1e6)
 
 
+MAX_LOG_STEP = 1.0      # largest step of a log-scaled unknown per iteration (a factor e)
+MAX_MU_STEP = 0.3       # largest step of the particle friction per iteration
+MIN_MU = 0.05           # particle friction is kept above this
+
+
+def _broyden_step(evaluate, J, x, r, log_dims, mu_dim):
+    """One clipped Newton step x -> x - J^-1 r and the Broyden update of J (the calibrations
+    below). log_dims: indices of log-scaled unknowns, mu_dim: the friction. Returns (x, r, J)
+    of the new point, or None when J is singular."""
+    try:
+        dx = -np.linalg.solve(J, r)
+    except np.linalg.LinAlgError:
+        return None
+    ld = list(log_dims)
+    dx[ld] = np.clip(dx[ld], -MAX_LOG_STEP, MAX_LOG_STEP)
+    dx[mu_dim] = np.clip(dx[mu_dim], -MAX_MU_STEP, MAX_MU_STEP)
+    xn = x + dx
+    xn[mu_dim] = max(xn[mu_dim], MIN_MU)
+    rn = evaluate(xn)
+    dxa = xn - x
+    return xn, rn, J + np.outer(rn - r - J @ dxa, dxa) / float(dxa @ dxa)
+
+
 def calibrate_quick(c0=3.33e4, mu0=0.5, iters=3, scale="ci", np_=1, run_root=None,
                     sigmas=None, log_path=None):
     """Two-parameter secant (Broyden) iterations of (c, mu_p) on Table 1's fit.
@@ -189,18 +212,10 @@ def calibrate_quick(c0=3.33e4, mu0=0.5, iters=3, scale="ci", np_=1, run_root=Non
         xp[j] += h
         J[:, j] = (evaluate(xp) - r) / h
     for _ in range(iters):
-        try:
-            dx = -np.linalg.solve(J, r)
-        except np.linalg.LinAlgError:
+        step = _broyden_step(evaluate, J, x, r, log_dims=(0,), mu_dim=1)
+        if step is None:
             break
-        dx[0] = np.clip(dx[0], -1.0, 1.0)          # at most a factor e in c per step
-        dx[1] = np.clip(dx[1], -0.3, 0.3)
-        xn = x + dx
-        xn[1] = max(xn[1], 0.05)
-        rn = evaluate(xn)
-        dxa = xn - x
-        J = J + np.outer(rn - r - J @ dxa, dxa) / float(dxa @ dxa)
-        x, r = xn, rn
+        x, r, J = step
         if abs(r[0]) < 0.02 * target[0] and abs(r[1]) < 0.02 * target[1]:
             break
     best = min(log, key=lambda e: (e["residual"][0] / target[0]) ** 2 + (e["residual"][1] / target[1]) ** 2)
@@ -297,18 +312,10 @@ def calibrate_quick_stiff(g0=4.3e8, c0=1.631e5, mu0=0.5, iters=4, scale="ci", np
     for _ in range(iters):
         if np.all(np.abs(r / scale_r) < tol):
             break
-        try:
-            dx = -np.linalg.solve(J, r)
-        except np.linalg.LinAlgError:
+        step = _broyden_step(evaluate, J, x, r, log_dims=(0, 1), mu_dim=2)
+        if step is None:
             break
-        dx[:2] = np.clip(dx[:2], -1.0, 1.0)
-        dx[2] = np.clip(dx[2], -0.3, 0.3)
-        xn = x + dx
-        xn[2] = max(xn[2], 0.05)
-        rn = evaluate(xn)
-        dxa = xn - x
-        J = J + np.outer(rn - r - J @ dxa, dxa) / float(dxa @ dxa)
-        x, r = xn, rn
+        x, r, J = step
     best = min(log, key=lambda e: float(np.sum(np.square(e["residual_scaled"]))))
     return best, log
 
