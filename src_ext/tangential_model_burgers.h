@@ -454,12 +454,11 @@ namespace ContactModels
           Ft3 -= gammat*sidata.vtr3;
         }
 
-        const double tor1 = en[1] * Ft3 - en[2] * Ft2;
-        const double tor2 = en[2] * Ft1 - en[0] * Ft3;
-        const double tor3 = en[0] * Ft2 - en[1] * Ft1;
-
         if(sidata.is_wall)
         {
+            const double tor1 = en[1] * Ft3 - en[2] * Ft2;
+            const double tor2 = en[2] * Ft1 - en[0] * Ft3;
+            const double tor3 = en[0] * Ft2 - en[1] * Ft1;
             const double area_ratio = sidata.area_ratio;
             i_forces.delta_F[0] += Ft1 * area_ratio;
             i_forces.delta_F[1] += Ft2 * area_ratio;
@@ -470,18 +469,7 @@ namespace ContactModels
         }
         else
         {
-            i_forces.delta_F[0] += Ft1;
-            i_forces.delta_F[1] += Ft2;
-            i_forces.delta_F[2] += Ft3;
-            j_forces.delta_F[0] += -Ft1;
-            j_forces.delta_F[1] += -Ft2;
-            j_forces.delta_F[2] += -Ft3;
-            i_forces.delta_torque[0] += -sidata.cri * tor1;
-            i_forces.delta_torque[1] += -sidata.cri * tor2;
-            i_forces.delta_torque[2] += -sidata.cri * tor3;
-            j_forces.delta_torque[0] += -sidata.crj * tor1;
-            j_forces.delta_torque[1] += -sidata.crj * tor2;
-            j_forces.delta_torque[2] += -sidata.crj * tor3;
+            applyPairForce(sidata, Ft1, Ft2, Ft3, i_forces, j_forces);
         }
     }
 
