@@ -23,15 +23,22 @@ def _tan_phi(mu):
     return 0.45 + 0.75 * mu - 0.2 * mu * mu
 
 
-def _install(monkeypatch, tmp_path):
+def _tan_phi_rolling(eta):
+    """slope of a bonded specimen at mu_p 0.5 vs the rolling cap eta: 0.69 without, rising
+    steeply near eta 0.06 and saturating near 1.06 (the shape of the seed 000 eta scan)."""
+    return 0.69 + 0.37 * (1.0 + math.tanh((eta - 0.065) / 0.015)) / 2.0
+
+
+def _install(monkeypatch, tmp_path, third="mu_p"):
     calls, runs = [], {}
+    slope = _tan_phi if third == "mu_p" else _tan_phi_rolling
 
     def fake_series(sigmas, overrides=None, scale="ci", np_=1, run_root=None, jobs=2):
-        g, c, mu = overrides["G"], overrides["c"], overrides["mu_p"]
+        g, c, mu = overrides["G"], overrides["c"], overrides[third]
         calls.append((g, c, mu))
         out = []
         for s in sigmas:
-            tp = A_C * c ** 0.8 * (g / 6.5e8) ** 0.05 + s * _tan_phi(mu)
+            tp = A_C * c ** 0.8 * (g / 6.5e8) ** 0.05 + s * slope(mu)
             rd = tmp_path / f"run{len(runs)}"
             runs[rd] = (float(s), g, c, mu)
             out.append((float(s), tp, rd))
@@ -62,6 +69,32 @@ def test_calibrate_quick_stiff_converges_on_a_synthetic_specimen(monkeypatch, tm
     assert best["G"] == pytest.approx(K_EPS / D.instant_strain_target(), rel=0.02)
     assert len(log) == len(calls) <= 3 + 8
     assert (tmp_path / "log.json").exists()
+
+
+def test_calibrate_quick_stiff_with_rolling_eta_as_slope_unknown(monkeypatch, tmp_path):
+    """third = rolling_eta: mu_p fixed in base, eta steers the slope (steep, saturating law)."""
+    calls = _install(monkeypatch, tmp_path, third="rolling_eta")
+    base = {"rolling_model": "iwashita_oda", "mu_p": 0.5}
+    best, log = D.calibrate_quick_stiff(g0=8e8, c0=6e4, mu0=0.05, iters=10, tol=0.01, base=base,
+                                        third="rolling_eta")
+    fm = mohr_coulomb_fit(*D.table1())
+    assert abs(best["fit_tan_phi"] - fm.tan_phi) < 0.01 * fm.tan_phi
+    assert abs(best["fit_c"] - fm.c) < 0.01 * fm.c
+    assert best["G"] == pytest.approx(K_EPS / D.instant_strain_target(), rel=0.02)
+    # the eta that gives Table 1's slope on the synthetic law (inverse of the tanh), and no step
+    # larger than the named limit
+    eta_true = 0.065 + 0.015 * math.atanh(2.0 * (fm.tan_phi - 0.69) / 0.37 - 1.0)
+    assert best["rolling_eta"] == pytest.approx(eta_true, abs=0.003)
+    etas = [e for _, _, e in calls]
+    assert max(abs(b - a) for a, b in zip(etas[2:], etas[3:])) <= D.MAX_ETA_STEP + 1e-12
+    assert all(e >= D.MIN_ETA for e in etas)
+
+
+def test_calibrate_quick_stiff_rejects_rolling_eta_without_the_rolling_model():
+    with pytest.raises(ValueError, match="rolling_model=iwashita_oda"):
+        D.calibrate_quick_stiff(third="rolling_eta", base={"mu_p": 0.5})
+    with pytest.raises(ValueError, match="third"):
+        D.calibrate_quick_stiff(third="mu_rolling")
 
 
 def test_calibrate_quick_stiff_needs_the_creep_normal_stress():

@@ -147,21 +147,30 @@ def table1():
 MAX_LOG_STEP = 1.0      # largest step of a log-scaled unknown per iteration (a factor e)
 MAX_MU_STEP = 0.3       # largest step of the particle friction per iteration
 MIN_MU = 0.05           # particle friction is kept above this
+MU_FD_STEP = 0.15       # finite-difference step of the particle friction (initial Jacobian)
+MAX_ETA_STEP = 0.02     # largest step of the rolling-resistance coefficient eta per iteration
+MIN_ETA = 0.0           # eta = 0: no rolling moment cap left (the model switched off in effect)
+ETA_FD_STEP = 0.01      # finite-difference step of eta (the slope rises ~0.1 per 0.01 near 0.06)
+
+# the linear (friction-like) third unknown of calibrate_quick_stiff: deck key -> (FD step, max step, min)
+STRENGTH_UNKNOWNS = {"mu_p": (MU_FD_STEP, MAX_MU_STEP, MIN_MU),
+                     "rolling_eta": (ETA_FD_STEP, MAX_ETA_STEP, MIN_ETA)}
 
 
-def _broyden_step(evaluate, J, x, r, log_dims, mu_dim):
+def _broyden_step(evaluate, J, x, r, log_dims, mu_dim, max_lin=MAX_MU_STEP, min_lin=MIN_MU):
     """One clipped Newton step x -> x - J^-1 r and the Broyden update of J (the calibrations
-    below). log_dims: indices of log-scaled unknowns, mu_dim: the friction. Returns (x, r, J)
-    of the new point, or None when J is singular."""
+    below). log_dims: indices of log-scaled unknowns, mu_dim: the linear unknown (friction, or
+    rolling eta) with its step limit max_lin and lower bound min_lin. Returns (x, r, J) of the
+    new point, or None when J is singular."""
     try:
         dx = -np.linalg.solve(J, r)
     except np.linalg.LinAlgError:
         return None
     ld = list(log_dims)
     dx[ld] = np.clip(dx[ld], -MAX_LOG_STEP, MAX_LOG_STEP)
-    dx[mu_dim] = np.clip(dx[mu_dim], -MAX_MU_STEP, MAX_MU_STEP)
+    dx[mu_dim] = np.clip(dx[mu_dim], -max_lin, max_lin)
     xn = x + dx
-    xn[mu_dim] = max(xn[mu_dim], MIN_MU)
+    xn[mu_dim] = max(xn[mu_dim], min_lin)
     rn = evaluate(xn)
     dxa = xn - x
     return xn, rn, J + np.outer(rn - r - J @ dxa, dxa) / float(dxa @ dxa)
@@ -251,8 +260,13 @@ def strain_at_stress(rec: dict, tau: float) -> float:
 
 
 def calibrate_quick_stiff(g0=4.3e8, c0=1.631e5, mu0=0.5, iters=4, scale="ci", np_=1, run_root=None,
-                          sigmas=(2.0e5, 1.0e6), tau_e=1.0e5, base=None, log_path=None, tol=0.03):
+                          sigmas=(2.0e5, 1.0e6), tau_e=1.0e5, base=None, log_path=None, tol=0.03,
+                          third="mu_p"):
     """Three-parameter Broyden iterations of (G, c, mu_p) on Table 1 and the instantaneous strain.
+
+    ``third`` names the strength unknown that steers the slope: "mu_p" (particle friction,
+    start mu0) or "rolling_eta" (the rolling moment cap of iwashita_oda at a fixed mu_p in
+    ``base``; start mu0 is then eta). Its FD step, step limit and bound: STRENGTH_UNKNOWNS.
 
     Targets: the cohesion c_m and slope tan(phi)_m of the least-squares line through Table 1, and
     the instantaneous shear strain eps_0 at tau_e = 100 kPa, sigma_n = 200 kPa
@@ -272,12 +286,17 @@ def calibrate_quick_stiff(g0=4.3e8, c0=1.631e5, mu0=0.5, iters=4, scale="ci", np
     sigmas = np.asarray(sigmas, float)
     if not np.any(np.isclose(sigmas, 2.0e5)):
         raise ValueError("calibrate_quick_stiff: sigmas must contain 2e5 Pa (the creep normal stress)")
+    if third not in STRENGTH_UNKNOWNS:
+        raise ValueError(f"calibrate_quick_stiff: third = {third!r} is not one of {sorted(STRENGTH_UNKNOWNS)}")
+    if third == "rolling_eta" and (base or {}).get("rolling_model") != "iwashita_oda":
+        raise ValueError("calibrate_quick_stiff: third = 'rolling_eta' needs rolling_model=iwashita_oda in base")
+    fd_h, max_lin, min_lin = STRENGTH_UNKNOWNS[third]
     log = []
 
     def evaluate(x):
         g, c, mu = math.exp(x[0]), math.exp(x[1]), x[2]
         ov = dict(base or {})
-        ov.update({"G": g, "c": c, "mu_p": mu})
+        ov.update({"G": g, "c": c, third: mu})
         ser = quick_series(sigmas, ov, scale, np_, run_root)
         s = np.array([a for a, _, _ in ser])
         t = np.array([b for _, b, _ in ser])
@@ -286,14 +305,14 @@ def calibrate_quick_stiff(g0=4.3e8, c0=1.631e5, mu0=0.5, iters=4, scale="ci", np
         eps = strain_at_stress(rec, tau_e) - float(rec["strain"][0])
         f = C.mohr_coulomb_fit(s, t)
         r = np.array([math.log(max(eps, 1e-12) / eps_t), f.c - target[1], f.tan_phi - target[2]])
-        entry = {"G": g, "c": c, "mu_p": mu, "sigma_n": s.tolist(), "tau_peak": t.tolist(),
+        entry = {"G": g, "c": c, third: mu, "sigma_n": s.tolist(), "tau_peak": t.tolist(),
                  "eps_at_tau_e": eps, "eps_target": eps_t,
                  "fit_c": f.c, "fit_tan_phi": f.tan_phi, "fit_phi_deg": f.phi_deg,
                  "residual": r.tolist(), "residual_scaled": (r / scale_r).tolist(),
                  "runs": [str(Path(d).relative_to(ROOT)) if Path(d).is_relative_to(ROOT) else str(d)
                           for _, _, d in ser]}
         log.append(entry)
-        print(f"calibrate-quick-stiff: G={g:.4g} c={c:.4g} mu={mu:.4g} -> eps100={eps:.4g} "
+        print(f"calibrate-quick-stiff: G={g:.4g} c={c:.4g} {third}={mu:.4g} -> eps100={eps:.4g} "
               f"(target {eps_t:.4g}) c_fit={f.c:.4g} tanphi={f.tan_phi:.4g}", flush=True)
         if log_path:
             Path(log_path).write_text(json.dumps({"target": {"eps_at_100kPa": eps_t, "c": target[1],
@@ -305,14 +324,14 @@ def calibrate_quick_stiff(g0=4.3e8, c0=1.631e5, mu0=0.5, iters=4, scale="ci", np
     r = evaluate(x)
     J = np.zeros((3, 3))
     J[0, 0] = -1.0
-    for j, h in ((1, math.log(1.5)), (2, 0.15)):
+    for j, h in ((1, math.log(1.5)), (2, fd_h)):
         xp = x.copy()
         xp[j] += h
         J[:, j] = (evaluate(xp) - r) / h
     for _ in range(iters):
         if np.all(np.abs(r / scale_r) < tol):
             break
-        step = _broyden_step(evaluate, J, x, r, log_dims=(0, 1), mu_dim=2)
+        step = _broyden_step(evaluate, J, x, r, log_dims=(0, 1), mu_dim=2, max_lin=max_lin, min_lin=min_lin)
         if step is None:
             break
         x, r, J = step
@@ -678,6 +697,8 @@ def main(argv=None):
     cs.add_argument("--mu0", type=float, default=0.5)
     cs.add_argument("--sigma", type=float, action="append", help="normal stresses (default 0.2 and 1.0 MPa)")
     cs.add_argument("--set", action="append", default=[], help="fixed deck parameters, e.g. contact_law=linear")
+    cs.add_argument("--third", default="mu_p", choices=sorted(STRENGTH_UNKNOWNS),
+                    help="strength unknown for the slope: mu_p, or rolling_eta (with --set rolling_model=iwashita_oda mu_p=...)")
     cs.add_argument("--log", default=str(ROOT / "validation" / "results" / "seed000_quick_calibration_stiff.json"))
     cp = sub.add_parser("calibrate-psc")
     cp.add_argument("--beta1", type=float, default=1e-8)
@@ -723,7 +744,7 @@ def main(argv=None):
         print(json.dumps(best, indent=1))
     elif a.cmd == "calibrate-quick-stiff":
         best, log = calibrate_quick_stiff(a.g0, a.c0, a.mu0, a.iters, sigmas=tuple(a.sigma or (2.0e5, 1.0e6)),
-                                          base=_kv(a.set), log_path=a.log)
+                                          base=_kv(a.set), log_path=a.log, third=a.third)
         print(json.dumps(best, indent=1))
     elif a.cmd == "calibrate-psc":
         best, log = calibrate_psc(_kv(a.set), a.beta1, a.iters, log_path=a.log)
