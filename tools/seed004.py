@@ -1,0 +1,580 @@
+"""Seed 004 (rockfill aggregates, bond-ageing creep): the enlarged specimen matrix and its statistics.
+
+The drivers of one test (compaction, 1D compression creep, direct-shear creep) are those of
+tools.bonded (prep_aggregates, run_oedometer, run_direct_shear); this module adds
+
+* ``run_matrix``: the issue-8 sample, 8 angular and 6 rounded specimens (seed 004 section III:
+  "8 angular and 6 rounded specimens"), each specimen one seed of the aggregate generator and of
+  the bond strengths; 1D compression creep at the five vertical stresses and direct-shear creep
+  at sigma_n = 1.14 MPa and the shear stresses tau, each to 10,000 s with 100 s ageing steps.
+  Runs already present (result.json in the folder of the name tools.bonded.seed004_sweep uses)
+  are reused, so the 3 + 3 specimens of the first matrix (seeds 101, 202, 303) are part of it.
+* ``collect``: all finished runs of a run root (equilibrium flags kept);
+* statistics of the shape effect with the specimen as the sampling unit: ``welch`` (Welch's
+  unequal-variance t test), ``permutation_test`` (exact two-sample permutation test of the
+  difference of means) and ``bootstrap_diff`` (percentile bootstrap CI of that difference);
+* ``cascades``: break cascades in a crack log (seed 004 Fig 9, key-particle chain reaction),
+  single-linkage clusters of breaks close in creep time and space, and ``knox`` (Knox's
+  space-time interaction test, permutation of the break times) as the measure that the
+  clustering is more than chance.
+
+Nothing here changes the physics or the decks; the templates are those of the first matrix.
+"""
+from __future__ import annotations
+
+import itertools
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from . import bonded as B
+
+ANGULAR_SEEDS = (101, 202, 303, 404, 505, 606, 707, 808)     # 8 angular specimens (seed 004 sec. III)
+ROUNDED_SEEDS = (101, 202, 303, 404, 505, 606)               # 6 rounded specimens
+STRESSES_1D = (4e5, 6e5, 8e5, 1.0e6, 1.14e6)                 # Pa, seed 004 Figs 3-4
+TAUS = (2e5, 3e5, 4e5, 5e5, 6e5)                             # Pa, seed 004 Figs 6-8, sigma_n 1.14 MPa
+OED_ROOT = "runs/seed004"
+SHEAR_ROOT = "runs/seed004_shear"
+
+
+def oed_dir(root, shape, seed, sigma_v):
+    return Path(root) / f"{shape}_seed{seed}_{sigma_v / 1e3:g}kPa"
+
+
+def shear_dir(root, shape, seed, tau):
+    return Path(root) / f"{shape}_seed{seed}_tau{tau / 1e3:g}kPa"
+
+
+def specimen_order(angular=ANGULAR_SEEDS, rounded=ROUNDED_SEEDS):
+    """(shape, seed) pairs, alternating shapes, so that a matrix cut short stays balanced."""
+    out = []
+    for a, r in itertools.zip_longest(angular, rounded):
+        if a is not None:
+            out.append(("angular", a))
+        if r is not None:
+            out.append(("rounded", r))
+    return out
+
+
+def run_matrix(passes=(("1d", STRESSES_1D), ("shear", (2e5, 4e5, 6e5)), ("shear", (3e5, 5e5))),
+               angular=ANGULAR_SEEDS, rounded=ROUNDED_SEEDS, oed_root=OED_ROOT, shear_root=SHEAR_ROOT,
+               side=0.06, d_sub=1.6e-3, np_=1, log=print, stop_file=None):
+    """Run the missing tests of the matrix, pass by pass (each pass: every specimen, then the
+    next pass), reusing finished folders. The compaction of each specimen is cached in
+    oed_root/<shape>_seed<seed>_prep and shared by the 1D and the shear tests. A file
+    stop_file, when it exists, stops the matrix before the next test."""
+    import time
+    for kind, levels in passes:
+        for shape, sd in specimen_order(angular, rounded):
+            asm = B.aggregate_of(shape, sd, side, d_sub)
+            prep_dir = Path(oed_root) / f"{shape}_seed{sd}_prep"
+            for lv in levels:
+                if stop_file and Path(stop_file).exists():
+                    log("stop file found")
+                    return
+                wd = oed_dir(oed_root, shape, sd, lv) if kind == "1d" else shear_dir(shear_root, shape, sd, lv)
+                if (wd / "result.json").exists():
+                    continue
+                t0 = time.time()
+                prep = B.prep_aggregates(asm, prep_dir, overrides={"seed_bonds": sd}, np_=np_)
+                ov = {"seed_bonds": sd}
+                if kind == "1d":
+                    r = B.run_oedometer(asm, lv, wd, prep_dir, np_=np_, overrides=ov)
+                    r.update(shape=shape, seed=sd, sigma_v=lv)
+                else:
+                    r = B.run_direct_shear(asm, lv, wd, prep_dir, np_=np_, overrides=ov)
+                    r.update(shape=shape, seed=sd, tau=lv)
+                (wd / "result.json").write_text(json.dumps(r, indent=1))
+                log(f"{time.strftime('%H:%M:%S')} {kind} {shape} seed {sd} {lv / 1e3:g} kPa: "
+                    f"creep {r['creep_disp_end_m'] * 1e3:.4f} mm"
+                    + (f", shear {r['creep_shear_disp_end_m'] * 1e3:.4f} mm" if kind == "shear" else "")
+                    + f", breaks creep {r['breaks_creep']} (loading {r['breaks_before_creep']}), "
+                    f"eq {r['equilibrium_ok']}, prep porosity {prep['porosity_discs']:.3f}, "
+                    f"run {r['wall_s']:.0f} s, with prep {time.time() - t0:.0f} s")
+
+
+# ----------------------------------------------------------------------------- collecting runs
+def _normalise(r, key):
+    """A result.json record with its level key and the creep origin (records written before
+    tools.bonded.analyse_creep added the t = 0 row get it here, as in seed004_results)."""
+    r.setdefault(key, r.get("params", {}).get("sigma_v" if key == "sigma_v" else "tau_target"))
+    if r["creep_time_s"] and r["creep_time_s"][0] > 0:
+        for k in ("creep_time_s", "creep_disp_m", "creep_shear_disp_m"):
+            if k in r:
+                r[k] = [0.0] + r[k]
+        for k in ("sigma_meas_Pa", "breaks", "tau_meas_Pa"):
+            if k in r:
+                r[k] = r[k][:1] + r[k]
+    return r
+
+
+def collect(kind, root=None, angular=ANGULAR_SEEDS, rounded=ROUNDED_SEEDS, levels=None):
+    """Finished runs of the matrix (result.json), each with shape, seed, level and its folder."""
+    key = "sigma_v" if kind == "1d" else "tau"
+    root = Path(root or (OED_ROOT if kind == "1d" else SHEAR_ROOT))
+    levels = levels or (STRESSES_1D if kind == "1d" else TAUS)
+    runs = []
+    for shape, seeds in (("angular", angular), ("rounded", rounded)):
+        for sd in seeds:
+            for lv in levels:
+                wd = oed_dir(root, shape, sd, lv) if kind == "1d" else shear_dir(root, shape, sd, lv)
+                f = wd / "result.json"
+                if f.exists():
+                    r = _normalise(json.loads(f.read_text()), key)
+                    r.update(shape=shape, seed=sd, dir=str(wd))
+                    r[key] = lv
+                    runs.append(r)
+    return runs
+
+
+# ----------------------------------------------------------------------------- statistics
+def welch(a, b):
+    """Welch's unequal-variance t test of mean(a) - mean(b) (two-sided).
+    t = (ma - mb) / sqrt(sa^2/na + sb^2/nb); Welch-Satterthwaite degrees of freedom
+    nu = (sa^2/na + sb^2/nb)^2 / [(sa^2/na)^2/(na-1) + (sb^2/nb)^2/(nb-1)].
+    Returns (t, nu, p); t = nan when both samples have zero variance."""
+    from scipy.stats import t as tdist
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    va, vb = a.var(ddof=1) / len(a), b.var(ddof=1) / len(b)
+    if va + vb == 0:
+        return float("nan"), float("nan"), float("nan")
+    t = (a.mean() - b.mean()) / math.sqrt(va + vb)
+    nu = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
+    return float(t), float(nu), float(2 * tdist.sf(abs(t), nu))
+
+
+def permutation_test(a, b, alternative="two-sided", max_exact=200000, n_random=100000, seed=0):
+    """Two-sample permutation test of d = mean(a) - mean(b): every split of the pooled values into
+    groups of len(a) and len(b) (exact when there are at most max_exact splits, else n_random
+    random splits). p = fraction of splits with a statistic at least as extreme as the observed
+    one ('greater': d_perm >= d_obs; 'less': d_perm <= d_obs; 'two-sided': |d_perm| >= |d_obs|).
+    Returns (d_obs, p, n_splits)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    x = np.r_[a, b]
+    na, n = len(a), len(a) + len(b)
+    d_obs = a.mean() - b.mean()
+    tot = x.sum()
+    if math.comb(n, na) <= max_exact:
+        idx = np.array(list(itertools.combinations(range(n), na)))
+    else:
+        rng = np.random.default_rng(seed)
+        idx = np.array([rng.permutation(n)[:na] for _ in range(n_random)])
+    sa = x[idx].sum(1)
+    d = sa / na - (tot - sa) / (n - na)
+    eps = 1e-12 * max(1.0, float(np.abs(x).max()))      # ties of the observed split itself
+    if alternative == "greater":
+        hit = d >= d_obs - eps
+    elif alternative == "less":
+        hit = d <= d_obs + eps
+    else:
+        hit = np.abs(d) >= abs(d_obs) - eps
+    return float(d_obs), float(hit.mean()), int(len(d))
+
+
+def bootstrap_diff(a, b, n_boot=20000, level=0.95, seed=0):
+    """Percentile bootstrap of mean(a) - mean(b) (resampling each group with replacement).
+    Returns (d_obs, lo, hi, P(d* <= 0))."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    rng = np.random.default_rng(seed)
+    da = a[rng.integers(0, len(a), (n_boot, len(a)))].mean(1)
+    db = b[rng.integers(0, len(b), (n_boot, len(b)))].mean(1)
+    d = da - db
+    q = (1 - level) / 2
+    return float(a.mean() - b.mean()), float(np.quantile(d, q)), float(np.quantile(d, 1 - q)), float((d <= 0).mean())
+
+
+def compare(a, b, expect="greater"):
+    """All shape-effect statistics of two specimen samples a (expected larger when expect =
+    'greater') and b: means, medians, Welch t, exact permutation p (one-sided in the expected
+    direction and two-sided), Mann-Whitney U p (one-sided), bootstrap 95 % CI of the difference."""
+    from scipy.stats import mannwhitneyu
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    t, nu, p_w = welch(a, b)
+    d, p1, nsp = permutation_test(a, b, expect)
+    _, p2, _ = permutation_test(a, b, "two-sided")
+    _, lo, hi, _ = bootstrap_diff(a, b)
+    p_mw = float(mannwhitneyu(a, b, alternative=expect).pvalue) if len(a) and len(b) else float("nan")
+    return {"n_a": len(a), "n_b": len(b), "mean_a": float(a.mean()), "mean_b": float(b.mean()),
+            "median_a": float(np.median(a)), "median_b": float(np.median(b)),
+            "sd_a": float(a.std(ddof=1)), "sd_b": float(b.std(ddof=1)), "diff": d,
+            "welch_t": t, "welch_df": nu, "welch_p_two_sided": p_w,
+            "perm_p_one_sided": p1, "perm_p_two_sided": p2, "perm_splits": nsp,
+            "mannwhitney_p_one_sided": p_mw, "boot95_lo": lo, "boot95_hi": hi,
+            "expected_direction": expect}
+
+
+# ----------------------------------------------------------------------------- break cascades
+R_LINK = B.SEED004["d_mean"]     # m: spatial link of two breaks = one mean aggregate diameter (9.18 mm)
+DT_LINK = 0.0                    # s: temporal link = the same 100 s ageing increment (same creep time)
+SIZE_BINS = ((1, 1), (2, 2), (3, 5), (6, 10), (11, 10 ** 9))
+
+
+def _links(t, xz, r_link, dt_link):
+    """Pairs (i < j) of events within dt_link in time and r_link in space."""
+    t = np.asarray(t, float)
+    xz = np.asarray(xz, float).reshape(-1, 2)
+    n = len(t)
+    if n < 2:
+        return np.zeros((0, 2), int)
+    i, j = np.triu_indices(n, 1)
+    close = (np.abs(t[i] - t[j]) <= dt_link + 1e-9) & (np.hypot(*(xz[i] - xz[j]).T) <= r_link)
+    return np.c_[i[close], j[close]]
+
+
+def creep_breaks(cr):
+    """Creep-stage rows (creep_time > 0) of a crack log, sorted by creep time, then step: the
+    row order of cascades(), classify_breaks() and _labels()."""
+    cr = np.asarray(cr, float).reshape(-1, 12)
+    cr = cr[cr[:, 1] > 0]
+    return cr[np.lexsort((cr[:, 0], cr[:, 1]))]
+
+
+def _labels(cr, r_link, dt_link):
+    """Cascade label of every row of creep_breaks(cr) (single linkage by union-find; label =
+    smallest row index of the cascade)."""
+    n = len(cr)
+    parent = list(range(n))
+
+    def find(k):
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+    for i, j in (_links(cr[:, 1], cr[:, [2, 4]], r_link, dt_link) if n else []):
+        ri, rj = find(i), find(j)
+        if ri != rj:
+            parent[max(ri, rj)] = min(ri, rj)
+    return np.array([find(k) for k in range(n)], int)
+
+
+def cascades(cr, r_link=R_LINK, dt_link=DT_LINK, cluster=None, primary=None):
+    """Break cascades of a crack log (rows of tools.bonded.read_cracks: step creep_time x y z mode
+    id1 id2 ...; only breaks of the creep stage, creep_time > 0): single-linkage clusters of
+    breaks that are within dt_link in creep time and within r_link of each other in the x-z
+    plane (a chain: each break near at least one other of the same cascade). Per cascade:
+    size, creep time, first step and step span, the first break (the trigger, by step) and the
+    largest distance from it, the aggregates it touches (cluster: aggregate id per atom,
+    0-based, as tools.clusters.Assembly.cluster) and, with primary (bool per row of
+    creep_breaks(cr), classify_breaks), its primary and secondary breaks. Sorted by the first row."""
+    cr = creep_breaks(cr)
+    lab = _labels(cr, r_link, dt_link)
+    out = []
+    for g in sorted(set(lab.tolist())):
+        idx = np.flatnonzero(lab == g)
+        rows = cr[idx]
+        c = {"size": int(len(idx)), "creep_time_s": float(rows[0, 1]), "step_first": int(rows[:, 0].min()),
+             "step_span": int(rows[:, 0].max() - rows[:, 0].min()),
+             "trigger_xz_m": [float(rows[0, 2]), float(rows[0, 4])],
+             "extent_m": float(np.hypot(*(rows[:, [2, 4]] - rows[0, [2, 4]]).T).max())}
+        if cluster is not None:
+            ids = rows[:, 6:8].astype(int).ravel() - 1
+            c["aggregates"] = len({int(cluster[k]) for k in ids})
+        if primary is not None:
+            c["primary"] = int(np.asarray(primary)[idx].sum())
+            c["secondary"] = int(len(idx) - c["primary"])
+        out.append(c)
+    return out
+
+
+def knox(events, r_link=R_LINK, dt_link=DT_LINK, n_perm=2000, seed=0):
+    """Knox space-time interaction test over one or more runs. events: list of (t, xz) per run.
+    Statistic X = number of pairs of breaks of one run close in both time (<= dt_link) and space
+    (<= r_link), summed over the runs; null: the break times are permuted among the breaks of
+    each run (positions kept), which destroys any space-time coupling but keeps where and when
+    breaks happen. Returns (X_obs, mean of X under the null, p = (1 + #{X_null >= X_obs}) /
+    (1 + n_perm))."""
+    rng = np.random.default_rng(seed)
+    ev = [(np.asarray(t, float), np.asarray(xz, float).reshape(-1, 2)) for t, xz in events if len(t) > 1]
+    if not ev:
+        return 0, 0.0, 1.0
+    # spatial closeness does not change under the permutation: precompute it
+    pre = []
+    for t, xz in ev:
+        i, j = np.triu_indices(len(t), 1)
+        near = np.hypot(*(xz[i] - xz[j]).T) <= r_link
+        pre.append((t, i[near], j[near]))
+
+    def stat(perm):
+        s = 0
+        for t, i, j in pre:
+            tt = rng.permutation(t) if perm else t
+            s += int(np.count_nonzero(np.abs(tt[i] - tt[j]) <= dt_link + 1e-9))
+        return s
+    x0 = stat(False)
+    null = np.array([stat(True) for _ in range(n_perm)])
+    return int(x0), float(null.mean()), float((1 + np.count_nonzero(null >= x0)) / (1 + n_perm))
+
+
+def size_histogram(sizes):
+    return {f"{lo}" if lo == hi else (f"{lo}-{hi}" if hi < 10 ** 8 else f">={lo}"):
+            int(sum(lo <= s <= hi for s in sizes)) for lo, hi in SIZE_BINS}
+
+
+def cascade_displacement_share(run, casc, min_size=3, key="creep_disp_m"):
+    """(displacement accrued in the ageing increments that hold a cascade of >= min_size breaks,
+    total creep displacement at the end) of one run; the increment of creep time t is
+    d(t) - d(t - 100 s) (the mechanical cycling after that ageing step)."""
+    t = np.asarray(run["creep_time_s"])
+    d = np.asarray(run[key])
+    times = {c["creep_time_s"] for c in casc if c["size"] >= min_size}
+    inc = np.diff(d, prepend=d[0])
+    sel = np.isin(t, list(times))
+    return float(inc[sel].sum()), float(d[-1] - d[0])
+
+
+AGEING_LAG = 10      # steps: a break within this many steps of an ageing increment (the clock acts
+                     # every 10 steps) is "primary" (its bond failed by the strength loss of that
+                     # step); later breaks of the same increment are "secondary" (load redistribution)
+
+
+def increment_steps(creep_print):
+    """Step at which each creep time was first reached: {creep_time: step} from creep.print rows
+    (step, creep_time, ...), printed every 10 steps."""
+    a = np.asarray(creep_print, float)
+    out = {}
+    for s, t in a[:, :2]:
+        if t > 0 and t not in out:
+            out[float(t)] = int(s)
+    return out
+
+
+def classify_breaks(cr, inc_steps, lag=AGEING_LAG):
+    """Per row of creep_breaks(cr): True = primary (step - step of its ageing increment <= lag),
+    False = secondary (inc_steps: increment_steps of the run)."""
+    return np.array([r[0] - inc_steps.get(float(r[1]), -10 ** 9) <= lag for r in creep_breaks(cr)], bool)
+
+
+def run_cascades(run, r_link=R_LINK, dt_link=DT_LINK):
+    """Cascades of one matrix run (its folder's cracks.txt and creep.print) with the primary /
+    secondary split; returns (cascades, creep_breaks rows, primary mask)."""
+    wd = Path(run["dir"])
+    cr = creep_breaks(B.read_cracks(wd))
+    prim = classify_breaks(cr, increment_steps(B.read_print(wd / "creep.print")))
+    asm = B.aggregate_of(run["shape"], run["seed"])
+    return cascades(cr, r_link, dt_link, asm.cluster, prim), cr, prim
+
+
+# ----------------------------------------------------------------------------- matrix results
+NOISE_M = 5e-6       # m: |creep displacement| below this is servo noise (seed004.md: the servo holds
+                     # sigma within 2 %, which moves the platen by a few um either way)
+
+
+def level_table(runs, key, ykey):
+    """Per (level, shape): n, mean, SD, standard error, median and the single values of ykey at
+    the end of creep, and the mean creep breaks."""
+    rows = []
+    for lv in sorted({r[key] for r in runs}):
+        for shape in ("angular", "rounded"):
+            g = [r for r in runs if r[key] == lv and r["shape"] == shape]
+            if not g:
+                continue
+            v = np.array([r[ykey] for r in g])
+            rows.append({key: lv, "shape": shape, "n": len(g), "mean": float(v.mean()),
+                         "sd": float(v.std(ddof=1)) if len(v) > 1 else 0.0,
+                         "se": float(v.std(ddof=1) / math.sqrt(len(v))) if len(v) > 1 else 0.0,
+                         "median": float(np.median(v)), "values": {str(r["seed"]): float(r[ykey]) for r in g},
+                         "breaks_creep_mean": float(np.mean([r["breaks_creep"] for r in g])),
+                         "breaks_loading_mean": float(np.mean([r["breaks_before_creep"] for r in g]))})
+    return rows
+
+
+def specimen_scores(runs, key, ykey, levels):
+    """Per specimen (shape, seed) the mean of ykey over the levels (only specimens with every
+    level present): the sampling unit of the pooled shape test."""
+    out = {"angular": [], "rounded": []}
+    by = {}
+    for r in runs:
+        by.setdefault((r["shape"], r["seed"]), {})[r[key]] = r[ykey]
+    for (shape, sd), d in sorted(by.items()):
+        if all(lv in d for lv in levels):
+            out[shape].append(float(np.mean([d[lv] for lv in levels])))
+    return out
+
+
+def shape_tests(runs, key, ykey, expect_larger):
+    """compare() per level and pooled over the levels (specimen scores) for the shape expected
+    to creep more (seed 004: angular in 1D, rounded in shear)."""
+    other = "rounded" if expect_larger == "angular" else "angular"
+    levels = sorted({r[key] for r in runs})
+    res = {"expected_larger": expect_larger, "quantity": ykey, "per_level": [], "pooled": None}
+    for lv in levels:
+        a = [r[ykey] for r in runs if r[key] == lv and r["shape"] == expect_larger]
+        b = [r[ykey] for r in runs if r[key] == lv and r["shape"] == other]
+        if len(a) > 1 and len(b) > 1:
+            res["per_level"].append({key: lv, **compare(a, b, "greater")})
+    sc = specimen_scores(runs, key, ykey, levels)
+    if len(sc[expect_larger]) > 1 and len(sc[other]) > 1:
+        res["pooled"] = {"levels": levels, **compare(sc[expect_larger], sc[other], "greater")}
+    return res
+
+
+def level_trend(runs, key, ykey):
+    """Growth with the load level per shape: Spearman rho of ykey vs level for every specimen,
+    and the exact sign-flip permutation p (one-sided, rho > 0) of the mean rho over specimens."""
+    from scipy.stats import spearmanr
+    out = {}
+    for shape in ("angular", "rounded"):
+        rhos = []
+        for sd in sorted({r["seed"] for r in runs if r["shape"] == shape}):
+            g = sorted((r[key], r[ykey]) for r in runs if r["shape"] == shape and r["seed"] == sd)
+            if len(g) >= 3:
+                rho = spearmanr([x for x, _ in g], [y for _, y in g]).statistic
+                if np.isfinite(rho):
+                    rhos.append(float(rho))
+        rh = np.array(rhos)
+        if len(rh):
+            signs = np.array(list(itertools.product((-1, 1), repeat=len(rh))))
+            p = float(((signs * rh).mean(1) >= rh.mean() - 1e-12).mean())
+        else:
+            p = float("nan")
+        out[shape] = {"rho_per_specimen": rhos, "rho_mean": float(rh.mean()) if len(rh) else float("nan"),
+                      "n_positive": int((rh > 0).sum()), "signflip_p_one_sided": p}
+    return out
+
+
+def cascade_summary(runs, key, disp_key="creep_disp_m", r_link=R_LINK, dt_link=DT_LINK, n_perm=2000):
+    """Break cascades over a set of runs, per shape and all together: creep breaks, primary and
+    secondary breaks (amplification = breaks per primary break), the cascade-size histogram,
+    the largest cascades, Knox's test, and the share of the creep displacement accrued in
+    increments with a cascade of >= 3 breaks (runs whose creep exceeds NOISE_M)."""
+    per_shape = {}
+    for shape in ("angular", "rounded", "all"):
+        g = [r for r in runs if shape == "all" or r["shape"] == shape]
+        allc, events, big = [], [], []
+        nb = npri = 0
+        share_num = share_den = 0.0
+        for r in g:
+            casc, cr, prim = run_cascades(r, r_link, dt_link)
+            nb += len(cr)
+            npri += int(prim.sum())
+            events.append((cr[:, 1], cr[:, [2, 4]]))
+            for c in casc:
+                allc.append(c["size"])
+                big.append((c["size"], f"{r['shape']}_seed{r['seed']}_{r[key] / 1e3:g}kPa", c))
+            num, den = cascade_displacement_share(r, casc, key=disp_key)
+            if den > NOISE_M:
+                share_num += num
+                share_den += den
+        x0, xnull, p = knox(events, r_link, dt_link, n_perm=n_perm)
+        big.sort(key=lambda z: -z[0])
+        per_shape[shape] = {
+            "runs": len(g), "creep_breaks": nb, "primary": npri, "secondary": nb - npri,
+            "amplification": nb / npri if npri else float("nan"),
+            "cascades_total": len(allc), "cascades_ge2": int(sum(s >= 2 for s in allc)),
+            "cascades_ge3": int(sum(s >= 3 for s in allc)),
+            "breaks_in_cascades_ge2": int(sum(s for s in allc if s >= 2)),
+            "size_histogram": size_histogram(allc), "max_size": max(allc) if allc else 0,
+            "largest": [{"run": n, **c} for _, n, c in big[:5]],
+            "knox_pairs": x0, "knox_pairs_null_mean": xnull, "knox_p": p,
+            "disp_share_in_cascades_ge3": share_num / share_den if share_den else float("nan"),
+            "disp_sum_runs_above_noise_m": share_den}
+    return {"r_link_m": r_link, "dt_link_s": dt_link, "ageing_lag_steps": AGEING_LAG, **per_shape}
+
+
+def plot_mean_bands(runs, key, ykey, path, ylabel, unit_scale=1e3):
+    """One panel per load level: per shape the mean creep curve with a +-1 standard-error band
+    (tools.bonded.mean_curve on the 100 s grid) and the single specimens as thin lines."""
+    plt = B._plt()
+    levels = sorted({r[key] for r in runs})
+    fig, axs = plt.subplots(1, len(levels), figsize=(3.3 * len(levels), 3.4), sharey=True)
+    axs = np.atleast_1d(axs)
+    for ax, lv in zip(axs, levels):
+        for shape, col in (("angular", "tab:red"), ("rounded", "tab:blue")):
+            g = [r for r in runs if r[key] == lv and r["shape"] == shape]
+            if not g:
+                continue
+            for r in g:
+                ax.plot(r["creep_time_s"], np.asarray(r[ykey]) * unit_scale, color=col, lw=0.4, alpha=0.35)
+            t, m, sd = B.mean_curve(g, key_d=ykey)
+            se = sd / math.sqrt(len(g))
+            ax.fill_between(t, (m - se) * unit_scale, (m + se) * unit_scale, color=col, alpha=0.2)
+            ax.plot(t, m * unit_scale, color=col, lw=2, label=f"{shape} mean (n={len(g)})")
+        ax.set_title(f"{'sigma_v' if key == 'sigma_v' else 'tau'} = {lv / 1e3:g} kPa", fontsize=9)
+        ax.set_xlabel("creep time (s)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axs[0].set_ylabel(ylabel)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
+
+
+def plot_cascades(summ, runs_by_kind, path, r_link=R_LINK, dt_link=DT_LINK):
+    """Cascade-size distributions (complementary cumulative, per shape and test) and cascade size
+    against creep time."""
+    plt = B._plt()
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4))
+    for kind, runs in runs_by_kind.items():
+        for shape, col in (("angular", "tab:red"), ("rounded", "tab:blue")):
+            sizes, times = [], []
+            for r in runs:
+                if r["shape"] != shape:
+                    continue
+                casc, _, _ = run_cascades(r, r_link, dt_link)
+                sizes += [c["size"] for c in casc]
+                times += [c["creep_time_s"] for c in casc]
+            if not sizes:
+                continue
+            s = np.sort(sizes)
+            ccdf = 1.0 - np.arange(len(s)) / len(s)
+            ls = "-" if kind == "1d" else "--"
+            axs[0].step(s, ccdf, where="post", color=col, ls=ls, label=f"{kind} {shape} ({len(s)} cascades)")
+            axs[1].plot(times, sizes, "o" if kind == "1d" else "^", color=col, alpha=0.5, ms=4,
+                        label=f"{kind} {shape}")
+    axs[0].set_xscale("log")
+    axs[0].set_yscale("log")
+    axs[0].set_xlabel("cascade size (bond breaks)")
+    axs[0].set_ylabel("fraction of cascades with size >= s")
+    axs[1].set_xscale("log")
+    axs[1].set_xlabel("creep time of the cascade (s)")
+    axs[1].set_ylabel("cascade size")
+    for ax in axs:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(f"break cascades: links within {r_link * 1e3:.2f} mm in the same 100 s ageing increment", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
+
+
+def matrix_results(out="validation/results", tag="seed004_matrix", n_perm=2000):
+    """Numbers (JSON) and figures of the 8 + 6 specimen matrix: level tables, shape tests per
+    level and pooled, growth with the load, break cascades. Runs not in equilibrium at the
+    creep start are excluded (listed)."""
+    out = Path(out)
+    res = {"provenance": "measured here, tools.seed004.run_matrix (CI scale, 60 mm monolayer specimens, "
+                         "1 MPI rank, Table I as implemented), LIGGGHTS 3.8.0 + src_ext",
+           "units": {"disp": "m", "stress": "Pa", "time": "s", "r_link": "m"},
+           "seeds": {"angular": list(ANGULAR_SEEDS), "rounded": list(ROUNDED_SEEDS)}, "figures": []}
+    kept = {}
+    for kind, key, ykeys, expect in (("1d", "sigma_v", ("creep_disp_end_m",), "angular"),
+                                     ("shear", "tau", ("creep_shear_disp_end_m", "creep_disp_end_m"), "rounded")):
+        allr = collect(kind)
+        runs = [r for r in allr if r["equilibrium_ok"]]
+        kept[kind] = runs
+        d = {"runs_total": len(allr), "runs_used": len(runs),
+             "excluded_not_in_equilibrium": [f"{r['shape']}_seed{r['seed']}_{r[key] / 1e3:g}kPa" for r in allr
+                                             if not r["equilibrium_ok"]],
+             "failed_creep_rupture": [f"{r['shape']}_seed{r['seed']}_{r[key] / 1e3:g}kPa" for r in runs
+                                      if r.get("failed")]}
+        for yk in ykeys:
+            d[yk] = {"table": level_table(runs, key, yk), "shape_tests": shape_tests(runs, key, yk, expect),
+                     "trend_with_level": level_trend(runs, key, yk)}
+        d["breaks_creep"] = {"shape_tests": shape_tests(runs, key, "breaks_creep", expect)}
+        d["cascades"] = cascade_summary(runs, key, n_perm=n_perm)
+        res[kind] = d
+        if kind == "1d":
+            res["figures"].append(plot_mean_bands(runs, key, "creep_disp_m", out / f"{tag}_1d_curves.png",
+                                                  "creep displacement (mm)"))
+        else:
+            res["figures"].append(plot_mean_bands(runs, key, "creep_shear_disp_m", out / f"{tag}_shear_curves.png",
+                                                  "shear creep displacement (mm)"))
+            res["figures"].append(plot_mean_bands(runs, key, "creep_disp_m", out / f"{tag}_shear_normal_curves.png",
+                                                  "normal creep displacement (mm, + = compression)"))
+    res["figures"].append(plot_cascades(res, kept, out / f"{tag}_cascades.png"))
+    (out / f"{tag}.json").write_text(json.dumps(res, indent=1))
+    return res
