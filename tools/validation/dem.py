@@ -24,6 +24,11 @@ Replica seeds 1, 2, ... select the insertion/size seeds (primes) below.
 Runs are cached by deck hash under runs/<template>/<scale>-<hash>/ (tools.direct_shear.run_case).
 Scale and MPI ranks: environment ``GEOMECH_DEM_SCALE`` (ci | paper, default ci) and
 ``GEOMECH_DEM_NP`` (default 1) -- the loop's simulate() signature carries neither.
+Cache root: ``GEOMECH_DEM_RUNS`` (environment) overrides the case's ``[dem].runs`` (a private,
+e.g. cold, cache for a timing run), else ``[dem].runs``, else runs/.
+Concurrent runs: ``GEOMECH_DEM_JOBS`` (environment) or ``[dem].jobs`` (default 1) LIGGGHTS runs
+at once -- the rows of a dataset (sigma_n, sigma3 or q values) and the nodes of a response-surface
+cell are independent runs; a semaphore caps the number running at once over all of them.
 
 At interpreter exit, if a validation report of the case ``mudstone_shear_creep`` was written
 (``validation/report/results.json`` or the ``--out`` folder), the creep predictions of the
@@ -37,6 +42,7 @@ import json
 import math
 import os
 import sys
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -72,11 +78,44 @@ def _cfg(case) -> dict:
 
 
 def _run_root(case):
-    r = _cfg(case).get("runs") or os.environ.get("GEOMECH_DEM_RUNS")
+    r = os.environ.get("GEOMECH_DEM_RUNS") or _cfg(case).get("runs")
     if not r:
         return None                       # tools.direct_shear default: runs/
     p = Path(r)
     return p if p.is_absolute() else ROOT / p
+
+
+def _jobs(case=None) -> int:
+    """LIGGGHTS runs at once (environment GEOMECH_DEM_JOBS, else [dem].jobs, else 1)."""
+    j = os.environ.get("GEOMECH_DEM_JOBS") or (_cfg(case).get("jobs") if case is not None else None)
+    return max(int(j or 1), 1)
+
+
+_SLOTS: dict = {}                          # jobs -> semaphore capping concurrent LIGGGHTS runs
+_SLOTS_LOCK = threading.Lock()
+_RUN_LOCKS: dict = {}                      # run folder -> lock (one thread runs a given deck)
+
+
+def _slot(case):
+    j = _jobs(case)
+    with _SLOTS_LOCK:
+        return _SLOTS.setdefault(j, threading.BoundedSemaphore(j))
+
+
+def _run_lock(key):
+    with _SLOTS_LOCK:
+        return _RUN_LOCKS.setdefault(str(key), threading.Lock())
+
+
+def _pmap(case, fn, items):
+    """[fn(x) for x in items], on up to jobs threads (each thread waits for a run slot)."""
+    items = list(items)
+    j = _jobs(case)
+    if j <= 1 or len(items) <= 1:
+        return [fn(x) for x in items]
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(max_workers=min(j, len(items))) as ex:
+        return list(ex.map(fn, items))
 
 
 def _declared(template):
@@ -102,15 +141,16 @@ def _overrides(template, switches, params, seed, mechanical_only=False, deck=Non
 
 
 def _quick(case, ds, switches, params, seed):
-    recs = []
     deck = dict(_cfg(case).get("overrides", {}))
-    for s in np.asarray(ds.conditions["sigma_n"], float):
+
+    def one(s):
         ov = _overrides(QUICK, switches, params, seed, mechanical_only=True, deck=deck)
         ov["sigma_n"] = float(s)
-        rd = DS.run_case(QUICK, _scale(case), ov, _np(), run_root=_run_root(case), quiet=True)
+        with _slot(case):            # run_case renders privately (thread-safe)
+            rd = DS.run_case(QUICK, _scale(case), ov, _np(), run_root=_run_root(case), quiet=True)
         r = DS.quick_record(rd)
-        recs.append({"strain": r["strain"], "stress": r["stress"]})
-    return recs
+        return {"strain": r["strain"], "stress": r["stress"]}
+    return _pmap(case, one, np.asarray(ds.conditions["sigma_n"], float))
 
 
 def _loaded_strains(rd):
@@ -137,7 +177,8 @@ def _creep(case, ds, switches, params, seed):
     ov = _overrides(CREEP, switches, params, seed, deck=_cfg(case).get("overrides", {}))
     ov.update(sigma_n=float(sig[0]), tau_step=float(tau[order][0]), n_stages=len(tau),
               stage_duration=float(dur[0]))
-    rd = DS.run_case(CREEP, _scale(case), ov, _np(), run_root=_run_root(case), quiet=True)
+    with _slot(case):
+        rd = DS.run_case(CREEP, _scale(case), ov, _np(), run_root=_run_root(case), quiet=True)
     summ = DS.read_summary(rd)
     failed = bool(summ.get("failed", 0))
     recs = [None] * len(tau)
@@ -199,24 +240,29 @@ def aliased(template, switches, params):
 def _cached_run(case, name, ov, run_fn, tag=""):
     """Render ``name`` with ``ov`` and run it with run_fn(deck, run_dir) unless a finished run of
     the same deck text (and ``tag``: the specimen folder a restart comes from) exists; returns
-    the run folder."""
+    the run folder. Thread-safe: a private render folder per call, one thread per run folder,
+    at most ``jobs`` runs at once."""
+    import shutil
+    import tempfile
     from ..deck import render
     root = (_run_root(case) or ROOT / "runs") / name
-    tmp = root / "_render"
-    if tmp.exists():
-        import shutil
-        shutil.rmtree(tmp)
-    deck = render(name, _scale(case), ov, outdir=tmp)
-    run_dir = root / f"{_scale(case)}-{DS._body_hash(deck, _np())}{tag}"
-    if (run_dir / "done").exists():
-        return run_dir
-    import shutil
-    if run_dir.exists():
-        shutil.rmtree(run_dir)
-    shutil.copytree(tmp, run_dir)
-    res = run_fn(run_dir / deck.name, run_dir)
-    (run_dir / "done").write_text(f"{getattr(res, 'wall_s', 0.0):.1f}\n")
-    return run_dir
+    root.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix="_render-", dir=root))
+    try:
+        deck = render(name, _scale(case), ov, outdir=tmp)
+        run_dir = root / f"{_scale(case)}-{DS._body_hash(deck, _np())}{tag}"
+        with _run_lock(run_dir):
+            if (run_dir / "done").exists():
+                return run_dir
+            if run_dir.exists():
+                shutil.rmtree(run_dir)
+            shutil.copytree(tmp, run_dir)
+            with _slot(case):
+                res = run_fn(run_dir / deck.name, run_dir)
+            (run_dir / "done").write_text(f"{getattr(res, 'wall_s', 0.0):.1f}\n")
+            return run_dir
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def _specimen(case, seed):
@@ -253,24 +299,27 @@ def _triax_overrides(case, template, switches, params, drop=()):
 
 def _triax_shear(case, ds, switches, params, seed):
     from .. import triaxial_run as TR
-    recs = []
-    for s3 in np.asarray(ds.conditions["sigma3"], float):
+    _specimen(case, seed)                # once, before the rows that restart from it
+
+    def one(s3):
         ov = _triax_overrides(case, TRIAX_SHEAR, switches, params, drop=CREEP_ONLY)
         ov.update(mode="shear", sigma3=float(s3))
         rd = _triax(case, TRIAX_SHEAR, ov, seed)
         tab = TR.read_record(rd)
         br = tab[(tab["creep"] == 0) & (tab["eps_a"] > 0)]
-        recs.append({"strain": br["eps_a"].to_numpy(float), "stress": br["q_Pa"].to_numpy(float),
-                     "sigma3": br["sig3_Pa"].to_numpy(float)})
-    return recs
+        return {"strain": br["eps_a"].to_numpy(float), "stress": br["q_Pa"].to_numpy(float),
+                "sigma3": br["sig3_Pa"].to_numpy(float)}
+    return _pmap(case, one, np.asarray(ds.conditions["sigma3"], float))
 
 
 def _triax_creep(case, ds, switches, params, seed):
     from .. import triaxial_run as TR
-    recs = []
     q = np.asarray(ds.conditions["q"], float)
     s3 = np.asarray(ds.conditions.get("sigma3", np.full(len(q), 4.0e5)), float)
-    for qi, si in zip(q, s3):
+    _specimen(case, seed)
+
+    def one(row):
+        qi, si = row
         ov = _triax_overrides(case, TRIAX_CREEP, switches, params)
         ov.update(mode="creep", q_creep=float(qi), sigma3=float(si))
         rd = _triax(case, TRIAX_CREEP, ov, seed)
@@ -282,8 +331,8 @@ def _triax_creep(case, ds, switches, params, seed):
         e = np.concatenate([[e0], e0 + c["strain"]])
         stop = float(ov.get("eps_creep_stop", _param_value(TRIAX_CREEP, "eps_creep_stop", case)))
         t_fail = float(t[-1]) if e[-1] > stop else math.inf
-        recs.append({"t": t, "strain": e, "duration": float(t[-1]), "t_failure": t_fail})
-    return recs
+        return {"t": t, "strain": e, "duration": float(t[-1]), "t_failure": t_fail}
+    return _pmap(case, one, list(zip(q, s3)))
 
 
 def _param_value(template, name, case):
@@ -382,8 +431,8 @@ def simulate(case, switches, params, seed):
     if len(nodes) == 1 and nodes[0][0] == 1.0:
         return _direct(case, switches, nodes[0][1], seed)
     acc = {}
-    for w, p in nodes:
-        r = _direct(case, switches, p, seed)
+    runs = _pmap(case, lambda wp: _direct(case, switches, wp[1], seed), nodes)
+    for (w, p), r in zip(nodes, runs):
         for o in case.observables:
             key = f"{o.dataset}.{o.name}"
             acc[key] = acc.get(key, 0.0) + w * OBS.transform(o.name, r[key])
