@@ -16,6 +16,15 @@
                   the dashpot term keeps the sampled loop stable, see servo_kernel.h)
      v_in       = clamp(G (sigma_target - sigma_meas), -vmax, vmax)   (Eq. 6, inward > 0)
      Nc = 0     -> v_in = +vmax (free approach, one warning per wall)
+   'feedforward contacts' (this fix's extension, off by default) adds the stiffness-weighted mean
+   inward velocity of the particles touching the wall,
+     v_ff       = sum_i k_i (v_i . n_w) / sum_i k_i           (contacts with overlap)
+     v_in       = clamp(v_ff + G (sigma_target - sigma_meas), -vmax, vmax)
+   The spring part of the wall force changes per step by sum_i k_i (v_in - v_i . n_w) dt, so with
+   v_ff the stress increment is again G (sigma_target - sigma_meas) kn_w Nc dt / A, the assumption
+   of Eq. 7-9, also while the specimen surface moves (dilation, bulging): the proportional law's
+   steady-state lag sigma_target - sigma_meas = u kn_w Nc dt / (alpha A) behind a surface that
+   recedes at speed u vanishes.
    The velocity computed at the end of step n moves the mesh in step n+1 (initial_integrate)
    and is written to the mesh per-node velocity property "v", which fix wall/gran uses as the
    wall velocity in the contact law.
@@ -76,6 +85,7 @@ FixServoWallStress::FixServoWallStress(LAMMPS *lmp, int narg, char **arg) :
   damping_style_(DAMP_HERTZ),
   damping_given_(false),
   cn_const_(0.0),
+  feedforward_(false),
   overlap_max_(NULL),
   nmax_(0),
   restarted_(false)
@@ -116,9 +126,15 @@ FixServoWallStress::FixServoWallStress(LAMMPS *lmp, int narg, char **arg) :
         cn_const_ = parse_positive("damping", arg[iarg + 1]);
       }
       iarg += 2;
+    } else if (strcmp(arg[iarg], "feedforward") == 0) {
+      if (iarg + 2 > narg) die("feedforward", "expecting 'off' or 'contacts' after 'feedforward'");
+      if (strcmp(arg[iarg + 1], "off") == 0) feedforward_ = false;
+      else if (strcmp(arg[iarg + 1], "contacts") == 0) feedforward_ = true;
+      else die("feedforward", std::string("expecting 'off' or 'contacts', got '") + arg[iarg + 1] + "'");
+      iarg += 2;
     } else {
       die(arg[iarg], std::string("unknown keyword '") + arg[iarg] +
-          "' (expecting wall, alpha, vmax, kn or damping)");
+          "' (expecting wall, alpha, vmax, kn, damping or feedforward)");
     }
   }
 
@@ -135,7 +151,7 @@ FixServoWallStress::FixServoWallStress(LAMMPS *lmp, int narg, char **arg) :
         die("wall", "mesh '" + walls_[i].mesh_id + "' is listed twice");
 
   vector_flag = 1;
-  size_vector = N_OUT_PER_WALL * static_cast<int>(walls_.size());
+  size_vector = (N_OUT_PER_WALL + (feedforward_ ? 1 : 0)) * static_cast<int>(walls_.size());
   global_freq = 1;
   extvector = 0;
   nevery = 1;
@@ -197,6 +213,7 @@ void FixServoWallStress::parse_wall(int &iarg, int narg, char **arg)
   w.kn_mean = 0.0;
   w.cn_mean = 0.0;
   w.n_contacts = 0.0;
+  w.v_ff = 0.0;
   w.warned_no_contact = 0;
   w.registered = false;
   iarg += 2;
@@ -453,12 +470,13 @@ double FixServoWallStress::centroid_along(Wall &w, const double *e)
 }
 
 /* ----------------------------------------------------------------------
-   local (this process's atoms) sums over the wall's contacts of the Hertz tangent stiffness
-   2 E* sqrt(R delta) and of the normal dashpot at the current overlap; a particle touching
-   several triangles of the mesh counts once, with its largest overlap
+   local (this process's atoms) sums over the wall's contacts of the contact stiffness k_i
+   (Hertz tangent stiffness 2 E* sqrt(R delta) at the current overlap, or the constant kn), of
+   the normal dashpot and of k_i (v_i . n) (feed-forward); a particle touching several triangles
+   of the mesh counts once, with its largest overlap
 ------------------------------------------------------------------------- */
 
-void FixServoWallStress::hertz_sums(Wall &w, long &n_overlap, double &k_sum, double &c_sum)
+void FixServoWallStress::contact_sums(Wall &w, long &n_overlap, double &k_sum, double &c_sum, double &kv_sum)
 {
   const int nlocal = atom->nlocal;
   if (atom->nmax > nmax_) {
@@ -485,20 +503,24 @@ void FixServoWallStress::hertz_sums(Wall &w, long &n_overlap, double &k_sum, dou
       if (dn < 0.0 && -dn > overlap_max_[ip]) overlap_max_[ip] = -dn;
     }
   }
-  double ks = 0.0, cs = 0.0;
+  double ks = 0.0, cs = 0.0, kvs = 0.0;
   long n = 0;
   int *type = atom->type;
   double *rmass = atom->rmass;
+  double **v = atom->v;
   const bool damp = damping_style_ == DAMP_HERTZ;
   for (int i = 0; i < nlocal; ++i) {
     if (overlap_max_[i] <= 0.0) continue;
-    const double k = servo_kernel::hertz_tangent_stiffness(w.E_star[type[i] - 1], radius[i], overlap_max_[i]);
+    const double k = kn_hertz_ ?
+        servo_kernel::hertz_tangent_stiffness(w.E_star[type[i] - 1], radius[i], overlap_max_[i]) : kn_const_;
     ks += k;
     if (damp) cs += servo_kernel::hertz_damping(w.beta[type[i] - 1], k, rmass[i]);
+    if (feedforward_) kvs += k * vectorDot3D(v[i], w.n);
     ++n;
   }
   k_sum = ks;
   c_sum = cs;
+  kv_sum = kvs;
   n_overlap = n;
 }
 
@@ -544,8 +566,9 @@ void FixServoWallStress::end_of_step()
 {
   const double dt = update->dt;
   const int nw = static_cast<int>(walls_.size());
-  // per wall: contacts with overlap (history), overlaps found, stiffness sum, dashpot sum
-  const int NRED = 4;
+  // per wall: contacts with overlap (history), overlaps found, stiffness sum, dashpot sum,
+  // stiffness-weighted inward particle velocity sum (feed-forward)
+  const int NRED = 5;
   std::vector<double> loc(NRED * nw, 0.0), all(NRED * nw, 0.0);
 
   for (int iw = 0; iw < nw; ++iw) {
@@ -569,13 +592,14 @@ void FixServoWallStress::end_of_step()
     int n_intersect = 0;
     w.fix_mesh->contactHistory()->n_contacts(groupbit, n_intersect);
     loc[NRED * iw] = n_intersect;
-    if (kn_hertz_) {
+    if (kn_hertz_ || feedforward_) {
       long n_ov = 0;
-      double ks = 0.0, cs = 0.0;
-      hertz_sums(w, n_ov, ks, cs);
+      double ks = 0.0, cs = 0.0, kvs = 0.0;
+      contact_sums(w, n_ov, ks, cs, kvs);
       loc[NRED * iw + 1] = static_cast<double>(n_ov);
       loc[NRED * iw + 2] = ks;
       loc[NRED * iw + 3] = cs;
+      loc[NRED * iw + 4] = kvs;
     }
   }
   MPI_Allreduce(&loc[0], &all[0], NRED * nw, MPI_DOUBLE, MPI_SUM, world);
@@ -604,8 +628,17 @@ void FixServoWallStress::end_of_step()
       csum = w.cn_mean * nc_all;
     }
 
+    w.v_ff = (feedforward_ && n_ov > 0.0 && all[NRED * iw + 2] > 0.0) ?
+        all[NRED * iw + 4] / all[NRED * iw + 2] : 0.0;
     w.v_in = servo_kernel::inward_velocity(alpha_, w.area, ksum, dt, w.sigma_meas,
                                            w.sigma_target, vmax_, nc_all, csum);
+    if (feedforward_ && nc_all > 0) {
+      const double g = servo_kernel::gain(alpha_, w.area, ksum, dt, csum);
+      if (g > 0.0) {
+        const double v = w.v_ff + g * (w.sigma_target - w.sigma_meas);
+        if (std::isfinite(v)) w.v_in = servo_kernel::clamp_abs(v, vmax_);
+      }
+    }
 
     if (nc_all == 0 && !w.warned_no_contact) {
       if (comm->me == 0) {
@@ -622,11 +655,17 @@ void FixServoWallStress::end_of_step()
 
 /* ----------------------------------------------------------------------
    per wall w (0-based), entries 8w+1 .. 8w+8 of f_ID[]:
-   sigma_measured, sigma_target, inward velocity, Nc, position, kn_w, area, cn_w
+   sigma_measured, sigma_target, inward velocity, Nc, position, kn_w, area, cn_w;
+   with 'feedforward contacts' entry 8 nwalls + w + 1 is v_ff of wall w
 ------------------------------------------------------------------------- */
 
 double FixServoWallStress::compute_vector(int n)
 {
+  const int nw = static_cast<int>(walls_.size());
+  if (n >= N_OUT_PER_WALL * nw) {
+    const int jw = n - N_OUT_PER_WALL * nw;
+    return (jw >= 0 && jw < nw) ? walls_[jw].v_ff : 0.0;
+  }
   const int iw = n / N_OUT_PER_WALL;
   if (iw < 0 || iw >= static_cast<int>(walls_.size())) return 0.0;
   const Wall &w = walls_[iw];

@@ -38,7 +38,8 @@ class FixServoWallStress : public Fix {
   void write_restart(FILE *);
   void restart(char *);
 
-  // number of global-vector entries per wall (see doc: sigma, target, v, Nc, pos, kn, area, cn)
+  // number of global-vector entries per wall (see doc: sigma, target, v, Nc, pos, kn, area, cn);
+  // with 'feedforward contacts' nwalls further entries follow (v_ff of each wall)
   static const int N_OUT_PER_WALL = 8;
 
  private:
@@ -67,6 +68,7 @@ class FixServoWallStress : public Fix {
     double pos;             // centroid position along e_pos
     double sigma_meas, sigma_target, area, kn_mean, cn_mean;
     double n_contacts;
+    double v_ff;            // feed-forward velocity (stiffness-weighted mean inward particle velocity)
     int warned_no_contact;  // warning about Nc = 0 already issued (restart)
     bool registered;        // this fix registered a translation on the mesh
   };
@@ -79,6 +81,7 @@ class FixServoWallStress : public Fix {
   int damping_style_;       // DAMP_HERTZ, DAMP_OFF or DAMP_CONSTANT
   bool damping_given_;
   double cn_const_;
+  bool feedforward_;        // 'feedforward contacts': v_in = v_ff + G (sigma_target - sigma_meas)
   double *overlap_max_;     // per-atom scratch: largest overlap with the current wall
   int nmax_;
   bool restarted_;
@@ -89,7 +92,7 @@ class FixServoWallStress : public Fix {
   double eval_value(int style, double cval, int ivar, const std::string &name, const char *kw);
   double mesh_area(Wall &w);
   double centroid_along(Wall &w, const double *e);
-  void hertz_sums(Wall &w, long &n_overlap, double &k_sum, double &c_sum);
+  void contact_sums(Wall &w, long &n_overlap, double &k_sum, double &c_sum, double &kv_sum);
   void set_mesh_velocity(Wall &w);
   void die(const char *kw, const std::string &msg);
 };

@@ -127,6 +127,7 @@ BAD = [
     ("wall top axis 0 0 -1 target v_nope area 1e-4", "keyword 'target'", "variable 'nope' does not exist"),
     ("vmax 0", "keyword 'vmax'", "must be > 0"),
     ("vmax 1000", "keyword 'vmax'", "below skin/2"),
+    ("feedforward yes", "keyword 'feedforward'", "expecting 'off' or 'contacts'"),
 ]
 
 
@@ -182,3 +183,74 @@ def test_bad_mesh_errors(run_deck, tmp_path, meshdef, mid, msg):
     err = "\n".join(res.errors)
     assert "servo/wall/stress (id sv)" in err and "keyword 'wall'" in err and mid in err, err
     assert msg in err, err
+
+
+# ---- feed-forward term (keyword 'feedforward contacts'), closed form on one receding sphere ----
+FF_KN = 1.0e5            # N/m, linear wall contact (model hooke/stiffness), no dashpot
+FF_DT = 1.0e-6           # s
+FF_U = 0.1               # m/s, the sphere recedes from the wall at constant speed (fix move)
+FF_AREA = 1.0e-6         # m^2, area the wall force is divided by
+FF_TARGET = 1.0e5        # Pa -> 0.1 N on the sphere, overlap 1 um
+FF_ALPHA = 0.5
+FF_R = 0.001             # m, sphere radius
+FF_GAP = 0.0002          # m, initial gap sphere top - wall
+FF_VMAX = 0.4            # m/s
+FF_STEPS = 6000
+FF_PLATE_HALF = 0.004    # plate half width; the sphere sits at (2, -2) mm, off the plate diagonal
+
+
+def _ff_deck(feedforward: str) -> str:
+    from tools.decklib import granular_preamble
+    return f"""{granular_preamble(hard_particles=False)}region dom block -0.005 0.005 -0.005 0.005 -0.01 0.005 units box
+create_box 1 dom
+neighbor 0.0005 bin
+neigh_modify delay 0
+fix m1 all property/global kn peratomtypepair 1 {FF_KN}
+fix m2 all property/global kt peratomtypepair 1 {FF_KN}
+fix m3 all property/global gamman peratomtypepair 1 0.0
+fix m4 all property/global gammat peratomtypepair 1 0.0
+fix m5 all property/global coefficientFriction peratomtypepair 1 0.0
+pair_style gran model hooke/stiffness tangential history
+pair_coeff * *
+timestep {FF_DT}
+create_atoms 1 single 0.002 -0.002 0.0 units box
+set atom 1 diameter {2 * FF_R} density 2500
+fix top all mesh/surface/stress file top.stl type 1 move 0. 0. {FF_R + FF_GAP}
+fix wtop all wall/gran model hooke/stiffness tangential history mesh n_meshes 1 meshes top
+fix mv all move linear 0.0 0.0 -{FF_U}
+fix sv all servo/wall/stress wall top axis 0 0 -1 target {FF_TARGET} area {FF_AREA} vmax {FF_VMAX} alpha {FF_ALPHA} kn {FF_KN} damping off feedforward {feedforward}
+variable tm equal time
+variable s equal f_sv[1]
+variable v equal f_sv[3]
+variable nc equal f_sv[4]
+variable vff equal {"f_sv[9]" if feedforward == "contacts" else "0"}
+fix out all print 50 "${{tm}} ${{s}} ${{v}} ${{nc}} ${{vff}}" file servo.txt screen no title none
+thermo 1000
+run {FF_STEPS}
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("feedforward", ["off", "contacts"])
+def test_feedforward_receding_sphere_closed_form(run_deck, tmp_path, feedforward):
+    """A sphere recedes from the servo wall at constant speed U (fix move, linear contact kn).
+
+    Steady state: the wall follows at v_in = U. Proportional law (Eq. 6, 9 with Nc = 1, no dashpot):
+    U = G (sigma_t - sigma) with G = alpha A / (kn dt), so sigma = sigma_t - U kn dt / (alpha A)
+    (20 % below the target here). With 'feedforward contacts' v_in = v_ff + G (sigma_t - sigma) and
+    v_ff = U (the sphere's inward velocity), so sigma = sigma_t."""
+    work = tmp_path / f"ff_{feedforward}"
+    work.mkdir(parents=True, exist_ok=True)
+    sd.write_plate(work / "top.stl", 2, 0.0, FF_PLATE_HALF)
+    run_deck(_ff_deck(feedforward), subdir=work.name)
+    rows = sd.read_series(work / "servo.txt")
+    tail = rows[int(0.7 * len(rows)):]
+    assert all(r[3] == 1 for r in tail), "the sphere must keep exactly one wall contact"
+    lag = FF_U * FF_KN * FF_DT / (FF_ALPHA * FF_AREA)
+    expected = FF_TARGET - (lag if feedforward == "off" else 0.0)
+    assert lag / FF_TARGET == pytest.approx(0.2)
+    for r in tail:
+        assert r[1] == pytest.approx(expected, rel=1e-6), r
+        assert r[2] == pytest.approx(FF_U, rel=1e-6)          # the wall follows the sphere
+        if feedforward == "contacts":
+            assert r[4] == pytest.approx(FF_U, rel=1e-12)     # v_ff = v . n of the one contact
