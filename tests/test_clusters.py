@@ -6,15 +6,22 @@
 * no intra-cluster bond breaks below its strength (crack log of loaded specimens);
 * the envelope slope (sigma1_peak vs sigma3) of a clustered CI specimen exceeds the unclustered one;
 * seed 004: the creep clock starts only after the equilibrium criterion of the aggregate templates
-  (stress error, unbalanced-force ratio, wall speed), and then, without ageing, nothing creeps.
+  (stress error, unbalanced-force ratio, wall speed), and then, without ageing, nothing creeps;
+* the seed 002 template (templates/clustered_biaxial): typed parameters at both scales, bad keys
+  and values refused naming the key and the template, the rendered bond matrices put the
+  intra-cluster strengths on the type diagonal only, and the deck itself stops on intra-cluster
+  strengths below the inter-cluster ones.
+Tests that run the binary are marked slow; the rest take milliseconds.
 """
+import re
+
 import numpy as np
 import pytest
 
 from tools import bonded as B
 from tools import clusters as C
-
-pytestmark = pytest.mark.slow
+from tools.deck import DeckError, ParamSet, params_file, render
+from tools.runner import LiggghtsError
 
 S3 = 5e6        # confining stress of the second envelope point [Pa] (first: unconfined)
 
@@ -108,6 +115,7 @@ def biaxial_runs(packing, tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_clusters_same_on_1_and_2_ranks(packing, tmp_path):
     gap = 1e-3 * 2 * float(packing.r.mean())
     c = C.cluster_packing(packing, 3, seed=11, gap=gap)
@@ -129,6 +137,7 @@ def _cracks(workdir):
             if ln.strip() and not ln.startswith("#")]
 
 
+@pytest.mark.slow
 def test_no_intra_cluster_break_below_strength(biaxial_runs):
     asm, runs, wd = biaxial_runs["clustered"]
     n_breaks = 0
@@ -149,6 +158,7 @@ def test_no_intra_cluster_break_below_strength(biaxial_runs):
     assert n_breaks > 50            # the specimens did fail
 
 
+@pytest.mark.slow
 def test_clustering_steepens_envelope(biaxial_runs):
     k = {}
     for name in ("clustered", "unclustered"):
@@ -171,6 +181,7 @@ def small_aggregates(tmp_path_factory, liggghts_bin):
     return asm, prep, wd
 
 
+@pytest.mark.slow
 def test_creep_starts_in_equilibrium(small_aggregates):
     """The creep clock starts only after the compaction and the 1D loading met the criterion
     (stress error, unbalanced-force ratio, wall speed); with ageing switched off (beta3 = 0) the
@@ -195,3 +206,101 @@ def test_creep_starts_in_equilibrium(small_aggregates):
     assert ok["creep_time_end_s"] == pytest.approx(1000.0)
     assert abs(ok["creep_disp_end_m"]) < 1e-3 * d           # no ageing: no creep once in equilibrium
     assert bad["creep_disp_end_m"] > 10 * max(abs(ok["creep_disp_end_m"]), 1e-4 * d)
+
+
+# ------------------------------------------------------------------ seed 002 template
+TEMPLATE = "clustered_biaxial"
+
+
+def _matrix(deck_text, name):
+    """Tokens of one peratomtypepair line of a rendered deck, as an n x n list."""
+    ln = next(ln for ln in deck_text.splitlines() if f" {name} " in ln and "peratomtypepair" in ln)
+    w = ln.split()
+    k = w.index("peratomtypepair")
+    n = int(w[k + 1])
+    vals = w[k + 2:k + 2 + n * n]
+    assert len(vals) == n * n
+    return [vals[a * n:(a + 1) * n] for a in range(n)]
+
+
+def test_template_renders_both_scales(tmp_path):
+    ps = ParamSet(params_file(TEMPLATE))
+    ci, paper = ps.resolve("ci"), ps.resolve("paper")
+    # paper scale: the seed's resolution, ~22 discs along the shortest side (seed 002 paragraph 7)
+    w_ci = (ci["xhi"] - ci["xlo"]) / ci["d_mean"]
+    w_pa = (paper["xhi"] - paper["xlo"]) / paper["d_mean"]
+    assert 20 <= w_pa <= 24 and w_pa > w_ci
+    for scale in ("ci", "paper"):
+        deck = render(TEMPLATE, scale, outdir=tmp_path / scale)
+        assert (tmp_path / scale / "unit_plate.stl").exists()
+        assert "{{" not in deck.read_text() and "{%" not in deck.read_text()
+
+
+def test_template_bad_input():
+    with pytest.raises(DeckError, match=r"template 'clustered_biaxial.in.j2': unknown key 'sigma_3'"):
+        render(TEMPLATE, "ci", {"sigma_3": 1e6})
+    with pytest.raises(DeckError, match=r"'sigma3' = -1.0 below its minimum"):
+        render(TEMPLATE, "ci", {"sigma3": -1.0})
+    with pytest.raises(DeckError, match=r"parameter 'ntypes_part' must be int"):
+        render(TEMPLATE, "ci", {"ntypes_part": 2.5})
+    with pytest.raises(DeckError, match=r"'stop_fraction' = 1.5 above its maximum"):
+        render(TEMPLATE, "ci", {"stop_fraction": 1.5})
+    # the Python path refuses weak clusters before rendering
+    a = C.rsa_discs(30, 1e-3, 1.66e-3, 0.01, 0.02, seed=3)
+    intra, inter = B.strengths(10e6, 8.0, intra=50e6)
+    with pytest.raises(C.ClusterError, match=r"strength_matrices: intra-cluster 'tau'"):
+        B.biaxial_overrides(a, B.Material(), 0.0, intra, inter, True, 1e-6)
+
+
+@pytest.mark.parametrize("ntypes", [1, 3, 5])
+def test_template_bond_matrices(tmp_path, ntypes):
+    """Intra-cluster strengths exactly on the particle-type diagonal (the colouring makes it
+    intra-cluster only), inter-cluster off it, the wall type unbondable and frictionless; no
+    intra-cluster values at all for an unclustered specimen; lateral walls only when confined."""
+    for clustered in (True, False):
+        for s3 in (0.0, 5e6):
+            ov = {"ntypes_part": ntypes, "clustered": clustered, "sigma3": s3}
+            text = render(TEMPLATE, "ci", ov, outdir=tmp_path / f"{clustered}_{s3:g}").read_text()
+            n = ntypes + 1
+            for name, intra, inter in (("pbTensileStrength", "${sigma_intra}", "${sigma_inter}"),
+                                       ("pbShearStrength", "${tau_intra}", "${tau_inter}"),
+                                       ("pbShearStrengthSD", "${tau_intra_sd}", "${tau_inter_sd}")):
+                m = _matrix(text, name)
+                assert len(m) == n
+                for a in range(n):
+                    for b in range(n):
+                        if a == n - 1 or b == n - 1:
+                            want = "0.0"
+                        elif a == b and clustered:
+                            want = intra
+                        else:
+                            want = inter
+                        assert m[a][b] == want, (name, a, b)
+            bond = _matrix(text, "pbBondable")
+            fric = _matrix(text, "coefficientFriction")
+            for a in range(n):
+                for b in range(n):
+                    wall = a == n - 1 or b == n - 1
+                    assert bond[a][b] == ("0" if wall else "1")
+                    assert fric[a][b] == ("0.0" if wall else "${friction}")
+            lateral = re.findall(r"^fix\s+x(lo|hi) all mesh/surface/stress", text, re.M)
+            assert len(lateral) == (2 if s3 > 0 else 0)
+            assert ("variable  weak" in text) == clustered
+
+
+@pytest.mark.slow
+def test_template_deck_refuses_weak_clusters(tmp_path, liggghts_bin):
+    """The rendered deck, run by hand with -var overrides, stops with an ERROR naming the keyword
+    when the intra-cluster strength is below the inter-cluster one (and runs with the override)."""
+    a = C.rsa_discs(30, 1e-3, 1.66e-3, 0.01, 0.02, seed=3)
+    asm = C.cluster_packing(a, 1, seed=1, gap=1e-6)
+    mat = B.Material()
+    intra, inter = B.strengths(10e6, 8.0)
+    ov = B.biaxial_overrides(asm, mat, 0.0, intra, inter, True, 1e-6, iso_steps=0, eps_max=1e-9, chunk=1)
+    deck = render(TEMPLATE, "ci", ov, outdir=tmp_path / "w")
+    B.write_biaxial_data(asm, mat, tmp_path / "w")
+    from tools.runner import run_liggghts
+    with pytest.raises(LiggghtsError, match=r"clustered_biaxial: keyword sigma_intra/tau_intra"):
+        run_liggghts(deck, tmp_path / "w", variables={"sigma_intra": 1e6})
+    res = run_liggghts(deck, tmp_path / "w", variables={"sigma_intra": 1e6, "allow_weak_intra": 1})
+    assert "biaxial: W1=" in res.stdout or "biaxial: W1=" in res.log.read_text()

@@ -224,89 +224,60 @@ def compact(asm, mat, sigma0, workdir, steps=8000, np_=1, **kw):
 
 
 # ----------------------------------------------------------------------------- biaxial test
+PLATE_SPAN = 1.6       # wall plate side / specimen size (lateral plates 1.6 H, platens 1.6 W)
+PLATE_YBOX = 0.55      # data-file y half-width / plate side: the square plates' triangles stay inside
+
+
+def biaxial_overrides(asm: C.Assembly, mat: Material, sigma3: float, intra: dict, inter: dict,
+                      clustered: bool, gap: float, strain_rate: float = 2.0, eps_max: float = 0.03,
+                      chunk: int = 2000, iso_steps: int = 4000, seed: int = 4711,
+                      dump_every: int | None = None, allow_weak_intra=False, vmax_servo=0.2,
+                      dt_frac=0.1) -> dict:
+    """Parameters of templates/clustered_biaxial for one tools.clusters specimen: geometry (wall
+    box, slab thickness, plate sizes), time step (time_step), bond strengths (intra/inter dicts
+    of strengths(); checked by strength_matrices: intra below inter is refused unless
+    allow_weak_intra) and the loading. Values in SI units."""
+    C.strength_matrices(asm.ntypes, intra, inter, allow_weak_intra, clustered)   # bad input -> ClusterError
+    xlo, xhi, zlo, zhi = asm.box
+    return {
+        "ntypes_part": int(asm.ntypes), "clustered": bool(clustered),
+        "allow_weak_intra": bool(allow_weak_intra), "sigma3": float(sigma3),
+        "xlo": float(xlo), "xhi": float(xhi), "zlo": float(zlo), "zhi": float(zhi),
+        "thickness": float(asm.thickness), "d_mean": 2.0 * float(asm.r.mean()),
+        "dt": time_step(asm, mat, mat.density, dt_frac), "gap": float(gap),
+        "skin": 0.4 * float(asm.r.min()),
+        "plate_lat": PLATE_SPAN * float(zhi - zlo), "plate_platen": PLATE_SPAN * float(xhi - xlo),
+        "contact_modulus": mat.young, "poisson": mat.poisson, "friction": mat.friction,
+        "restitution": mat.restitution, "pb_modulus": mat.pb_modulus, "pb_kratio": mat.pb_kratio,
+        "pb_lambda": mat.pb_lambda,
+        "sigma_intra": float(intra["sigma"]), "sigma_intra_sd": float(intra["sigma_sd"]),
+        "tau_intra": float(intra["tau"]), "tau_intra_sd": float(intra["tau_sd"]),
+        "sigma_inter": float(inter["sigma"]), "sigma_inter_sd": float(inter["sigma_sd"]),
+        "tau_inter": float(inter["tau"]), "tau_inter_sd": float(inter["tau_sd"]),
+        "seed_bonds": int(seed), "vmax_servo": float(vmax_servo), "iso_steps": int(iso_steps),
+        "strain_rate": float(strain_rate), "eps_max": float(eps_max), "chunk": int(chunk),
+        "print_every": max(int(chunk) // 10, 1), "dump_every": int(dump_every or chunk),
+    }
+
+
 def biaxial_deck(asm: C.Assembly, mat: Material, sigma3: float, intra: dict, inter: dict, clustered: bool,
                  gap: float, strain_rate: float, eps_max: float, chunk: int, iso_steps: int,
                  seed: int = 4711, dump_every: int | None = None, allow_weak_intra=False,
-                 vmax_servo=0.2, dt_frac=0.1) -> tuple[str, float]:
-    ntp = asm.ntypes
-    nt = ntp + 1
-    dt = time_step(asm, mat, mat.density, dt_frac)
-    t = asm.thickness
-    d_mean = 2 * float(asm.r.mean())
+                 vmax_servo=0.2, dt_frac=0.1, outdir=None, scale="ci") -> tuple[Path, float]:
+    """Render templates/clustered_biaxial (tools.deck.render) with biaxial_overrides into outdir
+    (with its unit_plate.stl); returns (deck path, time step)."""
+    from .deck import render
+    ov = biaxial_overrides(asm, mat, sigma3, intra, inter, clustered, gap, strain_rate, eps_max, chunk,
+                           iso_steps, seed, dump_every, allow_weak_intra, vmax_servo, dt_frac)
+    return render("clustered_biaxial", scale, ov, outdir=outdir), ov["dt"]
+
+
+def write_biaxial_data(asm: C.Assembly, mat: Material, workdir):
+    """specimen.data of templates/clustered_biaxial: particle types = cluster colours, + 1 wall
+    type; the y box holds the square wall plates (PLATE_YBOX x the largest plate side)."""
     xlo, xhi, zlo, zhi = asm.box
-    W0, H0 = xhi - xlo, zhi - zlo
-    walls = ["zlo", "zhi"] + (["xlo", "xhi"] if sigma3 > 0 else [])
-    head, pair = header(nt, mat, dt, 0.4 * asm.r.min(), bonded=True)
-    deck = head + bond_block(ntp, mat, d_mean, intra, inter, clustered, allow_weak_intra) + pair
-    deck += _wall_lines(walls, nt)
-    deck += f"fix pb all parallel/bond seed {seed} gap {gap:.10g} file cracks.txt\n"
-    v = strain_rate * H0        # total closing velocity of the two platens
-    n_chunks = int(math.ceil(eps_max / (strain_rate * dt * chunk)))
-    if sigma3 > 0:
-        deck += f"""variable sig3 equal {sigma3:.10g}
-variable Lzs equal f_sz[{N_OUT + 5}]-f_sz[5]
-variable Lxs equal f_sx[{N_OUT + 5}]-f_sx[5]
-variable Ax equal v_Lzs*{t:.10g}
-variable Az equal v_Lxs*{t:.10g}
-fix sx all servo/wall/stress wall xlo axis 1 0 0 target v_sig3 area v_Ax wall xhi axis -1 0 0 target v_sig3 area v_Ax vmax {vmax_servo:.10g}
-fix sz all servo/wall/stress wall zlo axis 0 0 1 target v_sig3 area v_Az wall zhi axis 0 0 -1 target v_sig3 area v_Az vmax {vmax_servo:.10g}
-thermo_style custom step ke f_sx[1] f_sz[1] f_pb[3] f_pb[6]
-thermo 2000
-run {iso_steps}
-variable W1 equal ${{Lxs}}
-variable H1 equal ${{Lzs}}
-variable zlo1 equal f_sz[5]
-variable zhi1 equal f_sz[{N_OUT + 5}]
-variable zlo0 equal ${{zlo1}}
-variable zhi0 equal ${{zhi1}}
-unfix sz
-variable Lx equal f_sx[{N_OUT + 5}]-f_sx[5]
-variable s3m equal 0.5*(f_sx[1]+f_sx[{N_OUT + 1}])
-"""
-    else:
-        deck += f"""variable W1 equal {W0:.10g}
-variable H1 equal {H0:.10g}
-variable zlo0 equal {zlo:.10g}
-variable zhi0 equal {zhi:.10g}
-variable Lx equal {W0:.10g}
-variable s3m equal 0.0
-thermo_style custom step ke f_pb[3] f_pb[6]
-thermo 2000
-run {iso_steps}
-"""
-    deck += f"""variable vz equal {0.5 * v:.10g}
-fix mvlo all move/mesh mesh zlo linear 0 0 ${{vz}}
-fix mvhi all move/mesh mesh zhi linear 0 0 -${{vz}}
-variable t0 equal time
-variable tl0 equal ${{t0}}
-variable dz equal {v:.10g}*(time-${{tl0}})
-variable epsa equal v_dz/${{H1}}
-variable Lzs equal ${{H1}}-v_dz
-variable epsl equal (v_Lx-${{W1}})/${{W1}}
-variable s1 equal 0.5*(-f_zlo[3]+f_zhi[3])/(v_Lx*{t:.10g})
-variable sd equal v_s1-v_s3m
-variable st equal step
-variable nbt equal f_pb[1]
-variable nbs equal f_pb[2]
-variable nbi equal f_pb[3]
-variable ymax equal bound(all,ymax)
-fix out all print {max(chunk // 10, 1)} "${{st}} ${{epsa}} ${{epsl}} ${{s1}} ${{s3m}} ${{nbt}} ${{nbs}} ${{nbi}} ${{ymax}}" file biax.print screen no title "# step eps_a eps_lat sigma1_Pa sigma3_Pa n_tensile n_shear n_intact ymax_m"
-dump d all custom {dump_every or chunk} dump.biax id type x z
-dump_modify d format "%d %d %.12g %.12g"
-thermo_style custom step ke v_epsa v_s1 v_s3m f_pb[1] f_pb[2] f_pb[3]
-variable pk equal 0.0
-variable c loop {n_chunks}
-label loading
-run {chunk}
-if "${{sd}} > ${{pk}}" then "variable pk equal ${{sd}}"
-variable thr equal 0.6*${{pk}}
-if "${{sd}} < ${{thr}}" then "jump SELF done"
-next c
-jump SELF loading
-label done
-print "biaxial: W1=${{W1}} H1=${{H1}} peak_dev=${{pk}}"
-"""
-    return deck, dt
+    yb = PLATE_YBOX * PLATE_SPAN * max(xhi - xlo, zhi - zlo)
+    return C.write_data(asm, Path(workdir) / "specimen.data", mat.density, ntypes=asm.ntypes + 1, ybox=yb)
 
 
 def _cluster_of(asm):
@@ -315,14 +286,15 @@ def _cluster_of(asm):
 
 def run_biaxial(asm, mat, sigma3, intra, inter, clustered, workdir, gap, strain_rate=2.0,
                 eps_max=0.03, chunk=2000, iso_steps=4000, np_=1, allow_weak_intra=False, seed=4711,
-                dt_frac=0.1):
+                dt_frac=0.1, dump_every=None):
+    """One biaxial test (templates/clustered_biaxial) in workdir; returns analyse_biaxial's
+    record (+ sigma3, dt, wall_s), also written to workdir/result.json."""
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
-    C.write_data(asm, workdir / "specimen.data", mat.density, ntypes=asm.ntypes + 1)
-    write_walls(workdir, asm.box, 2.0 * asm.r.max())
+    write_biaxial_data(asm, mat, workdir)
     deck, dt = biaxial_deck(asm, mat, sigma3, intra, inter, clustered, gap, strain_rate, eps_max,
                             chunk, iso_steps, seed=seed, allow_weak_intra=allow_weak_intra,
-                            dt_frac=dt_frac)
+                            dt_frac=dt_frac, dump_every=dump_every, outdir=workdir)
     res = run_liggghts(deck, workdir, np=np_)
     out = analyse_biaxial(workdir, asm)
     out.update(sigma3=sigma3, dt=dt, wall_s=res.wall_s, clustered=clustered, np=np_)
@@ -465,9 +437,11 @@ INTRA_STRENGTH = 650e6          # seed 002 paragraph 8
 SHEAR_NORMAL_RATIO = 8.0        # seed 002 paragraph 8 (inter-cluster bonds)
 
 
-def rock_specimen(workdir, n=760, seed=1, sigma0=1e6, steps=60000, mat=None):
-    """Compacted monolayer packing for seed 002 (2.54 x 5.08 cm, d 1-1.66 mm, truncated normal
-    sizes mean 1.33 mm, SD 0.165 mm); cached in workdir/packed.json."""
+def rock_specimen(workdir, n=760, seed=1, sigma0=1e6, steps=60000, mat=None, rsa_aspect=2.0):
+    """Compacted monolayer packing for seed 002 (d 1-1.66 mm, truncated normal sizes mean
+    1.33 mm, SD 0.165 mm; RSA box of aspect rsa_aspect, 2.54 cm wide before the fill scaling);
+    cached in workdir/packed.json. The x walls jam earlier than the z walls, so rsa_aspect 2
+    ends at aspect ~2.5 (760 discs: 2.25 x 5.65 cm); PAPER_SPECIMEN uses a lower rsa_aspect."""
     workdir = Path(workdir)
     cache = workdir / "packed.json"
     if cache.exists():
@@ -475,7 +449,7 @@ def rock_specimen(workdir, n=760, seed=1, sigma0=1e6, steps=60000, mat=None):
         return C.Assembly(np.array(d["x"]), np.array(d["z"]), np.array(d["r"]), np.arange(len(d["r"])),
                           np.ones(len(d["r"]), dtype=int), tuple(d["box"]), meta=d["meta"])
     mat = mat or Material()
-    a = C.rsa_discs(n, 1e-3, 1.66e-3, 0.0254, 0.0508, seed=seed)
+    a = C.rsa_discs(n, 1e-3, 1.66e-3, 0.0254, 0.0254 * rsa_aspect, seed=seed)
     p = compact(a, mat, sigma0, workdir, steps=steps)
     cache.write_text(json.dumps({"x": p.x.tolist(), "z": p.z.tolist(), "r": p.r.tolist(),
                                  "box": list(p.box), "meta": p.meta}))
@@ -593,6 +567,81 @@ def seed002_ratio_sweep(out_root="runs/seed002_ratio", ratios=(1.0, 2.0, 4.0, 8.
             out_root.mkdir(parents=True, exist_ok=True)
             (out_root / "summary.json").write_text(json.dumps(summary, indent=1))
     return summary
+
+
+PAPER_SPECIMEN = {   # seed 002 paragraph 7: ~1000 particles of 1-1.66 mm, ~22 along the shortest side
+    "n": 1000, "rsa_aspect": 1.7, "seeds": (1, 2, 3)}
+# 1000 discs of 1-1.66 mm (mean 1.33) cannot fill 2.54 x 5.08 cm: dense, they cover ~1.7e-3 m^2
+# (2.85 x 5.88 cm here, 21.5 discs across). Count, sizes and particles across the width follow the
+# paper; the box is 12-16 % larger. rsa_aspect 1.7 (measured): the compacted aspect is 2.05-2.06.
+
+
+def paper_packing(seed, root="runs/seed002_paper"):
+    """Paper-resolution packing of seed 002 (PAPER_SPECIMEN), cached in root/packing_s<seed>."""
+    return rock_specimen(Path(root) / f"packing_s{seed}", n=PAPER_SPECIMEN["n"], seed=seed,
+                         rsa_aspect=PAPER_SPECIMEN["rsa_aspect"])
+
+
+def seed002_localisation_sweep(out_root="runs/seed002_paper", ratios=(1.0, 2.0, 4.0, 8.0),
+                               sigma3s=(5e6, 0.0), seeds=PAPER_SPECIMEN["seeds"], core="5U-4", np_=1,
+                               log=print):
+    """Seed 002 paragraph 11 at the paper's resolution: per packing seed (paper_packing) and
+    shear/normal ratio of the inter-cluster bonds, one biaxial test per confining stress; the
+    localisation measure of the post-peak increment (localization). Finished runs
+    (result.json) are reused. Writes out_root/localisation.json with the per-ratio mean and SD
+    over the packings."""
+    out_root = Path(out_root)
+    row = SEED002[core]
+    mat = Material(young=row["E_b"], pb_modulus=row["E_b"])
+    runs = []
+    for s3 in sigma3s:
+        for seed in seeds:
+            p = paper_packing(seed, out_root)
+            gap = 1e-3 * 2 * float(p.r.mean())
+            asm = C.cluster_packing(p, row["cluster"], seed=11, gap=gap)
+            for ratio in ratios:
+                intra, inter = strengths(row["sigma_inter"], ratio)
+                wd = out_root / f"s{seed}_ratio{ratio:g}_s3_{s3 / 1e6:g}MPa"
+                if (wd / "result.json").exists():
+                    r = json.loads((wd / "result.json").read_text())
+                else:
+                    r = run_biaxial(asm, mat, s3, intra, inter, True, wd, gap, np_=np_)
+                L = r.get("loc_postpeak", {})
+                r.update(ratio=ratio, packing_seed=seed, box=list(p.box), n=p.n,
+                         shear_plane=bool(r.get("shear_band") and
+                                          PLANE_ANGLE_DEG[0] <= L.get("band_angle_deg", 0) <= PLANE_ANGLE_DEG[1]))
+                log(f"seed {seed} ratio {ratio:g} s3 {s3 / 1e6:g} MPa: peak {r['sigma1_peak_Pa'] / 1e6:.2f} MPa, "
+                    f"breaks t/s {r['n_tensile']}/{r['n_shear']}, share {L.get('share_top15', float('nan')):.3f}, "
+                    f"aspect {L.get('band_aspect', float('nan')):.2f}, angle {L.get('band_angle_deg', float('nan')):.0f}, "
+                    f"plane {r['shear_plane']}, {r['wall_s']:.0f} s")
+                runs.append(r)
+    table = []
+    for s3 in sigma3s:
+        for ratio in ratios:
+            rs = [r for r in runs if r["sigma3"] == s3 and r["ratio"] == ratio]
+            def ms(f):
+                v = np.array([f(r) for r in rs], float)
+                return [float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else 0.0]
+            table.append({"sigma3_Pa": s3, "ratio": ratio, "n_packings": len(rs),
+                          "sigma1_peak_Pa": ms(lambda r: r["sigma1_peak_Pa"]),
+                          "shear_break_fraction": ms(lambda r: r["n_shear"] / max(r["n_tensile"] + r["n_shear"], 1)),
+                          "share_top15": ms(lambda r: r["loc_postpeak"]["share_top15"]),
+                          "band_aspect": ms(lambda r: r["loc_postpeak"]["band_aspect"]),
+                          "band_angle_deg": ms(lambda r: r["loc_postpeak"]["band_angle_deg"]),
+                          "n_shear_plane": int(sum(r["shear_plane"] for r in rs))})
+    out = {"what": "seed 002 paragraph 11 at the paper's resolution (tools.bonded.seed002_localisation_sweep)",
+           "specimen": PAPER_SPECIMEN, "core": core, "units": {"sigma1_peak_Pa": "Pa", "band_angle_deg": "deg"},
+           "summary": table, "runs": [_slim002(r) for r in runs]}
+    out_root.mkdir(parents=True, exist_ok=True)
+    (out_root / "localisation.json").write_text(json.dumps(out, indent=1))
+    return out
+
+
+def _slim002(r):
+    keep = ("packing_seed", "ratio", "sigma3", "n", "box", "sigma1_peak_Pa", "E_Pa", "nu", "eps_a_peak",
+            "n_tensile", "n_shear", "n_intra_breaks", "loc_postpeak", "loc_total", "shear_band",
+            "shear_plane", "wall_s", "dt")
+    return {k: r[k] for k in keep if k in r}
 
 
 def seed002_calibration(out_root="runs/seed002_calib", packing_dir="runs/seed002/packing",
