@@ -304,3 +304,21 @@ def test_template_deck_refuses_weak_clusters(tmp_path, liggghts_bin):
         run_liggghts(deck, tmp_path / "w", variables={"sigma_intra": 1e6})
     res = run_liggghts(deck, tmp_path / "w", variables={"sigma_intra": 1e6, "allow_weak_intra": 1})
     assert "biaxial: W1=" in res.stdout or "biaxial: W1=" in res.log.read_text()
+
+
+# ------------------------------------------------------------------ localisation measure (no binary)
+def test_straight_band_measure():
+    """The straight-band measure finds a 4-particle-wide band at its angle and gives ~ no excess for
+    a homogeneous field or for the band's own values on shuffled positions (the null)."""
+    rng = np.random.Generator(np.random.PCG64(5))
+    d = 1.33e-3
+    x, z = rng.uniform(-0.014, 0.014, 1000), rng.uniform(-0.029, 0.029, 1000)
+    for deg in (30.0, 60.0):
+        a = np.radians(deg)
+        dist = np.abs(-np.sin(a) * x + np.cos(a) * z)
+        gam = np.where(dist < 2 * d, 1.0, 0.01) * rng.uniform(0.8, 1.2, x.size)
+        b = B.straight_band(x, z, gam, d)
+        assert b["strip_angle_deg"] == pytest.approx(deg, abs=4.0)
+        assert b["strip_excess"] > 0.6 > 3 * b["strip_excess_null"]
+    flat = B.straight_band(x, z, rng.uniform(0.9, 1.1, x.size), d)
+    assert flat["strip_excess"] < 0.02 and flat["strip_index"] == pytest.approx(1.0, abs=0.1)

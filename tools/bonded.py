@@ -8,23 +8,25 @@ equilibrium criterion (stress error, unbalanced-force ratio, wall speed) before 
 starts. Drivers: prep_aggregates, run_oedometer, run_direct_shear, seed004_sweep,
 seed004_shear_sweep, seed004_results.
 
-Seed 002 (biaxial tests): decks are still written as text by the functions below (like
-tests/servo_decks.py) and run in a run folder with tools.runner; the geometry always comes from
-a tools.clusters data file.
+Seed 002 (biaxial tests): templates/rock_compaction.in.j2 (specimen preparation) and
+templates/clustered_biaxial.in.j2 (the test), rendered by tools.deck into the run folder with the
+specimen's geometry (compaction_overrides, biaxial_overrides); the data file always comes from
+tools.clusters. CI scale: 760 discs (rock_specimen); paper scale: 1000 discs, ~22 across
+(PAPER_SPECIMEN, paper_packing).
 
 Pipeline, seed 002 (biaxial/"triaxial" compression of a bonded rock specimen, PFC2D stand-in):
 
-1. ``rsa_discs`` (RSA at area fraction 0.5) -> ``compaction_deck``: four mesh walls (x, z),
-   fix servo/wall/stress to ``sigma0`` with friction 0 and mass scaling -> dump of the packing
-   and the wall positions (``compacted.txt``).
+1. ``rsa_discs`` (RSA at area fraction 0.5) -> ``compact`` (rock_compaction): four mesh walls
+   (x, z), fix servo/wall/stress to ``sigma0`` with friction 0 and mass scaling -> dump of the
+   packing and the wall positions (``compacted.txt``).
 2. ``tools.clusters.cluster_packing`` (size 1 = unclustered) on that packing -> data file with
    one atom type per cluster colour (+1 wall type).
-3. ``biaxial_deck``: bonds created at the first step between all pairs within ``gap`` (intra:
-   same type, inter: different types, ``strength_matrices``), lateral walls servo-controlled at
-   the confining stress sigma3 (none for sigma3 = 0: unconfined), then the platens move at a
-   constant velocity (strain control) while the lateral servo holds sigma3. ``biax.print``:
-   eps_a, eps_lat, sigma1, sigma3, bond counts; ``dump.biax``: positions for the localisation
-   measure; ``cracks.txt``: the crack log.
+3. ``run_biaxial`` (clustered_biaxial): bonds created at the first step between all pairs within
+   ``gap`` (intra: same type, inter: different types, ``strength_matrices``), lateral walls
+   servo-controlled at the confining stress sigma3 (none for sigma3 = 0: unconfined), then the
+   platens move at a constant velocity (strain control) while the lateral servo holds sigma3.
+   ``biax.print``: eps_a, eps_lat, sigma1, sigma3, bond counts; ``dump.biax``: positions for the
+   localisation measure; ``cracks.txt``: the crack log.
 
 Stresses are force / (length x thickness), thickness = mean sphere diameter (the slab).
 Signs: compression positive; eps_a = shortening / H0, eps_lat = widening / W0 (positive
@@ -46,25 +48,8 @@ from .meshgen import axis_plate
 from .runner import run_liggghts
 
 N_OUT = 8            # entries per wall of fix servo/wall/stress
-
-
-# ----------------------------------------------------------------------------- walls
-write_plate = axis_plate    # rectangle normal to an axis (tools.meshgen)
-
-
-def write_walls(folder: Path, box, yhalf, faces=("xlo", "xhi", "zlo", "zhi"), span=1.6):
-    xlo, xhi, zlo, zhi = box
-    W, H = xhi - xlo, zhi - zlo
-    pos = {"xlo": (0, xlo), "xhi": (0, xhi), "zlo": (2, zlo), "zhi": (2, zhi)}
-    for f in faces:
-        axis, c = pos[f]
-        if axis == 0:     # other axes y (u), z (v)
-            write_plate(folder / f"{f}.stl", 0, c, yhalf, 0.5 * span * H)
-        else:             # x (u), y (v)
-            write_plate(folder / f"{f}.stl", 2, c, 0.5 * span * W, yhalf)
-
-
-AXES = {"xlo": "1 0 0", "xhi": "-1 0 0", "zlo": "0 0 1", "zhi": "0 0 -1"}
+PLATE_SPAN = 1.6     # seed 002 wall plate side / specimen size (lateral plates 1.6 H, platens 1.6 W)
+PLATE_YBOX = 0.55    # data-file y half-width / largest plate side: the square plates' triangles stay inside
 
 
 # ----------------------------------------------------------------------------- materials
@@ -158,64 +143,44 @@ def time_step(asm: C.Assembly, mat: Material, density: float, frac=0.1) -> float
     return frac * min(math.sqrt(m / kb), tr)
 
 
-def _wall_lines(walls, wall_type):
-    lines = [f"fix {w} all mesh/surface/stress file {w}.stl type {wall_type}" for w in walls]
-    lines.append(f"fix walls all wall/gran model hertz tangential history mesh n_meshes {len(walls)} "
-                 f"meshes {' '.join(walls)}")
-    return "\n".join(lines) + "\n"
-
-
 # ----------------------------------------------------------------------------- compaction
 def asm_aspect(asm):
     xlo, xhi, zlo, zhi = asm.box
     return (zhi - zlo) / (xhi - xlo)
 
 
+def compaction_overrides(asm: C.Assembly, mat: Material, sigma0: float, steps: int, mass_scale=1e4,
+                         vmax=0.5, friction=0.0) -> dict:
+    """Parameters of templates/rock_compaction for one RSA assembly (one particle type)."""
+    if asm.ntypes != 1:
+        raise C.ClusterError(f"compaction_overrides: keyword 'asm' must have one particle type "
+                             f"(an RSA assembly before clustering), got {asm.ntypes}")
+    xlo, xhi, zlo, zhi = asm.box
+    return {"xlo": float(xlo), "xhi": float(xhi), "zlo": float(zlo), "zhi": float(zhi),
+            "thickness": float(asm.thickness),
+            "dt": time_step(asm, mat, mat.density * mass_scale, 0.15), "skin": 0.4 * float(asm.r.min()),
+            "contact_modulus": mat.young, "poisson": mat.poisson, "restitution": mat.restitution,
+            "friction_prep": float(friction), "density": mat.density, "mass_scale": float(mass_scale),
+            "sigma0": float(sigma0), "vmax": float(vmax), "steps": int(steps)}
+
+
 def compaction_deck(asm: C.Assembly, mat: Material, sigma0: float, steps: int, mass_scale=1e4,
-                    vmax=0.5, friction=0.0) -> tuple[str, float]:
-    nt = asm.ntypes + 1
-    rho = mat.density * mass_scale
-    dt = time_step(asm, mat, rho, 0.15)
-    t = asm.thickness
-    head, pair = header(nt, mat, dt, 0.4 * asm.r.min(), bonded=False, friction=friction)
-    walls = ["xlo", "xhi", "zlo", "zhi"]
-    idx = {w: N_OUT * k for k, w in enumerate(walls)}
-    deck = head + pair + f"set group all density {rho:.10g}\n" + _wall_lines(walls, nt)
-    deck += f"""variable Lx equal f_svx[{N_OUT + 5}]-f_svx[5]
-variable Lz equal f_svz[{N_OUT + 5}]-f_svz[5]
-variable Ax equal v_Lz*{t:.10g}
-variable Az equal v_Lx*{t:.10g}
-fix svx all servo/wall/stress """ + " ".join(
-        f"wall {w} axis {AXES[w]} target {sigma0:.10g} area v_Ax" for w in walls[:2]) + \
-        f""" vmax {vmax * asm_aspect(asm) ** -0.5:.10g}
-fix svz all servo/wall/stress """ + " ".join(
-        f"wall {w} axis {AXES[w]} target {sigma0:.10g} area v_Az" for w in walls[2:]) + \
-        f""" vmax {vmax * asm_aspect(asm) ** 0.5:.10g}
-variable xlo equal f_svx[5]
-variable xhi equal f_svx[{N_OUT + 5}]
-variable zlo equal f_svz[5]
-variable zhi equal f_svz[{N_OUT + 5}]
-variable s1 equal f_svx[1]
-variable s3 equal f_svz[1]
-variable ymax equal bound(all,ymax)
-thermo_style custom step atoms ke v_Lx v_Lz v_s1 v_s3 v_ymax
-thermo 1000
-run {steps}
-print "${{xlo}} ${{xhi}} ${{zlo}} ${{zhi}} ${{s1}} ${{s3}} ${{ymax}}" file compacted.txt screen no
-set group all density {mat.density:.10g}
-dump d all custom 1 dump.compacted id type x y z radius
-dump_modify d format "%d %d %.15g %.15g %.15g %.15g"
-run 0
-"""
-    return deck, dt
+                    vmax=0.5, friction=0.0, outdir=None, scale="ci") -> tuple[Path, float]:
+    """Render templates/rock_compaction into outdir; returns (deck path, time step)."""
+    from .deck import render
+    ov = compaction_overrides(asm, mat, sigma0, steps, mass_scale, vmax, friction)
+    return render("rock_compaction", scale, ov, outdir=outdir), ov["dt"]
 
 
 def compact(asm, mat, sigma0, workdir, steps=8000, np_=1, **kw):
+    """Servo compaction of an RSA assembly (templates/rock_compaction) -> the packed Assembly
+    (walls' box, reached wall stresses and the wall time in meta)."""
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
-    C.write_data(asm, workdir / "specimen.data", mat.density * 1e4, ntypes=asm.ntypes + 1)
-    write_walls(workdir, asm.box, 2.0 * asm.r.max())
-    deck, dt = compaction_deck(asm, mat, sigma0, steps, **kw)
+    xlo, xhi, zlo, zhi = asm.box
+    C.write_data(asm, workdir / "specimen.data", mat.density, ntypes=asm.ntypes + 1,
+                 ybox=PLATE_YBOX * PLATE_SPAN * max(xhi - xlo, zhi - zlo))
+    deck, dt = compaction_deck(asm, mat, sigma0, steps, outdir=workdir, **kw)
     res = run_liggghts(deck, workdir, np=np_)
     xlo, xhi, zlo, zhi, s1, s3, ymax = [float(v) for v in (workdir / "compacted.txt").read_text().split()]
     packed = C.from_dump(workdir / "dump.compacted", box=(xlo, xhi, zlo, zhi))
@@ -224,8 +189,6 @@ def compact(asm, mat, sigma0, workdir, steps=8000, np_=1, **kw):
 
 
 # ----------------------------------------------------------------------------- biaxial test
-PLATE_SPAN = 1.6       # wall plate side / specimen size (lateral plates 1.6 H, platens 1.6 W)
-PLATE_YBOX = 0.55      # data-file y half-width / plate side: the square plates' triangles stay inside
 
 
 def biaxial_overrides(asm: C.Assembly, mat: Material, sigma3: float, intra: dict, inter: dict,
@@ -385,8 +348,57 @@ def localization(f0, f1, d_mean, top=0.15):
     length = float((np.percentile(proj, 95) - np.percentile(proj, 5)) / W)
     angle = float(abs(math.degrees(math.atan2(axis[1], axis[0]))))
     angle = 180 - angle if angle > 90 else angle
-    return {"share_top15": share, "band_aspect": aspect, "band_length_over_W": length,
-            "band_angle_deg": angle, "gamma_mean": float(gam.mean())}
+    out = {"share_top15": share, "band_aspect": aspect, "band_length_over_W": length,
+           "band_angle_deg": angle, "gamma_mean": float(gam.mean())}
+    out.update(straight_band(x0, z0, gam, d_mean))
+    return out
+
+
+BAND_WIDTH_D = 4.0      # seed 002 Figure 2: the localised zone is ~4 particles wide
+BAND_ANGLES = np.arange(0.0, 180.0, 2.0)   # trial band directions [deg from the x axis]
+
+
+NULL_DRAWS = 5          # shuffles of the reference (no-band) excess
+NULL_SEED = 2002
+
+
+def straight_band(x, z, gam, d_mean, width_d=BAND_WIDTH_D, angles=BAND_ANGLES, null_draws=NULL_DRAWS):
+    """Best straight band of width width_d x d_mean through the field gam (per particle at x, z):
+    over the trial directions and positions (the strip slides along its normal), the strip with
+    the largest excess = (its part of sum(gamma)) - (its part of the particles). Returns
+    strip_excess (0 for a homogeneous field, -> 1 - strip_area for a thin through-going band),
+    strip_share (the strip's part of sum(gamma)), strip_area (its part of the particles: what a
+    homogeneous field would put in it), strip_index = strip_share / strip_area,
+    strip_angle_deg (band direction from the horizontal, 0-90) and strip_excess_null (mean
+    excess of the same gamma values on randomly shuffled positions: what no band gives for this
+    field's spread of values)."""
+    P = np.column_stack([x, z]) - [x.mean(), z.mean()]
+    w = width_d * d_mean
+    tot = max(float(gam.sum()), 1e-300)
+    n = len(gam)
+    best = (-2.0, 0.0, 0.0, 0.0)
+    for a in np.radians(angles):
+        nrm = np.array([-math.sin(a), math.cos(a)])
+        q = P @ nrm
+        o = np.argsort(q)
+        qs, gs = q[o], np.r_[0.0, np.cumsum(gam[o])]
+        hi = np.searchsorted(qs, qs + w, side="right")       # strip [q_i, q_i + w]
+        idx = np.arange(n)
+        excess = (gs[hi] - gs[idx]) / tot - (hi - idx) / n
+        k = int(np.argmax(excess))
+        if excess[k] > best[0]:
+            best = (float(excess[k]), float((gs[hi[k]] - gs[k]) / tot), float((hi[k] - k) / n),
+                    float(math.degrees(a)))
+    exc, share, area, ang = best
+    ang = ang if ang <= 90 else 180 - ang
+    out = {"strip_excess": exc, "strip_share": share, "strip_area": area,
+           "strip_index": share / max(area, 1e-300), "strip_angle_deg": ang}
+    if null_draws:      # the same gamma values on shuffled positions: the excess of no band
+        rng = np.random.Generator(np.random.PCG64(NULL_SEED))
+        out["strip_excess_null"] = float(np.mean([
+            straight_band(x, z, rng.permutation(gam), d_mean, width_d, angles, 0)["strip_excess"]
+            for _ in range(null_draws)]))
+    return out
 
 
 LOCALIZED_SHARE = 0.45      # thresholds of the shear-band decision (see seed002.md)
@@ -584,7 +596,7 @@ def paper_packing(seed, root="runs/seed002_paper"):
 
 def seed002_localisation_sweep(out_root="runs/seed002_paper", ratios=(1.0, 2.0, 4.0, 8.0),
                                sigma3s=(5e6, 0.0), seeds=PAPER_SPECIMEN["seeds"], core="5U-4", np_=1,
-                               log=print):
+                               log=print, reanalyse=False, packing=None, out_json=None):
     """Seed 002 paragraph 11 at the paper's resolution: per packing seed (paper_packing) and
     shear/normal ratio of the inter-cluster bonds, one biaxial test per confining stress; the
     localisation measure of the post-peak increment (localization). Finished runs
@@ -596,7 +608,7 @@ def seed002_localisation_sweep(out_root="runs/seed002_paper", ratios=(1.0, 2.0, 
     runs = []
     for s3 in sigma3s:
         for seed in seeds:
-            p = paper_packing(seed, out_root)
+            p = packing(seed) if packing else paper_packing(seed, out_root)
             gap = 1e-3 * 2 * float(p.r.mean())
             asm = C.cluster_packing(p, row["cluster"], seed=11, gap=gap)
             for ratio in ratios:
@@ -604,6 +616,9 @@ def seed002_localisation_sweep(out_root="runs/seed002_paper", ratios=(1.0, 2.0, 
                 wd = out_root / f"s{seed}_ratio{ratio:g}_s3_{s3 / 1e6:g}MPa"
                 if (wd / "result.json").exists():
                     r = json.loads((wd / "result.json").read_text())
+                    if reanalyse:       # the measures of the current code on the stored run
+                        r.update(analyse_biaxial(wd, asm))
+                        (wd / "result.json").write_text(json.dumps(r, indent=1))
                 else:
                     r = run_biaxial(asm, mat, s3, intra, inter, True, wd, gap, np_=np_)
                 L = r.get("loc_postpeak", {})
@@ -612,6 +627,8 @@ def seed002_localisation_sweep(out_root="runs/seed002_paper", ratios=(1.0, 2.0, 
                                           PLANE_ANGLE_DEG[0] <= L.get("band_angle_deg", 0) <= PLANE_ANGLE_DEG[1]))
                 log(f"seed {seed} ratio {ratio:g} s3 {s3 / 1e6:g} MPa: peak {r['sigma1_peak_Pa'] / 1e6:.2f} MPa, "
                     f"breaks t/s {r['n_tensile']}/{r['n_shear']}, share {L.get('share_top15', float('nan')):.3f}, "
+                    f"strip excess {L.get('strip_excess', float('nan')):.3f} (null "
+                    f"{L.get('strip_excess_null', float('nan')):.3f}) at {L.get('strip_angle_deg', float('nan')):.0f} deg, "
                     f"aspect {L.get('band_aspect', float('nan')):.2f}, angle {L.get('band_angle_deg', float('nan')):.0f}, "
                     f"plane {r['shear_plane']}, {r['wall_s']:.0f} s")
                 runs.append(r)
@@ -628,12 +645,15 @@ def seed002_localisation_sweep(out_root="runs/seed002_paper", ratios=(1.0, 2.0, 
                           "share_top15": ms(lambda r: r["loc_postpeak"]["share_top15"]),
                           "band_aspect": ms(lambda r: r["loc_postpeak"]["band_aspect"]),
                           "band_angle_deg": ms(lambda r: r["loc_postpeak"]["band_angle_deg"]),
+                          "strip_excess": ms(lambda r: r["loc_postpeak"].get("strip_excess", float("nan"))),
+                          "strip_excess_null": ms(lambda r: r["loc_postpeak"].get("strip_excess_null", float("nan"))),
+                          "strip_angle_deg": ms(lambda r: r["loc_postpeak"].get("strip_angle_deg", float("nan"))),
                           "n_shear_plane": int(sum(r["shear_plane"] for r in rs))})
     out = {"what": "seed 002 paragraph 11 at the paper's resolution (tools.bonded.seed002_localisation_sweep)",
            "specimen": PAPER_SPECIMEN, "core": core, "units": {"sigma1_peak_Pa": "Pa", "band_angle_deg": "deg"},
            "summary": table, "runs": [_slim002(r) for r in runs]}
     out_root.mkdir(parents=True, exist_ok=True)
-    (out_root / "localisation.json").write_text(json.dumps(out, indent=1))
+    (Path(out_json) if out_json else out_root / "localisation.json").write_text(json.dumps(out, indent=1))
     return out
 
 
