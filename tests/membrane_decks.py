@@ -176,3 +176,184 @@ def read_dump(path: Path):
 
 def polygon_perimeter(R, n):
     return 2.0 * n * R * math.sin(math.pi / n)
+
+
+# ---- membrane-wrapped elastic specimen: frictionless FCC lattice of linear springs ----
+# (tests/test_membrane.py::test_fcc_block_volumetric_response_under_pressure)
+# A square FCC block with (100) side faces inside a membrane of 4 segments per ring (a square
+# prism whose flat faces rest on the block faces) and one element row: every membrane triangle
+# lies on a complete lattice plane of sphere tips. (A cylinder cut of the lattice inside a
+# 12-segment membrane was tried first: the membrane nodes drape into the staircase of the cut
+# and dV/V came out 3.9x the lattice's, see validation/results/seed001.md.)
+FCC_D = 0.010            # sphere diameter = nearest-neighbour distance of the lattice (m)
+FCC_NH = 6               # block half width in units of a/2 (sites i = -FCC_NH .. FCC_NH)
+FCC_LAYERS = 15          # (001) layers, spacing a/2 = d/sqrt(2)
+FCC_KN = 1.0e5           # linear contact stiffness, particle-particle and particle-platen (N/m)
+FCC_RHO = 2500.0         # particle density (kg/m^3)
+FCC_ZETA = 0.7           # viscous damping ratio at a particle pair (settles the lattice quickly)
+FCC_DT = 1.0e-5          # s (0.09 sqrt(m/kn))
+FCC_MEM_GAP = 0.0005     # membrane faces start this far outside the sphere tips (m)
+FCC_MEM_E, FCC_MEM_NU, FCC_MEM_T = 1.0e6, 0.45, 1.0e-3
+FCC_MEM_RHO = 1.0e5      # membrane density: mass scaling of the nodes (static test), see FCC_MEM_KN
+FCC_MEM_KN = 100.0 * FCC_KN   # membrane contact stiffness: penetration << lattice compression
+FCC_WALL_VMAX = 0.05     # servo velocity cap of the rigid side walls (m/s); vmax dt << skin/2
+# lateral shift of the lattice off the membrane axis: the inside test of the fix (radial ray,
+# crossings counted per triangle) counts a ray through a shared triangle edge twice, and the
+# symmetric block has sites exactly on the rays through the membrane's vertical and diagonal edges
+FCC_SHIFT = (1.1e-4, -0.6e-4)
+
+
+def fcc_block_sites(d=FCC_D, nh=FCC_NH, layers=FCC_LAYERS):
+    """FCC sites (lattice constant a = sqrt(2) d) of the block |x'|, |y'| <= nh a/2 (cubic frame,
+    site (i, j, k) a/2 with i + j + k even), layers k = -(layers-1)/2 .. (layers-1)/2, rotated by
+    45 deg about z so that the (100) side faces face the membrane's flat faces (nodes at angles
+    0, 90, 180, 270 deg). Returns the sites, the half height of the centres and the half width X
+    of the centres (face-normal distance of the outer sites from the axis)."""
+    a = math.sqrt(2.0) * d
+    h = a / 2.0
+    kmax = (layers - 1) // 2
+    c = math.sqrt(0.5)
+    pts = []
+    for k in range(-kmax, kmax + 1):
+        for i in range(-nh, nh + 1):
+            for j in range(-nh, nh + 1):
+                if (i + j + k) % 2 == 0:
+                    xp, yp = i * h, j * h
+                    pts.append((c * (xp - yp), c * (xp + yp), k * h))
+    return pts, kmax * h, nh * h
+
+
+def fcc_plane_strain_response(dp, d=FCC_D, kn=FCC_KN, layers=FCC_LAYERS):
+    """Lateral strain eps (centre positions) and axial strain eps_z of a frictionless FCC lattice
+    of linear springs (nearest neighbours, stiffness kn, bond length d) between two fixed platens
+    under a lateral pressure increment dp.
+
+    Central-force FCC (cubic axes along x, y, z): C11 = sqrt(2) kn/d, C12 = C44 = kn/(sqrt(2) d)
+    (lattice constant a = sqrt(2) d). An in-plane isotropic stress is isotropic for any orientation
+    of the cubic axes about z. Affine strain is exact in the bulk (Bravais lattice) and on a (100)
+    face under a uniform normal load of sigma d^2 per surface site (the load of the 4 missing
+    bonds). Platens fixed; the (001) end layers (one site per d^2) press on them through
+    sphere-wall springs kn: sigma_zz = -kappa eps_z with kappa = kn L/(2 d^2), L the distance of
+    the outer layer centres. Solving
+        (C11 + C12) eps + C12 eps_z = -dp,    2 C12 eps + C11 eps_z = -kappa eps_z
+    gives eps = -dp / (C11 + C12 - 2 C12^2/(C11 + kappa)), eps_z = -2 C12 eps/(C11 + kappa)."""
+    c11 = math.sqrt(2.0) * kn / d
+    c12 = kn / (math.sqrt(2.0) * d)
+    L = (layers - 1) * d / math.sqrt(2.0)
+    kappa = kn * L / (2.0 * d * d)
+    eps = -dp / (c11 + c12 - 2.0 * c12 * c12 / (c11 + kappa))
+    return eps, -2.0 * c12 * eps / (c11 + kappa)
+
+
+FCC_WALL_ANGLES = (45.0, 135.0, 225.0, 315.0)   # outward normals of the block faces (deg)
+
+
+def write_fcc_wall_plates(folder: Path):
+    """one plate normal to x at x = 0 (the decks rotate and move it onto each block face)"""
+    from tools.meshgen import axis_plate
+    axis_plate(Path(folder) / "side_plate.stl", 0, 0.0, 0.06, 0.07)
+
+
+def fcc_membrane_deck(p0=2.0e4, p1=1.0e5, n_ramp=2000, n_hold=3000, wrinkling="yes", boundary="membrane"):
+    """The FCC block between two fixed frictionless platens, pressed laterally by p0 (seating),
+    then by p1, through
+      boundary = "membrane": a 4-segment membrane with one element row (ends free; slack in hoop
+                 compression with the wrinkling model), follower pressure p;
+      boundary = "walls":    four rigid flat frictionless servo walls (fix servo/wall/stress) on
+                 the faces, target p over the face area (wall separation x height), contact
+                 stiffness FCC_MEM_KN as the membrane's: the same load on the same faces, an
+                 independent measurement of the block's lateral response.
+    Prints RESULT_P0 and RESULT at the end of each hold (membrane outputs, or the wall
+    separations sa, sb of the walls)."""
+    pts, zmax, X = fcc_block_sites()
+    r = 0.5 * FCC_D
+    rm = (X + r + FCC_MEM_GAP) * math.sqrt(2.0)     # square of side 2 (X + r + gap)
+    m = FCC_RHO * math.pi / 6.0 * FCC_D ** 3
+    gn = 2.0 * FCC_ZETA * math.sqrt(2.0 * FCC_KN / m)
+    zp = zmax + r                       # platens touch the end layers
+    box = 1.5 * rm
+    boxz = 1.5 * zp
+    n1 = n_ramp + n_hold
+    # types: 1 spheres, 2 platens, 3 rigid side walls (contact stiffness of the membrane)
+    kn3 = [FCC_KN] * 9
+    for i, j in ((0, 2), (2, 0)):
+        kn3[3 * i + j] = FCC_MEM_KN
+    kn3 = " ".join(str(v) for v in kn3)
+    lines = [granular_preamble(hard_particles=False) + "processors * * *",
+             f"region domain block -{box} {box} -{box} {box} -{boxz} {boxz} units box",
+             "create_box 3 domain", f"neighbor {0.1 * FCC_D} bin", "neigh_modify delay 0",
+             f"fix m1 all property/global kn peratomtypepair 3 {kn3}",
+             f"fix m2 all property/global kt peratomtypepair 3 {kn3}",
+             f"fix m3 all property/global gamman peratomtypepair 3 {' '.join([str(gn)] * 9)}",
+             f"fix m4 all property/global gammat peratomtypepair 3 {' '.join([str(gn)] * 9)}",
+             f"fix m5 all property/global coefficientFriction peratomtypepair 3 {' '.join(['0.0'] * 9)}",
+             "pair_style gran model hooke/stiffness tangential history", "pair_coeff * *",
+             f"timestep {FCC_DT}"]
+    sx, sy = FCC_SHIFT
+    lines += [f"create_atoms 1 single {x + sx!r} {y + sy!r} {z!r} units box" for x, y, z in pts]
+    lines += [f"set group all diameter {FCC_D} density {FCC_RHO}",
+              f"fix zlo all mesh/surface file unit_plate.stl type 2 scale {2 * box} move 0 0 {-zp!r}",
+              f"fix zhi all mesh/surface file unit_plate.stl type 2 scale {2 * box} move 0 0 {zp!r}",
+              "fix integr all nve/sphere",
+              f"variable p equal {p0}*(step/{n_ramp}*(step<{n_ramp})+(step>={n_ramp}))"]
+    if boundary == "membrane":
+        lines += ["fix walls all wall/gran model hooke/stiffness tangential history mesh n_meshes 2 meshes zlo zhi",
+                  f"fix mem all membrane/flexible radius {rm!r} nseg 4 nz 1 platens zlo zhi pressure v_p ends free "
+                  f"young {FCC_MEM_E} poisson {FCC_MEM_NU} thickness {FCC_MEM_T} density {FCC_MEM_RHO} "
+                  f"kn {FCC_MEM_KN} wrinkling {wrinkling}",
+                  "thermo_style custom step atoms ke f_mem[1] f_mem[5] f_mem[12] f_mem[13] f_mem[4] f_mem[17]"]
+        report = print_results
+    else:
+        s0 = X + r + FCC_MEM_GAP
+        ids = [f"w{k}" for k in range(4)]
+        for wid, ang in zip(ids, FCC_WALL_ANGLES):
+            c, sn = math.cos(math.radians(ang)), math.sin(math.radians(ang))
+            lines.append(f"fix {wid} all mesh/surface/stress file side_plate.stl type 3 rotate axis 0 0 1 "
+                         f"angle {ang} move {s0 * c!r} {s0 * sn!r} 0.0")
+        lines.append("fix walls all wall/gran model hooke/stiffness tangential history mesh n_meshes 6 meshes "
+                     "zlo zhi " + " ".join(ids))
+        # wall separations from the servo's position outputs (f_sv[8w+5], see its doc page)
+        lines += ["variable sa equal f_sv[5]-f_sv[21]", "variable sb equal f_sv[13]-f_sv[29]",
+                  f"variable Aa equal v_sb*{2 * zp!r}", f"variable Ab equal v_sa*{2 * zp!r}"]
+        walls = []
+        for k, (wid, ang) in enumerate(zip(ids, FCC_WALL_ANGLES)):
+            c, sn = math.cos(math.radians(ang)), math.sin(math.radians(ang))
+            walls.append(f"wall {wid} axis {-c!r} {-sn!r} 0 target v_pt area {'v_Aa' if k % 2 == 0 else 'v_Ab'}")
+        lines += ["variable pt equal v_p+1.0", "variable sa0 equal 0.0", "variable sb0 equal 0.0",
+                  # proportional law only: with 'feedforward contacts' a rigid-body drift of the
+                  # block between the walls would be a neutral mode (the walls follow it)
+                  f"fix sv all servo/wall/stress {' '.join(walls)} vmax {FCC_WALL_VMAX} kn {FCC_MEM_KN} "
+                  "damping off",
+                  "thermo_style custom step atoms ke v_sa v_sb f_sv[1] f_sv[4] f_sv[9] f_sv[17]"]
+
+        def report(tag="RESULT"):
+            return (f'print "{tag} sa ${{sa}} sb ${{sb}} sig0 ${{s0v}} sig1 ${{s1v}} sig2 ${{s2v}} sig3 ${{s3v}}"\n')
+        lines += [f"variable s{k}v equal f_sv[{8 * k + 1}]" for k in range(4)]
+    lines += ["thermo 500", "thermo_modify norm no",
+              f"run {n1}", report("RESULT_P0").rstrip(),
+              f"variable p equal {p0}+({p1}-{p0})*((step-{n1})/{n_ramp}*(step-{n1}<{n_ramp})"
+              f"+(step-{n1}>={n_ramp}))",
+              f"run {n1}", report().rstrip(),
+              f'print "RESULT natoms {len(pts)} half_width {X!r} rm {rm!r} zp {zp!r}"']
+    return "\n".join(lines) + "\n"
+
+
+def fcc_predicted_area_strain(dp, d=FCC_D):
+    """Analytic relative change of the lateral cross-section (= dV/V between fixed platens) of the
+    FCC block under a lateral pressure increment dp applied over the faces of a box that encloses
+    the sphere tips (side s = 2 (X + r), height H = 2 (z_max + r)):
+      * each face carries dp s H on its N_f sites (sites with x' = X), i.e. the lattice stress is
+        sigma = dp s H / (N_f d^2) (d^2 = area per site of a (100) plane);
+      * lattice strain eps(sigma) of fcc_plane_strain_response (bulk constants, platen springs);
+      * the faces move by eps X (centres; the radius r does not scale), plus the change of the
+        face-contact penetration dF/kn_m, dF = dp s H / N_f per site;
+      dA/A = 2 (eps X - dF/kn_m) / (X + r)   (compression negative)."""
+    pts, zmax, X = fcc_block_sites(d=d)
+    r = 0.5 * d
+    c = math.sqrt(0.5)
+    n_face = sum(1 for x, y, _ in pts if abs(c * (x + y) - X) < 1e-9)
+    s, H = 2.0 * (X + r), 2.0 * (zmax + r)
+    sigma = dp * s * H / (n_face * d * d)
+    eps, _ = fcc_plane_strain_response(sigma, d=d)
+    dF = dp * s * H / n_face
+    return 2.0 * (eps * X - dF / FCC_MEM_KN) / (X + r), n_face

@@ -187,3 +187,62 @@ def test_membrane_not_closed_around_specimen(run_deck, assets):
     res = run_deck(deck, subdir="open", check=False)
     assert any("fix membrane/flexible (radius)" in e and "not closed around the specimen" in e
                for e in res.errors), res.errors
+
+
+# membrane vs rigid walls on the same faces (same load, same contact stiffness): the membrane's
+# volume (Eq 10-16) must give the block's response; measured difference 0.8 %
+TOL_MEMBRANE_VS_WALLS = 0.03
+# finite-block correction bound: the block (13 site columns, 15 layers) is softer than the bulk
+# constants because its end layers (on the platens) and edge columns miss 4 of 12 bonds; measured
+# +6.4 % (walls) / +7.3 % (membrane) above the bulk prediction; the band allows 0 .. +12 %
+FCC_SOFTER_MAX = 0.12
+
+
+def test_fcc_block_volumetric_response_under_pressure(run_deck, tmp_path, assets):
+    """Membrane-wrapped elastic specimen under lateral (confining) pressure vs its analytic
+    volumetric response (issue 7). Specimen: a frictionless FCC block of 1,267 touching spheres
+    (linear springs kn, (100) side faces) between fixed frictionless platens; membrane: 4 segments
+    per ring, one element row, so that each flat membrane face rests on a complete lattice plane
+    of sphere tips. The pressure is raised from p0 = 20 kPa (seating) to p1 = 100 kPa.
+
+    Prediction (independent of the membrane run): the central-force FCC constants
+    C11 = sqrt(2) kn/d, C12 = kn/(sqrt(2) d) in plane strain with the platen springs
+    (md.fcc_plane_strain_response), the load of each face on its sites, the face displacement of
+    the centres (the radius does not scale) and the membrane-contact penetration
+    (md.fcc_predicted_area_strain). Hoop stiffness of the membrane: it shrinks with the block
+    (hoop compression), so the tension-field model makes it slack, p_eff = p: checked by its
+    elastic energy. Independent measurement: the same block pressed by four rigid servo walls
+    (fix servo/wall/stress, target p over the face area)."""
+    p0, p1 = 2.0e4, 1.0e5
+    res = {}
+    for boundary in ("membrane", "walls"):
+        assets(boundary)
+        md.write_fcc_wall_plates(tmp_path / boundary)
+        out = run_deck(md.fcc_membrane_deck(p0=p0, p1=p1, boundary=boundary), subdir=boundary).stdout
+        tags = {}
+        for line in out.splitlines():
+            if line.startswith("RESULT"):
+                tag = line.split()[0]
+                tags.setdefault(tag, {}).update(md.results(line.replace(tag, "RESULT", 1)))
+        res[boundary] = tags
+    mem, walls = res["membrane"], res["walls"]
+    a, b = mem["RESULT_P0"], mem["RESULT"]
+    dvv_mem = b["volume"] / a["volume"] - 1.0
+    wa, wb = walls["RESULT_P0"], walls["RESULT"]
+    dvv_walls = (wb["sa"] * wb["sb"]) / (wa["sa"] * wa["sb"]) - 1.0
+    pred, n_face = md.fcc_predicted_area_strain(p1 - p0)
+    assert n_face == 97
+    # platens fixed: the membrane volume changes by the cross-section only
+    assert b["height"] == pytest.approx(a["height"], rel=1e-12)
+    assert b["outside"] == 0 and b["natoms"] == 1267
+    # the membrane is slack (no hoop stiffness to correct for) and in contact equilibrium
+    assert b["energy"] < 1e-4 * (p1 * abs(dvv_mem) * a["volume"])
+    assert b["fcontact"] == pytest.approx(b["pforce"], rel=1e-2)
+    # servo walls at their target
+    for k in range(4):
+        assert wb[f"sig{k}"] == pytest.approx(p1, rel=1e-3)
+    # membrane = rigid walls (same faces, same load)
+    assert dvv_mem == pytest.approx(dvv_walls, rel=TOL_MEMBRANE_VS_WALLS)
+    # both = the analytic response within the finite-block band (softer, never stiffer)
+    for dvv in (dvv_mem, dvv_walls):
+        assert 1.0 <= dvv / pred <= 1.0 + FCC_SOFTER_MAX, (dvv, pred)
