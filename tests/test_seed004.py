@@ -133,3 +133,34 @@ def test_shape_tests_and_trend_on_synthetic_matrix():
     tab = S.level_table([dict(r, breaks_creep=1, breaks_before_creep=0) for r in runs], "sigma_v", "y")
     row = next(r for r in tab if r["shape"] == "rounded" and r["sigma_v"] == 2.0)
     assert row["n"] == 6 and row["se"] == pytest.approx(row["sd"] / math.sqrt(6))
+
+
+def write_run(folder, cr, inc):
+    folder.mkdir(parents=True)
+    hdr = "# crack log\n# step creep_time x y z mode id1 id2 sigma_max tau_max sigma_c tau_c\n"
+    (folder / "cracks.txt").write_text(hdr + "\n".join(" ".join(f"{v:.9g}" for v in r) for r in cr) + "\n")
+    rows = [(st, t) for t, st in sorted(inc.items())]
+    (folder / "creep.print").write_text("# step creep_time_s creep_disp_m\n"
+                                        + "".join(f"{st} {t} 0.0\n{st + 10} {t} 0.0\n" for st, t in rows))
+
+
+def test_run_cascades_from_files_and_specimen_tests(tmp_path):
+    cr, inc = synthetic_log()
+    write_run(tmp_path / "a", cr, inc)
+    run = {"shape": "angular", "seed": 101, "dir": str(tmp_path / "a"), "sigma_v": 1e6}
+    casc, rows, prim = S.run_cascades(run)
+    assert len(rows) == 8 and prim.sum() == 3 and [c["size"] for c in casc] == [5, 1, 1, 1]
+    assert casc[0]["primary"] == 1 and casc[0]["secondary"] == 4
+    # two specimens per shape; the rounded ones carry the chain, the angular ones single breaks
+    single = crack_rows([(2001, 100.0, 0.0, 0.0), (3001, 200.0, 5 * R, 0.0)])
+    runs = []
+    for shape, log in (("rounded", cr), ("angular", single)):
+        for sd in (101, 202):
+            wd = tmp_path / f"{shape}{sd}"
+            write_run(wd, log, inc)
+            runs.append({"shape": shape, "seed": sd, "dir": str(wd), "sigma_v": 1e6})
+    res = S.cascade_specimen_tests(runs)
+    assert res["max_cascade"]["mean_a"] == 5 and res["max_cascade"]["mean_b"] == 1
+    assert res["secondary_fraction"]["mean_a"] == pytest.approx(5 / 8)
+    assert res["secondary_fraction"]["mean_b"] == 0.0
+    assert res["max_cascade"]["perm_p_one_sided"] == pytest.approx(1 / 6)    # 1 / C(4, 2)

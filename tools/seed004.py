@@ -37,6 +37,12 @@ STRESSES_1D = (4e5, 6e5, 8e5, 1.0e6, 1.14e6)                 # Pa, seed 004 Figs
 TAUS = (2e5, 3e5, 4e5, 5e5, 6e5)                             # Pa, seed 004 Figs 6-8, sigma_n 1.14 MPa
 OED_ROOT = "runs/seed004"
 SHEAR_ROOT = "runs/seed004_shear"
+# The other reading of seed 004 Eq 1 (validation/results/seed004.md, "Sensitivity"): the rate
+# prefactor exp(beta2 sigma/sigma_c0 - beta1) instead of exp(beta2 (sigma/sigma_c0 - beta1)) is the
+# implemented law with beta3' = beta3 exp(beta1 (beta2 - 1)) = 2.98e-4 1/s.
+READING_A = {"beta3": B.SEED004["beta3"] * math.exp(B.SEED004["beta1"] * (B.SEED004["beta2"] - 1.0))}
+OED_ROOT_A = "runs/seed004_a"
+SHEAR_ROOT_A = "runs/seed004_shear_a"
 
 
 def oed_dir(root, shape, seed, sigma_v):
@@ -60,16 +66,17 @@ def specimen_order(angular=ANGULAR_SEEDS, rounded=ROUNDED_SEEDS):
 
 def run_matrix(passes=(("1d", STRESSES_1D), ("shear", (2e5, 4e5, 6e5)), ("shear", (3e5, 5e5))),
                angular=ANGULAR_SEEDS, rounded=ROUNDED_SEEDS, oed_root=OED_ROOT, shear_root=SHEAR_ROOT,
-               side=0.06, d_sub=1.6e-3, np_=1, log=print, stop_file=None):
+               side=0.06, d_sub=1.6e-3, np_=1, log=print, stop_file=None, overrides=None, prep_root=None):
     """Run the missing tests of the matrix, pass by pass (each pass: every specimen, then the
     next pass), reusing finished folders. The compaction of each specimen is cached in
-    oed_root/<shape>_seed<seed>_prep and shared by the 1D and the shear tests. A file
-    stop_file, when it exists, stops the matrix before the next test."""
+    prep_root (default oed_root)/<shape>_seed<seed>_prep and shared by the 1D and the shear
+    tests (and by matrices with other test overrides, e.g. READING_A). A file stop_file, when
+    it exists, stops the matrix before the next test."""
     import time
     for kind, levels in passes:
         for shape, sd in specimen_order(angular, rounded):
             asm = B.aggregate_of(shape, sd, side, d_sub)
-            prep_dir = Path(oed_root) / f"{shape}_seed{sd}_prep"
+            prep_dir = Path(prep_root or oed_root) / f"{shape}_seed{sd}_prep"
             for lv in levels:
                 if stop_file and Path(stop_file).exists():
                     log("stop file found")
@@ -79,7 +86,7 @@ def run_matrix(passes=(("1d", STRESSES_1D), ("shear", (2e5, 4e5, 6e5)), ("shear"
                     continue
                 t0 = time.time()
                 prep = B.prep_aggregates(asm, prep_dir, overrides={"seed_bonds": sd}, np_=np_)
-                ov = {"seed_bonds": sd}
+                ov = {"seed_bonds": sd, **(overrides or {})}
                 if kind == "1d":
                     r = B.run_oedometer(asm, lv, wd, prep_dir, np_=np_, overrides=ov)
                     r.update(shape=shape, seed=sd, sigma_v=lv)
@@ -541,19 +548,21 @@ def plot_cascades(summ, runs_by_kind, path, r_link=R_LINK, dt_link=DT_LINK):
     return str(path)
 
 
-def matrix_results(out="validation/results", tag="seed004_matrix", n_perm=2000):
+def matrix_results(out="validation/results", tag="seed004_matrix", n_perm=2000, oed_root=OED_ROOT,
+                   shear_root=SHEAR_ROOT, note="Table I as implemented"):
     """Numbers (JSON) and figures of the 8 + 6 specimen matrix: level tables, shape tests per
     level and pooled, growth with the load, break cascades. Runs not in equilibrium at the
     creep start are excluded (listed)."""
     out = Path(out)
     res = {"provenance": "measured here, tools.seed004.run_matrix (CI scale, 60 mm monolayer specimens, "
-                         "1 MPI rank, Table I as implemented), LIGGGHTS 3.8.0 + src_ext",
+                         f"1 MPI rank, {note}), LIGGGHTS 3.8.0 + src_ext",
+           "roots": {"1d": str(oed_root), "shear": str(shear_root)},
            "units": {"disp": "m", "stress": "Pa", "time": "s", "r_link": "m"},
            "seeds": {"angular": list(ANGULAR_SEEDS), "rounded": list(ROUNDED_SEEDS)}, "figures": []}
     kept = {}
     for kind, key, ykeys, expect in (("1d", "sigma_v", ("creep_disp_end_m",), "angular"),
                                      ("shear", "tau", ("creep_shear_disp_end_m", "creep_disp_end_m"), "rounded")):
-        allr = collect(kind)
+        allr = collect(kind, oed_root if kind == "1d" else shear_root)
         runs = [r for r in allr if r["equilibrium_ok"]]
         kept[kind] = runs
         d = {"runs_total": len(allr), "runs_used": len(runs),
@@ -566,6 +575,8 @@ def matrix_results(out="validation/results", tag="seed004_matrix", n_perm=2000):
                      "trend_with_level": level_trend(runs, key, yk)}
         d["breaks_creep"] = {"shape_tests": shape_tests(runs, key, "breaks_creep", expect)}
         d["cascades"] = cascade_summary(runs, key, n_perm=n_perm)
+        d["cascades_by_specimen"] = cascade_specimen_tests(runs)
+        d["cascade_link_sensitivity"] = link_sensitivity(runs, n_perm=max(100, n_perm // 4))
         res[kind] = d
         if kind == "1d":
             res["figures"].append(plot_mean_bands(runs, key, "creep_disp_m", out / f"{tag}_1d_curves.png",
@@ -576,5 +587,110 @@ def matrix_results(out="validation/results", tag="seed004_matrix", n_perm=2000):
             res["figures"].append(plot_mean_bands(runs, key, "creep_disp_m", out / f"{tag}_shear_normal_curves.png",
                                                   "normal creep displacement (mm, + = compression)"))
     res["figures"].append(plot_cascades(res, kept, out / f"{tag}_cascades.png"))
+    # maps of the largest cascade of each shape and test
+    items = []
+    for kind in ("1d", "shear"):
+        for shape in ("angular", "rounded"):
+            best = None
+            for r in kept[kind]:
+                if r["shape"] != shape:
+                    continue
+                casc, _, _ = run_cascades(r)
+                for i, c in enumerate(casc):
+                    if best is None or c["size"] > best[0]:
+                        best = (c["size"], r, i)
+            if best:
+                items.append((best[1], best[2]))
+    if items:
+        res["figures"].append(plot_cascade_maps(items, out / f"{tag}_cascade_maps.png"))
     (out / f"{tag}.json").write_text(json.dumps(res, indent=1))
     return res
+
+
+def plot_cascade_maps(items, path, r_link=R_LINK, dt_link=DT_LINK):
+    """Zoomed crack maps of single cascades (seed 004 Fig 9, key-particle chain reaction). items:
+    [(run, cascade index in run_cascades order), ...]. Discs at the creep start (dump.creep0)
+    shaded by aggregate, the cascade's breaks coloured by their order (step), the first break
+    (the trigger) as a star, other creep breaks of the run as grey crosses."""
+    plt = B._plt()
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+    fig, axs = plt.subplots(1, len(items), figsize=(4.6 * len(items), 4.4))
+    axs = np.atleast_1d(axs)
+    for ax, (run, ci) in zip(axs, items):
+        wd = Path(run["dir"])
+        casc, cr, prim = run_cascades(run, r_link, dt_link)
+        lab = _labels(cr, r_link, dt_link)
+        g = sorted(set(lab.tolist()))[ci]
+        rows = cr[lab == g]
+        rows = rows[np.argsort(rows[:, 0], kind="stable")]
+        fr = B.read_frames(wd / "dump.creep0")[-1][1]
+        asm = B.aggregate_of(run["shape"], run["seed"])
+        agg = asm.cluster[fr[:, 0].astype(int) - 1]
+        shade = 0.55 + 0.4 * ((agg * 0.618) % 1.0)
+        ax.add_collection(PatchCollection([Circle((x, z), r) for x, z, r in fr[:, 2:5]],
+                                          facecolor=plt.cm.Greys(1 - shade), edgecolor="0.5", lw=0.2))
+        other = cr[lab != g]
+        if len(other):
+            ax.plot(other[:, 2], other[:, 4], "x", color="0.4", ms=4, label=f"other creep breaks ({len(other)})")
+        sc = ax.scatter(rows[:, 2], rows[:, 4], c=np.arange(len(rows)), cmap="plasma", s=22, zorder=3,
+                        label=f"cascade ({len(rows)} breaks)")
+        ax.plot(rows[0, 2], rows[0, 4], "*", color="lime", mec="k", ms=14, zorder=4, label="first break")
+        c = casc[ci]
+        m = 2.0 * B.SEED004["d_mean"]
+        ax.set_xlim(rows[:, 2].min() - m, rows[:, 2].max() + m)
+        ax.set_ylim(rows[:, 4].min() - m, rows[:, 4].max() + m)
+        ax.set_aspect("equal")
+        key = "sigma_v" if run.get("kind") == "oedometer" else "tau"
+        ax.set_title(f"{run['shape']} seed {run['seed']}, {key} {run[key] / 1e3:g} kPa, t = {c['creep_time_s']:g} s\n"
+                     f"{c['primary']} primary + {c['secondary']} secondary, {c.get('aggregates', '?')} aggregates, "
+                     f"{c['step_span']} steps", fontsize=8)
+        ax.legend(fontsize=6, loc="lower left")
+        fig.colorbar(sc, ax=ax, label="order of the break", shrink=0.7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return str(path)
+
+
+def cascade_specimen_tests(runs, r_link=R_LINK, dt_link=DT_LINK):
+    """Seed 004 conclusion (3), 'the key particle plays a more important role in rounded
+    specimens', tested with the specimen as the unit: per specimen (all levels of one test
+    together) the largest cascade, the fraction of its creep breaks that are secondary and the
+    fraction in cascades of >= 3 breaks; compare() with rounded expected larger (specimens
+    with at least one creep break)."""
+    per = {}
+    for r in runs:
+        casc, cr, prim = run_cascades(r, r_link, dt_link)
+        s = per.setdefault((r["shape"], r["seed"]), {"breaks": 0, "primary": 0, "max": 0, "in3": 0})
+        s["breaks"] += len(cr)
+        s["primary"] += int(prim.sum())
+        s["max"] = max([s["max"]] + [c["size"] for c in casc])
+        s["in3"] += sum(c["size"] for c in casc if c["size"] >= 3)
+    out = {"per_specimen": {f"{k[0]}_{k[1]}": v for k, v in sorted(per.items())}}
+    for name, f in (("max_cascade", lambda v: v["max"]),
+                    ("secondary_fraction", lambda v: 1 - v["primary"] / v["breaks"]),
+                    ("fraction_in_cascades_ge3", lambda v: v["in3"] / v["breaks"])):
+        a = [f(v) for (sh, _), v in per.items() if sh == "rounded" and v["breaks"]]
+        b = [f(v) for (sh, _), v in per.items() if sh == "angular" and v["breaks"]]
+        out[name] = compare(a, b, "greater") if len(a) > 1 and len(b) > 1 else None
+    return out
+
+
+def link_sensitivity(runs, r_factors=(0.5, 1.0, 2.0), dt_links=(0.0, 600.0), n_perm=500):
+    """Cascade statistics and Knox's test for other link choices (r_link = factor x d_mean;
+    dt_link 600 s = the 10 minutes over which seed 004 Fig 9 describes its breakage burst)."""
+    out = []
+    for f in r_factors:
+        for dt in dt_links:
+            rl = f * B.SEED004["d_mean"]
+            sizes, events = [], []
+            for r in runs:
+                casc, cr, _ = run_cascades(r, rl, dt)
+                sizes += [c["size"] for c in casc]
+                events.append((cr[:, 1], cr[:, [2, 4]]))
+            x0, xn, p = knox(events, rl, dt, n_perm=n_perm)
+            out.append({"r_link_m": rl, "dt_link_s": dt, "cascades": len(sizes),
+                        "cascades_ge3": int(sum(s >= 3 for s in sizes)), "max_size": max(sizes) if sizes else 0,
+                        "knox_pairs": x0, "knox_null_mean": xn, "knox_p": p})
+    return out
