@@ -351,11 +351,23 @@ def localization(f0, f1, d_mean, top=0.15):
     out = {"share_top15": share, "band_aspect": aspect, "band_length_over_W": length,
            "band_angle_deg": angle, "gamma_mean": float(gam.mean())}
     out.update(straight_band(x0, z0, gam, d_mean))
+    out.update({f"{k}_inclined": v for k, v in straight_band(x0, z0, gam, d_mean, angles=INCLINED_ANGLES).items()})
     return out
+
+
+STOP_FRACTION = 0.6         # clustered_biaxial.params.toml stop_fraction (the deck's stop criterion)
+LOCALIZED_SHARE = 0.45      # thresholds of the shear-band decision (see seed002.md)
+LOCALIZED_ASPECT = 2.5
+PLANE_ANGLE_DEG = (20.0, 75.0)  # an inclined shear plane (from the horizontal); a band steeper than
+                                # 75 deg is axial splitting (parallel to sigma1), not a shear fault
 
 
 BAND_WIDTH_D = 4.0      # seed 002 Figure 2: the localised zone is ~4 particles wide
 BAND_ANGLES = np.arange(0.0, 180.0, 2.0)   # trial band directions [deg from the x axis]
+INCLINED_ANGLES = BAND_ANGLES[((BAND_ANGLES >= PLANE_ANGLE_DEG[0]) & (BAND_ANGLES <= PLANE_ANGLE_DEG[1]))
+                              | ((BAND_ANGLES >= 180 - PLANE_ANGLE_DEG[1]) & (BAND_ANGLES <= 180 - PLANE_ANGLE_DEG[0]))]
+# inclined shear planes only (PLANE_ANGLE_DEG): excludes strips along the platens (end zones) and
+# axial splitting
 
 
 NULL_DRAWS = 5          # shuffles of the reference (no-band) excess
@@ -401,12 +413,6 @@ def straight_band(x, z, gam, d_mean, width_d=BAND_WIDTH_D, angles=BAND_ANGLES, n
     return out
 
 
-LOCALIZED_SHARE = 0.45      # thresholds of the shear-band decision (see seed002.md)
-LOCALIZED_ASPECT = 2.5
-PLANE_ANGLE_DEG = (20.0, 75.0)  # an inclined shear plane (from the horizontal); a band steeper than
-                                # 75 deg is axial splitting (parallel to sigma1), not a shear fault
-
-
 def analyse_biaxial(workdir, asm):
     workdir = Path(workdir)
     a = read_print(workdir / "biax.print")
@@ -416,7 +422,10 @@ def analyse_biaxial(workdir, asm):
     out = {"E_Pa": E, "nu": nu, "peak_dev_Pa": peak, "sigma1_peak_Pa": float(s1[ip]),
            "eps_a_peak": eps_peak, "sigma3_meas_Pa": float(np.mean(s3[: ip + 1])),
            "n_tensile": int(nt[-1]), "n_shear": int(ns[-1]), "n_intact_end": int(ni[-1]),
-           "ymax_m": float(np.abs(ymax).max()), "n_particles": asm.n}
+           "ymax_m": float(np.abs(ymax).max()), "n_particles": asm.n,
+           # the deck stops at STOP_FRACTION x peak; a run that reached eps_max without softening
+           # (ductile, hardening) has no post-peak branch: its 'peak' is the value at eps_max
+           "softened": bool(sd[-1] < STOP_FRACTION * peak * (1 + 1e-6))}
     frames = read_frames(workdir / "dump.biax")
     if len(frames) >= 3:
         d_mean = 2 * float(asm.r.mean())
@@ -633,22 +642,27 @@ def seed002_localisation_sweep(out_root="runs/seed002_paper", ratios=(1.0, 2.0, 
                     f"plane {r['shear_plane']}, {r['wall_s']:.0f} s")
                 runs.append(r)
     table = []
+    loc_keys = ("share_top15", "band_aspect", "band_angle_deg", "strip_excess", "strip_excess_null",
+                "strip_angle_deg", "strip_excess_inclined", "strip_excess_null_inclined",
+                "strip_angle_deg_inclined")
     for s3 in sigma3s:
         for ratio in ratios:
             rs = [r for r in runs if r["sigma3"] == s3 and r["ratio"] == ratio]
-            def ms(f):
-                v = np.array([f(r) for r in rs], float)
+            soft = [r for r in rs if r.get("softened", True)]     # post-peak branch exists
+
+            def ms(rr, f):
+                v = np.array([f(r) for r in rr], float)
+                if len(v) == 0:
+                    return [float("nan"), float("nan")]
                 return [float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else 0.0]
-            table.append({"sigma3_Pa": s3, "ratio": ratio, "n_packings": len(rs),
-                          "sigma1_peak_Pa": ms(lambda r: r["sigma1_peak_Pa"]),
-                          "shear_break_fraction": ms(lambda r: r["n_shear"] / max(r["n_tensile"] + r["n_shear"], 1)),
-                          "share_top15": ms(lambda r: r["loc_postpeak"]["share_top15"]),
-                          "band_aspect": ms(lambda r: r["loc_postpeak"]["band_aspect"]),
-                          "band_angle_deg": ms(lambda r: r["loc_postpeak"]["band_angle_deg"]),
-                          "strip_excess": ms(lambda r: r["loc_postpeak"].get("strip_excess", float("nan"))),
-                          "strip_excess_null": ms(lambda r: r["loc_postpeak"].get("strip_excess_null", float("nan"))),
-                          "strip_angle_deg": ms(lambda r: r["loc_postpeak"].get("strip_angle_deg", float("nan"))),
-                          "n_shear_plane": int(sum(r["shear_plane"] for r in rs))})
+            row = {"sigma3_Pa": s3, "ratio": ratio, "n_packings": len(rs), "n_softened": len(soft),
+                   "sigma1_peak_Pa": ms(rs, lambda r: r["sigma1_peak_Pa"]),
+                   "sigma1_peak_softened_Pa": ms(soft, lambda r: r["sigma1_peak_Pa"]),
+                   "shear_break_fraction": ms(rs, lambda r: r["n_shear"] / max(r["n_tensile"] + r["n_shear"], 1)),
+                   "n_shear_plane": int(sum(r["shear_plane"] for r in soft))}
+            for k in loc_keys:
+                row[k] = ms(soft, lambda r, k=k: r["loc_postpeak"].get(k, float("nan")))
+            table.append(row)
     out = {"what": "seed 002 paragraph 11 at the paper's resolution (tools.bonded.seed002_localisation_sweep)",
            "specimen": PAPER_SPECIMEN, "core": core, "units": {"sigma1_peak_Pa": "Pa", "band_angle_deg": "deg"},
            "summary": table, "runs": [_slim002(r) for r in runs]}
@@ -1221,3 +1235,41 @@ def seed004_results(oed="runs/seed004/summary.json", shear="runs/seed004_shear/s
     res["figures"] = [str(f) for f in figs]
     (out / f"{tag}_creep.json").write_text(json.dumps(res, indent=1))
     return res
+
+
+# ----------------------------------------------------------------------------- seed 002 figure
+def postpeak_gamma(workdir, d_mean):
+    """(x0, z0, gamma) of the post-peak displacement increment of a biaxial run folder (the
+    frames analyse_biaxial uses: the one nearest the peak and the last)."""
+    workdir = Path(workdir)
+    a = read_print(workdir / "biax.print")
+    sd = a[:, 3] - a[:, 4]
+    step_pk = a[int(np.argmax(sd)), 0]
+    frames = read_frames(workdir / "dump.biax")
+    k = int(np.argmin([abs(f[0] - step_pk) for f in frames]))
+    k = min(max(k, 1), len(frames) - 2)
+    f0, f1 = frames[k][1], frames[-1][1]
+    ids = np.intersect1d(f0[:, 0], f1[:, 0])
+    f0, f1 = f0[np.isin(f0[:, 0], ids)], f1[np.isin(f1[:, 0], ids)]
+    x0, z0 = f0[:, 2], f0[:, 3]
+    return x0, z0, displacement_gradient(x0, z0, f1[:, 2] - x0, f1[:, 3] - z0, 2.5 * d_mean)
+
+
+def plot_gamma_fields(run_dirs, titles, path, d_mean, ncols=4):
+    """Maps of the post-peak equivalent shear gamma (normalised by its 95th percentile)."""
+    plt = _plt()
+    nrows = int(math.ceil(len(run_dirs) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(2.9 * ncols, 4.4 * nrows), squeeze=False)
+    for ax, wd, t in zip(axes.flat, run_dirs, titles):
+        x, z, g = postpeak_gamma(wd, d_mean)
+        sc = ax.scatter(x * 1e3, z * 1e3, c=g / max(np.percentile(g, 95), 1e-300), s=6, cmap="magma",
+                        vmin=0, vmax=1.2)
+        ax.set_aspect("equal")
+        ax.set_title(t, fontsize=7)
+        ax.tick_params(labelsize=6)
+    for ax in list(axes.flat)[len(run_dirs):]:
+        ax.axis("off")
+    fig.colorbar(sc, ax=axes, shrink=0.6, label="post-peak gamma / 95th percentile")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
