@@ -694,3 +694,65 @@ def link_sensitivity(runs, r_factors=(0.5, 1.0, 2.0), dt_links=(0.0, 600.0), n_p
                         "cascades_ge3": int(sum(s >= 3 for s in sizes)), "max_size": max(sizes) if sizes else 0,
                         "knox_pairs": x0, "knox_null_mean": xn, "knox_p": p})
     return out
+
+
+def _fmt_p(p):
+    return "–" if p is None or not np.isfinite(p) else (f"{p:.3f}" if p >= 0.001 else f"{p:.4f}")
+
+
+def markdown_tables(res, unit=1e6, unit_name="µm"):
+    """Markdown tables of matrix_results (level tables with the shape tests, cascades) for
+    validation/results/seed004.md."""
+    lines = []
+    for kind, key, yks in (("1d", "sigma_v", ("creep_disp_end_m",)),
+                           ("shear", "tau", ("creep_shear_disp_end_m", "creep_disp_end_m"))):
+        d = res.get(kind)
+        if not d:
+            continue
+        for yk in yks:
+            st = d[yk]["shape_tests"]
+            exp = st["expected_larger"]
+            oth = "rounded" if exp == "angular" else "angular"
+            lines.append(f"\n{kind} `{yk}` ({unit_name}; mean ± SE [median]; test of {exp} > {oth}, seed 004's direction; "
+                         f"diff = {exp} − {oth} with bootstrap 95 % CI; p one-sided: exact permutation of the means, "
+                         f"Mann–Whitney; Welch two-sided)\n")
+            lines.append(f"| {key} (kPa) | angular (n) | rounded (n) | creep breaks a / r | diff [95 % CI] | perm p | MW p | Welch p |")
+            lines.append("|---|---|---|---|---|---|---|---|")
+            tab = {(r[key], r["shape"]): r for r in d[yk]["table"]}
+            tests = {p[key]: p for p in st["per_level"]}
+            for lv in sorted({r[key] for r in d[yk]["table"]}):
+                a, b = tab.get((lv, "angular")), tab.get((lv, "rounded"))
+                p = tests.get(lv)
+                cell = lambda r: (f"{r['mean'] * unit:.1f} ± {r['se'] * unit:.1f} [{r['median'] * unit:.1f}] ({r['n']})"
+                                  if r else "–")
+                lines.append(f"| {lv / 1e3:g} | {cell(a)} | {cell(b)} | {a['breaks_creep_mean']:.1f} / {b['breaks_creep_mean']:.1f} | "
+                             + (f"{p['diff'] * unit:.1f} [{p['boot95_lo'] * unit:.1f}, {p['boot95_hi'] * unit:.1f}] | "
+                                f"{_fmt_p(p['perm_p_one_sided'])} | {_fmt_p(p['mannwhitney_p_one_sided'])} | "
+                                f"{_fmt_p(p['welch_p_two_sided'])} |" if p else "– | – | – | – |"))
+            p = st["pooled"]
+            if p:
+                lines.append(f"| pooled (specimen mean over levels) | {p['mean_b' if exp == 'rounded' else 'mean_a'] * unit:.1f} "
+                             f"[{p['median_b' if exp == 'rounded' else 'median_a'] * unit:.1f}] ({p['n_b' if exp == 'rounded' else 'n_a']}) | "
+                             f"{p['mean_a' if exp == 'rounded' else 'mean_b'] * unit:.1f} "
+                             f"[{p['median_a' if exp == 'rounded' else 'median_b'] * unit:.1f}] ({p['n_a' if exp == 'rounded' else 'n_b']}) | | "
+                             f"{p['diff'] * unit:.1f} [{p['boot95_lo'] * unit:.1f}, {p['boot95_hi'] * unit:.1f}] | "
+                             f"{_fmt_p(p['perm_p_one_sided'])} | {_fmt_p(p['mannwhitney_p_one_sided'])} | {_fmt_p(p['welch_p_two_sided'])} |")
+            tr = d[yk]["trend_with_level"]
+            lines.append("\nGrowth with the load (Spearman ρ per specimen, sign-flip p one-sided): "
+                         + "; ".join(f"{sh} mean ρ {t['rho_mean']:.2f}, {t['n_positive']}/{len(t['rho_per_specimen'])} "
+                                     f"positive, p = {_fmt_p(t['signflip_p_one_sided'])}" for sh, t in tr.items()))
+        c = d["cascades"]
+        lines.append(f"\n{kind} break cascades (links: {c['r_link_m'] * 1e3:.2f} mm, same ageing increment; primary = "
+                     f"within {c['ageing_lag_steps']} steps of the increment)\n")
+        lines.append("| shape | runs | creep breaks | primary / secondary | breaks per primary | cascades (≥ 2 / ≥ 3 breaks) | "
+                     "sizes 1 / 2 / 3–5 / 6–10 / ≥ 11 | largest | Knox pairs obs / null mean, p | creep displacement in cascades ≥ 3 |")
+        lines.append("|---|---|---|---|---|---|---|---|---|---|")
+        for sh in ("angular", "rounded", "all"):
+            x = c[sh]
+            h = x["size_histogram"]
+            lines.append(f"| {sh} | {x['runs']} | {x['creep_breaks']} | {x['primary']} / {x['secondary']} | "
+                         f"{x['amplification']:.2f} | {x['cascades_total']} ({x['cascades_ge2']} / {x['cascades_ge3']}) | "
+                         f"{' / '.join(str(v) for v in h.values())} | {x['max_size']} | "
+                         f"{x['knox_pairs']} / {x['knox_pairs_null_mean']:.0f}, {_fmt_p(x['knox_p'])} | "
+                         f"{100 * x['disp_share_in_cascades_ge3']:.0f} % of {x['disp_sum_runs_above_noise_m'] * 1e3:.2f} mm |")
+    return "\n".join(lines)
