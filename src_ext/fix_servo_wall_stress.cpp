@@ -25,6 +25,11 @@
    of Eq. 7-9, also while the specimen surface moves (dilation, bulging): the proportional law's
    steady-state lag sigma_target - sigma_meas = u kn_w Nc dt / (alpha A) behind a surface that
    recedes at speed u vanishes.
+   'integral T' (this fix's extension, off by default) adds an integral term (PI law),
+     I         += (sigma_target - sigma_meas) dt        (not while v_in is at the cap)
+     v_in       = clamp([v_ff] + G ((sigma_target - sigma_meas) + I / T), -vmax, vmax)
+   which removes any steady error of the proportional law (lag, a biased v_ff); T is the
+   integral time, to be kept well above the proportional settling time ~ dt/alpha.
    The velocity computed at the end of step n moves the mesh in step n+1 (initial_integrate)
    and is written to the mesh per-node velocity property "v", which fix wall/gran uses as the
    wall velocity in the contact law.
@@ -70,8 +75,9 @@ namespace {
 const double ALPHA_DEFAULT = 0.5;
 // a unit axis must have a non-zero length
 const double AXIS_MIN_NORM = 1.0e-12;
-// restart record layout: header (nwalls) + per wall (v_in, disp_in, warned)
-const int RESTART_PER_WALL = 3;
+// restart record layout: header (-nwalls) + per wall (v_in, disp_in, warned, error integral)
+// (header -nwalls; files of the earlier layout carry +nwalls and 3 values per wall, no integral)
+const int RESTART_PER_WALL = 4;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -86,6 +92,7 @@ FixServoWallStress::FixServoWallStress(LAMMPS *lmp, int narg, char **arg) :
   damping_given_(false),
   cn_const_(0.0),
   feedforward_(false),
+  tau_i_(0.0),
   overlap_max_(NULL),
   nmax_(0),
   restarted_(false)
@@ -132,9 +139,14 @@ FixServoWallStress::FixServoWallStress(LAMMPS *lmp, int narg, char **arg) :
       else if (strcmp(arg[iarg + 1], "contacts") == 0) feedforward_ = true;
       else die("feedforward", std::string("expecting 'off' or 'contacts', got '") + arg[iarg + 1] + "'");
       iarg += 2;
+    } else if (strcmp(arg[iarg], "integral") == 0) {
+      if (iarg + 2 > narg) die("integral", "expecting 'off' or an integral time after 'integral'");
+      if (strcmp(arg[iarg + 1], "off") == 0) tau_i_ = 0.0;
+      else tau_i_ = parse_positive("integral", arg[iarg + 1]);
+      iarg += 2;
     } else {
       die(arg[iarg], std::string("unknown keyword '") + arg[iarg] +
-          "' (expecting wall, alpha, vmax, kn, damping or feedforward)");
+          "' (expecting wall, alpha, vmax, kn, damping, feedforward or integral)");
     }
   }
 
@@ -214,6 +226,7 @@ void FixServoWallStress::parse_wall(int &iarg, int narg, char **arg)
   w.cn_mean = 0.0;
   w.n_contacts = 0.0;
   w.v_ff = 0.0;
+  w.ierr = 0.0;
   w.warned_no_contact = 0;
   w.registered = false;
   iarg += 2;
@@ -632,10 +645,19 @@ void FixServoWallStress::end_of_step()
         all[NRED * iw + 4] / all[NRED * iw + 2] : 0.0;
     w.v_in = servo_kernel::inward_velocity(alpha_, w.area, ksum, dt, w.sigma_meas,
                                            w.sigma_target, vmax_, nc_all, csum);
-    if (feedforward_ && nc_all > 0) {
+    if ((feedforward_ || tau_i_ > 0.0) && nc_all > 0) {
       const double g = servo_kernel::gain(alpha_, w.area, ksum, dt, csum);
       if (g > 0.0) {
-        const double v = w.v_ff + g * (w.sigma_target - w.sigma_meas);
+        const double err = w.sigma_target - w.sigma_meas;
+        double v = (feedforward_ ? w.v_ff : 0.0) + g * err;
+        if (tau_i_ > 0.0) {
+          // conditional integration (anti-windup): the integral does not grow while the
+          // velocity it would command lies beyond the cap
+          const double ierr_new = w.ierr + err * dt;
+          const double v_try = v + g * ierr_new / tau_i_;
+          if (std::fabs(v_try) < vmax_ || err * v_try < 0.0) w.ierr = ierr_new;
+          v += g * w.ierr / tau_i_;
+        }
         if (std::isfinite(v)) w.v_in = servo_kernel::clamp_abs(v, vmax_);
       }
     }
@@ -692,11 +714,12 @@ void FixServoWallStress::write_restart(FILE *fp)
   const int n = 1 + RESTART_PER_WALL * static_cast<int>(walls_.size());
   std::vector<double> list(n);
   int m = 0;
-  list[m++] = static_cast<double>(walls_.size());
+  list[m++] = -static_cast<double>(walls_.size());   // negative: current layout
   for (size_t iw = 0; iw < walls_.size(); ++iw) {
     list[m++] = walls_[iw].v_in;
     list[m++] = walls_[iw].disp_in;
     list[m++] = walls_[iw].warned_no_contact;
+    list[m++] = walls_[iw].ierr;
   }
   if (comm->me == 0) {
     const int size = n * static_cast<int>(sizeof(double));
@@ -709,7 +732,9 @@ void FixServoWallStress::restart(char *buf)
 {
   const double *list = reinterpret_cast<const double *>(buf);
   int m = 0;
-  const int nw = static_cast<int>(list[m++]);
+  const double head = list[m++];
+  const bool v1 = head > 0.0;        // restart written before the integral term existed
+  const int nw = static_cast<int>(fabs(head) + 0.5);
   if (nw != static_cast<int>(walls_.size())) {
     std::ostringstream s;
     s << "restart file holds " << nw << " walls, the command lists " << walls_.size();
@@ -719,6 +744,7 @@ void FixServoWallStress::restart(char *buf)
     walls_[iw].v_in = list[m++];
     walls_[iw].disp_in = list[m++];
     walls_[iw].warned_no_contact = static_cast<int>(list[m++]);
+    walls_[iw].ierr = v1 ? 0.0 : list[m++];
   }
   restarted_ = true;
 }

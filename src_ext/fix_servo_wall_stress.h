@@ -69,6 +69,7 @@ class FixServoWallStress : public Fix {
     double sigma_meas, sigma_target, area, kn_mean, cn_mean;
     double n_contacts;
     double v_ff;            // feed-forward velocity (stiffness-weighted mean inward particle velocity)
+    double ierr;            // time integral of the stress error (integral term; restart)
     int warned_no_contact;  // warning about Nc = 0 already issued (restart)
     bool registered;        // this fix registered a translation on the mesh
   };
@@ -82,6 +83,7 @@ class FixServoWallStress : public Fix {
   bool damping_given_;
   double cn_const_;
   bool feedforward_;        // 'feedforward contacts': v_in = v_ff + G (sigma_target - sigma_meas)
+  double tau_i_;            // 'integral T': v_in += G I / T, I = time integral of the error (0 = off)
   double *overlap_max_;     // per-atom scratch: largest overlap with the current wall
   int nmax_;
   bool restarted_;

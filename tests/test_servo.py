@@ -128,6 +128,7 @@ BAD = [
     ("vmax 0", "keyword 'vmax'", "must be > 0"),
     ("vmax 1000", "keyword 'vmax'", "below skin/2"),
     ("feedforward yes", "keyword 'feedforward'", "expecting 'off' or 'contacts'"),
+    ("integral -1e-4", "keyword 'integral'", "must be > 0"),
 ]
 
 
@@ -199,7 +200,10 @@ FF_STEPS = 6000
 FF_PLATE_HALF = 0.004    # plate half width; the sphere sits at (2, -2) mm, off the plate diagonal
 
 
-def _ff_deck(feedforward: str) -> str:
+FF_TAU_I = 1.0e-4         # s, integral time of the PI variant (100 steps >> dt/alpha)
+
+
+def _ff_deck(feedforward: str, integral: str = "off") -> str:
     from tools.decklib import granular_preamble
     return f"""{granular_preamble(hard_particles=False)}region dom block -0.005 0.005 -0.005 0.005 -0.01 0.005 units box
 create_box 1 dom
@@ -218,7 +222,7 @@ set atom 1 diameter {2 * FF_R} density 2500
 fix top all mesh/surface/stress file top.stl type 1 move 0. 0. {FF_R + FF_GAP}
 fix wtop all wall/gran model hooke/stiffness tangential history mesh n_meshes 1 meshes top
 fix mv all move linear 0.0 0.0 -{FF_U}
-fix sv all servo/wall/stress wall top axis 0 0 -1 target {FF_TARGET} area {FF_AREA} vmax {FF_VMAX} alpha {FF_ALPHA} kn {FF_KN} damping off feedforward {feedforward}
+fix sv all servo/wall/stress wall top axis 0 0 -1 target {FF_TARGET} area {FF_AREA} vmax {FF_VMAX} alpha {FF_ALPHA} kn {FF_KN} damping off feedforward {feedforward} integral {integral}
 variable tm equal time
 variable s equal f_sv[1]
 variable v equal f_sv[3]
@@ -231,23 +235,25 @@ run {FF_STEPS}
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("feedforward", ["off", "contacts"])
-def test_feedforward_receding_sphere_closed_form(run_deck, tmp_path, feedforward):
+@pytest.mark.parametrize("feedforward,integral", [("off", "off"), ("contacts", "off"), ("off", str(FF_TAU_I))],
+                         ids=["proportional", "feedforward", "integral"])
+def test_feedforward_receding_sphere_closed_form(run_deck, tmp_path, feedforward, integral):
     """A sphere recedes from the servo wall at constant speed U (fix move, linear contact kn).
 
     Steady state: the wall follows at v_in = U. Proportional law (Eq. 6, 9 with Nc = 1, no dashpot):
     U = G (sigma_t - sigma) with G = alpha A / (kn dt), so sigma = sigma_t - U kn dt / (alpha A)
     (20 % below the target here). With 'feedforward contacts' v_in = v_ff + G (sigma_t - sigma) and
-    v_ff = U (the sphere's inward velocity), so sigma = sigma_t."""
-    work = tmp_path / f"ff_{feedforward}"
+    v_ff = U (the sphere's inward velocity), so sigma = sigma_t. With 'integral T' (PI law) the
+    error integral I grows until G I / T = U, so again sigma = sigma_t."""
+    work = tmp_path / f"ff_{feedforward}_{'pi' if integral != 'off' else 'p'}"
     work.mkdir(parents=True, exist_ok=True)
     sd.write_plate(work / "top.stl", 2, 0.0, FF_PLATE_HALF)
-    run_deck(_ff_deck(feedforward), subdir=work.name)
+    run_deck(_ff_deck(feedforward, integral), subdir=work.name)
     rows = sd.read_series(work / "servo.txt")
     tail = rows[int(0.7 * len(rows)):]
     assert all(r[3] == 1 for r in tail), "the sphere must keep exactly one wall contact"
     lag = FF_U * FF_KN * FF_DT / (FF_ALPHA * FF_AREA)
-    expected = FF_TARGET - (lag if feedforward == "off" else 0.0)
+    expected = FF_TARGET - (lag if feedforward == "off" and integral == "off" else 0.0)
     assert lag / FF_TARGET == pytest.approx(0.2)
     for r in tail:
         assert r[1] == pytest.approx(expected, rel=1e-6), r
