@@ -14,9 +14,14 @@ tools.bonded (prep_aggregates, run_oedometer, run_direct_shear); this module add
   unequal-variance t test), ``permutation_test`` (exact two-sample permutation test of the
   difference of means) and ``bootstrap_diff`` (percentile bootstrap CI of that difference);
 * ``cascades``: break cascades in a crack log (seed 004 Fig 9, key-particle chain reaction),
-  single-linkage clusters of breaks close in creep time and space, and ``knox`` (Knox's
-  space-time interaction test, permutation of the break times) as the measure that the
-  clustering is more than chance.
+  single-linkage clusters of breaks close in creep time and space, split into primary breaks
+  (failed right after an ageing step) and secondary ones (load redistribution,
+  ``classify_breaks``), and ``knox`` (Knox's space-time interaction test, permutation of the
+  break times) as the measure that the clustering is more than chance;
+  ``cascade_specimen_tests`` compares the shapes per specimen, ``link_sensitivity`` repeats the
+  statistics for other link choices;
+* ``matrix_results`` (JSON + figures) and ``markdown_tables`` (the tables of
+  validation/results/seed004.md).
 
 Nothing here changes the physics or the decks; the templates are those of the first matrix.
 """
@@ -315,6 +320,7 @@ def knox(events, r_link=R_LINK, dt_link=DT_LINK, n_perm=2000, seed=0):
 
 
 def size_histogram(sizes):
+    """Counts of cascade sizes in the bins SIZE_BINS (1, 2, 3-5, 6-10, >= 11 breaks)."""
     return {f"{lo}" if lo == hi else (f"{lo}-{hi}" if hi < 10 ** 8 else f">={lo}"):
             int(sum(lo <= s <= hi for s in sizes)) for lo, hi in SIZE_BINS}
 
@@ -509,7 +515,7 @@ def plot_mean_bands(runs, key, ykey, path, ylabel, unit_scale=1e3):
     return str(path)
 
 
-def plot_cascades(summ, runs_by_kind, path, r_link=R_LINK, dt_link=DT_LINK):
+def plot_cascades(runs_by_kind, path, r_link=R_LINK, dt_link=DT_LINK):
     """Cascade-size distributions (complementary cumulative, per shape and test) and cascade size
     against creep time."""
     plt = B._plt()
@@ -586,7 +592,7 @@ def matrix_results(out="validation/results", tag="seed004_matrix", n_perm=2000, 
                                                   "shear creep displacement (mm)"))
             res["figures"].append(plot_mean_bands(runs, key, "creep_disp_m", out / f"{tag}_shear_normal_curves.png",
                                                   "normal creep displacement (mm, + = compression)"))
-    res["figures"].append(plot_cascades(res, kept, out / f"{tag}_cascades.png"))
+    res["figures"].append(plot_cascades(kept, out / f"{tag}_cascades.png"))
     # maps of the largest cascade of each shape and test
     items = []
     for kind in ("1d", "shear"):
