@@ -237,6 +237,17 @@ def local_strain(ref, cur, cutoff):
     return out
 
 
+def lateral_stress_stats(run_dir, eps_from=0.01) -> dict:
+    """Chunk-averaged lateral stress during loading (eps_a > eps_from): mean, SD, min, max (Pa)
+    and the mean relative error against sigma3 (membrane: the follower pressure; rigid: the mean
+    of the sector servo stresses)."""
+    b = loading(run_dir)
+    s = b.loc[b["eps_a"] > eps_from, "sig3_Pa"].to_numpy(float)
+    s3 = float(read_summary(run_dir)["sigma3_Pa"])
+    return {"mean": float(s.mean()), "sd": float(s.std()), "min": float(s.min()), "max": float(s.max()),
+            "n": int(len(s)), "mean_error": float(s.mean() / s3 - 1.0)}
+
+
 def compare_boundaries(flex_dir, rigid_dir) -> dict:
     """Peak, post-peak, bulging and localisation of the same specimen with the flexible membrane
     and with rigid servo sectors (one grid point)."""
@@ -255,7 +266,8 @@ def compare_boundaries(flex_dir, rigid_dir) -> dict:
                         q_end=float(c["q"].iloc[-1]) if "q" in c else float("nan"),
                         epsv_end=float(c["eps_v"].iloc[-1]), drop=res.drop, behaviour=res.behaviour,
                         strain_p90=float(np.nanpercentile(eq, 90)), strain_median=float(np.nanmedian(eq)),
-                        e_start=float(summ["void_ratio_start"]))
+                        e_start=float(summ["void_ratio_start"]), sig3=lateral_stress_stats(d),
+                        phi_p=res.phi_p_deg, phi_cs=res.phi_cs_deg)
     return out
 
 
@@ -424,7 +436,10 @@ def main(argv=None):
                      "seed 001 CI, Dr 0.90, σ3 300 kPa: flexible membrane vs 8 rigid servo sectors")
         for tag in ("flexible", "rigid"):
             print(tag, {k: c[tag][k] for k in ("q_peak", "eps_peak", "q_end", "epsv_end", "drop", "behaviour",
-                                               "strain_median", "strain_p90", "e_start")})
+                                               "strain_median", "strain_p90", "e_start", "phi_p", "phi_cs")})
+            print(tag, "sigma3 during loading", c[tag]["sig3"])
+            print(tag, "states", c[tag]["result"].states[["found", "eps_a", "q"]].to_dict("index"))
+            print(tag, "bulge (mm) per z/H", dict(zip(np.round(c[tag]["zc"], 3), np.round(1e3 * c[tag]["bulge"], 1))))
     else:
         res = collect(subset, "flexible", a.scale)
         print(grid_table(res))
