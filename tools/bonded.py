@@ -556,6 +556,23 @@ def seed002_sweep(out_root="runs/seed002", sigma3s=(0.0, 2.5e6, 5e6), cases=None
     return summary
 
 
+FINE_SPECIMEN = {"n": 4000, "rsa_aspect": 1.7, "seeds": (1,), "compaction_steps": 200000}
+# twice the paper's resolution (43 discs across, 5.71 x 11.67 cm, same disc sizes): one packing
+
+
+def seed002_fine_check(out_root="runs/seed002_fine", out_json="validation/results/seed002_localisation_fine.json",
+                       log=print):
+    """Resolution check of seed002_localisation_sweep: FINE_SPECIMEN, ratios 1 and 8, 5 MPa and
+    unconfined (~13 min of one loaded core: compaction 310 s, biaxial runs 50-200 s)."""
+    F = FINE_SPECIMEN
+    pk = lambda s: rock_specimen(Path(out_root) / f"packing_s{s}", n=F["n"], seed=s,  # noqa: E731
+                                 rsa_aspect=F["rsa_aspect"], steps=F["compaction_steps"])
+    return seed002_localisation_sweep(out_root=out_root, ratios=(1.0, 8.0), sigma3s=(5e6, 0.0), seeds=F["seeds"],
+                                      packing=pk, out_json=out_json, log=log, specimen=F,
+                                      what="seed 002 paragraph 11 at twice the paper's resolution "
+                                           "(tools.bonded.seed002_fine_check)")
+
+
 def seed002_ratio_sweep(out_root="runs/seed002_ratio", ratios=(1.0, 2.0, 4.0, 8.0), sigma3s=(0.0, 5e6),
                         core="5U-4", packing_dir="runs/seed002/packing", np_=1, log=print):
     """Seed 002 paragraph 11: failure mode vs the inter-cluster shear/normal bond-strength ratio.
@@ -605,7 +622,8 @@ def paper_packing(seed, root="runs/seed002_paper"):
 
 def seed002_localisation_sweep(out_root="runs/seed002_paper", ratios=(1.0, 2.0, 4.0, 8.0),
                                sigma3s=(5e6, 0.0), seeds=PAPER_SPECIMEN["seeds"], core="5U-4", np_=1,
-                               log=print, reanalyse=False, packing=None, out_json=None):
+                               log=print, reanalyse=False, packing=None, out_json=None, what=None,
+                               specimen=None):
     """Seed 002 paragraph 11 at the paper's resolution: per packing seed (paper_packing) and
     shear/normal ratio of the inter-cluster bonds, one biaxial test per confining stress; the
     localisation measure of the post-peak increment (localization). Finished runs
@@ -663,8 +681,8 @@ def seed002_localisation_sweep(out_root="runs/seed002_paper", ratios=(1.0, 2.0, 
             for k in loc_keys:
                 row[k] = ms(soft, lambda r, k=k: r["loc_postpeak"].get(k, float("nan")))
             table.append(row)
-    out = {"what": "seed 002 paragraph 11 at the paper's resolution (tools.bonded.seed002_localisation_sweep)",
-           "specimen": PAPER_SPECIMEN, "core": core, "units": {"sigma1_peak_Pa": "Pa", "band_angle_deg": "deg"},
+    out = {"what": what or "seed 002 paragraph 11 at the paper's resolution (tools.bonded.seed002_localisation_sweep)",
+           "specimen": specimen or PAPER_SPECIMEN, "core": core, "measured": "12 Dec 2026, 1 MPI rank, load average 5-7", "units": {"sigma1_peak_Pa": "Pa", "band_angle_deg": "deg"},
            "summary": table, "runs": [_slim002(r) for r in runs]}
     out_root.mkdir(parents=True, exist_ok=True)
     (Path(out_json) if out_json else out_root / "localisation.json").write_text(json.dumps(out, indent=1))
@@ -674,7 +692,7 @@ def seed002_localisation_sweep(out_root="runs/seed002_paper", ratios=(1.0, 2.0, 
 def _slim002(r):
     keep = ("packing_seed", "ratio", "sigma3", "n", "box", "sigma1_peak_Pa", "E_Pa", "nu", "eps_a_peak",
             "n_tensile", "n_shear", "n_intra_breaks", "loc_postpeak", "loc_total", "shear_band",
-            "shear_plane", "wall_s", "dt")
+            "shear_plane", "softened", "wall_s", "dt")
     return {k: r[k] for k in keep if k in r}
 
 
