@@ -42,6 +42,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
 #include <cstring>
 #include <sstream>
 
@@ -76,6 +77,10 @@ const int MAX_CONTACTS_PER_PARTICLE = 64;
 // pruning conservative against rounding (relative to the radius / one radian)
 const double PRUNE_BOX_MARGIN = 1.0e-9;
 const double PRUNE_ANGLE_MARGIN = 1.0e-9;
+// inside test: the radial ray meets two (or more) triangles at the same point when it passes
+// through a shared edge or node; hits closer than this (relative to the radius) are one crossing
+const double RAY_HIT_MERGE_TOL = 1.0e-9;
+const int MAX_RAY_HITS = 64;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -570,7 +575,8 @@ void FixMembraneFlexible::contacts(long &nout_all)
     if (++stamp_now_ == 0x7fffffff) { stamp_now_ = 1; std::fill(stamp_.begin(), stamp_.end(), 0); }
     int nc = 0;
     bool any_face = false;
-    int crossings = 0;     // mantle crossings of the radial ray beyond the centre
+    double hits[MAX_RAY_HITS];   // ray parameters of the mantle hits beyond the centre
+    int nhit = 0, hits_lost = 0;
     const double ux = rxy > 0.0 ? dx / rxy : 1.0, uy = rxy > 0.0 ? dy / rxy : 0.0;
     for (int ib = ib0; ib <= ib1; ++ib)
       for (int jz = jz0; jz <= jz1; ++jz) {
@@ -589,7 +595,10 @@ void FixMembraneFlexible::contacts(long &nout_all)
             while (dth >= TWO_PI) dth -= TWO_PI;
             if (dth <= tri_th_[2*t+1] + PRUNE_ANGLE_MARGIN || dth >= TWO_PI - PRUNE_ANGLE_MARGIN) {
               const double s = mk::radial_ray_hit(cx_, cy_, z, ux, uy, a, bb, c);
-              if (s > rxy) ++crossings;
+              if (s > rxy) {
+                if (nhit < MAX_RAY_HITS) hits[nhit++] = s;
+                else ++hits_lost;
+              }
             }
           }
           // a contact needs a triangle point closer than r: the box widened by r holds the centre
@@ -602,7 +611,13 @@ void FixMembraneFlexible::contacts(long &nout_all)
         }
       }
     // inside a closed surface <=> a ray from the point crosses it an odd number of times (the
-    // horizontal radial ray never meets the flat platen discs); robust to folds of the mantle
+    // horizontal radial ray never meets the flat platen discs); robust to folds of the mantle.
+    // Hits at the same point (the ray through an edge or node shared by several triangles) are
+    // one crossing.
+    std::sort(hits, hits + nhit);
+    int crossings = hits_lost;
+    for (int h = 0; h < nhit; ++h)
+      if (h == 0 || hits[h] - hits[h - 1] > RAY_HIT_MERGE_TOL * R0_) ++crossings;
     const bool outside = (crossings % 2) == 0;
     if (outside) nout += 1.0;
     if (nc == 0) continue;

@@ -197,10 +197,11 @@ FCC_MEM_E, FCC_MEM_NU, FCC_MEM_T = 1.0e6, 0.45, 1.0e-3
 FCC_MEM_RHO = 1.0e5      # membrane density: mass scaling of the nodes (static test), see FCC_MEM_KN
 FCC_MEM_KN = 100.0 * FCC_KN   # membrane contact stiffness: penetration << lattice compression
 FCC_WALL_VMAX = 0.05     # servo velocity cap of the rigid side walls (m/s); vmax dt << skin/2
-# lateral shift of the lattice off the membrane axis: the inside test of the fix (radial ray,
-# crossings counted per triangle) counts a ray through a shared triangle edge twice, and the
-# symmetric block has sites exactly on the rays through the membrane's vertical and diagonal edges
-FCC_SHIFT = (1.1e-4, -0.6e-4)
+# lateral shift of the lattice off the membrane axis (none): the symmetric block has sites exactly
+# on the radial rays through the membrane's vertical and diagonal edges, which the fix's inside
+# test must count as one crossing (it counted two before hits at one point were merged: "28
+# particles outside" at the first run)
+FCC_SHIFT = (0.0, 0.0)
 
 
 def fcc_block_sites(d=FCC_D, nh=FCC_NH, layers=FCC_LAYERS):
