@@ -144,11 +144,6 @@ def time_step(asm: C.Assembly, mat: Material, density: float, frac=0.1) -> float
 
 
 # ----------------------------------------------------------------------------- compaction
-def asm_aspect(asm):
-    xlo, xhi, zlo, zhi = asm.box
-    return (zhi - zlo) / (xhi - xlo)
-
-
 def compaction_overrides(asm: C.Assembly, mat: Material, sigma0: float, steps: int, mass_scale=1e4,
                          vmax=0.5, friction=0.0) -> dict:
     """Parameters of templates/rock_compaction for one RSA assembly (one particle type)."""
