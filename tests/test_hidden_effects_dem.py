@@ -121,6 +121,10 @@ overrides = {{ L = 0.05, creep_cap = 28800.0, load_steps = 2000, hold_steps = 15
 response_surface = {{ cells = 12 }}
 """
 
+# words that would name a mechanism (checked against the data files; shared with
+# tests/test_hidden_effects_dem_triaxial.py)
+NEUTRAL_WORDS = ("psc", "ageing", "aging", "corrosion", "hidden", "beta", "burgers", "rolling")
+
 COLUMNS = [("eps_inst_1", "instantaneous_strain", 1.0), ("eps_creep_1", "creep_strain_end", 1.0),
            ("rate_per_h", "steady_rate", HOUR), ("t_end_h", "time_to_failure", 1 / HOUR)]
 
@@ -166,7 +170,7 @@ def _neutral(tmp_path, case_path, effect):
     """Nothing in the files names the mechanism: the data carry numbers and neutral provenance
     only, and the case file is the same text for every hidden effect."""
     data = "".join(p.read_text() for p in tmp_path.glob("data_*.csv")).lower()
-    for word in ("psc", "ageing", "aging", "corrosion", "hidden", "beta", "burgers", "rolling"):
+    for word in NEUTRAL_WORDS:
         assert word not in data, word
     tag = re.search(r'name = "specimen_(\w+)"', case_path.read_text()).group(1)
     assert case_path.read_text() == CASE.format(tag=tag, data=f"data_{tag}.csv", held=HELD_OUT_KPA,
