@@ -19,9 +19,12 @@ show a held-out gain of at least GAIN_MIN.
   constant q on the creep clock; 500 kPa held out; observables instantaneous strain and creep
   strain at the end of the record): baseline Hertz-Mindlin with rolling resistance at Table 1's
   eta = 0.15 (seed 003's model without contact creep); hidden Burgers contacts (seed 003 Eq 3-8),
-  Ck drawn log-uniformly in CK_RANGE, Cm at Table 1's 3.8e8 N s/m (held fixed in the loop:
-  catalogue_fixed; one creep parameter is identified from two creep rows). Rolling resistance
-  (eta re-calibrated) competes: it changes the strain at load application and the settling.
+  the Maxwell dashpot Cm drawn log-uniformly in CM_RANGE, Ck at Table 1's 3.8e7 N s/m (held fixed
+  in the loop: catalogue_fixed). Measured (validation/README.md): in this deck the Kelvin element
+  is fully developed within the record for every Ck in [1e5, 1e11] N s/m (creep strain the same
+  to 2 %), so Ck is not identifiable from these data; the Maxwell flow (proportional to 1/Cm) is.
+  Rolling resistance (eta re-calibrated) competes: it changes the strain at load application and
+  the settling.
 
 Budget (CI, cold cache; stated, measured in validation/README.md): tiny specimens (N_PARTICLES
 spheres in the CI cylinder D 24.5 x 49 mm), short schedules (N_HOLD hold steps, shearing to
@@ -49,7 +52,7 @@ N_HOLD = 1000             # isotropic hold steps before shearing (template defau
 EPS_END = 0.04            # shearing runs stop at 4 % axial strain
 N_CREEP = 3000            # creep steps at constant q
 ETA_RANGE = (0.08, 0.30)  # hidden rolling coefficient eta (uniform; Table 1: 0.15)
-CK_RANGE = (1.0e7, 1.0e8)  # hidden Kelvin dashpot Ck, N s/m (log-uniform; Table 1: 3.8e7)
+CM_RANGE = (1.0e8, 1.0e9)  # hidden Maxwell dashpot Cm, N s/m (log-uniform; Table 1: 3.8e8)
 SIGMA3_KPA, SIGMA3_HELD = [200, 400], [400]
 Q_KPA, Q_HELD = [300, 500], [500]
 
@@ -60,8 +63,8 @@ ci_replicas = 2
 n_presearch = 2
 n_starts = 1
 max_nfev = 3
-catalogue_fixed = ["Cm"]
-catalogue_ranges = {{ eta_r = [0.0, 0.4], Ck = [1.0e5, 1.0e11] }}
+catalogue_fixed = ["Ck"]
+catalogue_ranges = {{ eta_r = [0.0, 0.4], Cm = [1.0e6, 1.0e12] }}
 presearch_grid = {cells}
 
 [dem]
@@ -160,9 +163,9 @@ def hidden_truth(effect, rng):
     if effect == "rolling_resistance":
         return {"tangential_model": "mindlin", "rolling_model": "iwashita_oda"}, \
             {"eta_r": float(rng.uniform(*ETA_RANGE))}
-    lo, hi = (math.log10(v) for v in CK_RANGE)
+    lo, hi = (math.log10(v) for v in CM_RANGE)
     return {"tangential_model": "burgers", "rolling_model": "iwashita_oda"}, \
-        {"Ck": float(10 ** rng.uniform(lo, hi))}
+        {"Cm": float(10 ** rng.uniform(lo, hi))}
 
 
 def make_synthetic(tmp_path, effect, seed, tag="a"):
@@ -221,5 +224,5 @@ def test_dem_triaxial_names_hidden_effect(tmp_path, effect):
     got = res["candidates"][effect]["params"][name]
     if effect == "rolling_resistance":       # eta recovered (the surface is linear per 0.1 cell)
         assert abs(got - val) < 0.1, (got, hidden)
-    else:                                    # Ck acts: not at the slow end of its range
-        assert got < 1.0e10, (got, hidden)
+    else:                                    # Cm recovered within a decade (one surface cell)
+        assert abs(math.log10(got / val)) < 1.0, (got, hidden)
