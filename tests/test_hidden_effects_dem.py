@@ -55,7 +55,9 @@ HELD_OUT_KPA = [240]
 # (with 8 h creep increments a faster rate breaks every activated bond in the first increment:
 # the response then saturates and no longer depends on the rate)
 HIDDEN = {"bond_stress_corrosion": ("psc_beta1", 1e-8, 1e-7),
-          "bond_ageing": ("ageing_beta3", 1e-7, 1e-6)}
+          # ageing: the top of the case's range, where ageing is visible on the truth packing
+          # (below 5e-7 it is not even a discrepancy: measured with 1e-7...1e-6, drawn 1.8e-7)
+          "bond_ageing": ("ageing_beta3", 5e-7, 1e-6)}
 BASE = {"G": 1.0e8, "c": 8.0e4, "mu_p": 0.2}
 
 CASE = """
@@ -119,6 +121,7 @@ scale = "ci"
 runs = "build/validation_runs"
 overrides = {{ L = 0.05, creep_cap = 28800.0, load_steps = 2000, hold_steps = 1500 }}
 response_surface = {{ cells = 12 }}
+jobs = 2
 """
 
 # words that would name a mechanism (checked against the data files; shared with
@@ -187,10 +190,14 @@ def _surface_is_dem(res):
 
 
 AGEING_BELOW_NOISE = pytest.mark.xfail(strict=True, reason=(
-    "measured: with the catalogue's ageing activation ratio beta1 = 0.4 (held fixed) hardly any "
-    "bond of this deck is activated at tau <= 320 kPa; a hidden ageing beta3 of 1e-7...1e-6 1/s "
-    "is below the noise against the degradation-free baseline (no significant discrepancy). "
-    "Needs beta1 calibrated (a 2-D surface) or a deck at higher stress ratios"))
+    "measured: hidden ageing with the catalogue's activation ratio beta1 = 0.4 (held fixed) acts "
+    "only at the 320 kPa stage of the truth packing (beta3 1e-6: creep strain z = 32 against the "
+    "same packing without ageing; 240 kPa: z = 2.7); the loop finds the discrepancy on the "
+    "calibration rows, but the held-out 240 kPa row has none (RMS z 1.33) and the fitted ageing "
+    "(beta3 2.2e-7, the best the 4-point pre-search + 6 steps found) leaves the replicas' held-out "
+    "prediction unchanged (dBIC +1.39 = the k ln n penalty): no cause, no gain. Visible at lower activation: beta1 = 0.3, beta3 = 1e-7 "
+    "gives z = 5 / 105 at 240 / 320 kPa. Needs beta1 calibrated (a 2-D surface) or a held-out "
+    "stage at >= 320 kPa (validation/README.md)"))
 
 
 @pytest.mark.slow
