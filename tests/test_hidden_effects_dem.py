@@ -30,7 +30,7 @@ interpolation in log10 of the rate; the pre-search runs on the nodes).  Runs are
 build/validation_runs/ (deck hash), so a second session re-uses them.
 
 The candidates that act in this deck are the two bond laws; Burgers creep and rolling
-resistance need a granular deck (not in this file: see the report of the validation helper).
+resistance need a granular deck: tests/test_hidden_effects_dem_triaxial.py.
 """
 import math
 import re
