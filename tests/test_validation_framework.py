@@ -151,3 +151,18 @@ def test_blind_points_reported_as_predictions(tmp_path):
     assert res["compare_on"] == "calibration" and res["blind_points"] == 9
     write_report([res], tmp_path)
     assert "Blind predictions" in (tmp_path / "mudstone_shear_creep.md").read_text()
+
+
+def test_dem_quick_deck_gets_mechanical_switches_but_no_degradation_law():
+    """The quick-shear deck of the DEM adaptor: contact law and rolling switches reach it (a
+    candidate that changes the mechanics must change the quick shear too), the bond degradation
+    parameters do not (no creep time), and psc/ageing run as the plain parallel bond."""
+    from tools.validation import dem
+    ov = dem._overrides(dem.QUICK, {"bond_model": "psc", "rolling_model": "iwashita_oda"},
+                        {"G": 8e8, "c": 5e4, "psc_beta1": 1e-7, "rolling_eta": 0.08}, seed=1,
+                        mechanical_only=True, deck={"contact_law": "linear", "L": 0.05})
+    assert ov["contact_law"] == "linear" and ov["rolling_model"] == "iwashita_oda"
+    assert ov["rolling_eta"] == 0.08 and ov["G"] == 8e8 and ov["L"] == 0.05
+    assert ov["bond_model"] == "parallel" and "psc_beta1" not in ov
+    with pytest.raises(KeyError, match="does not declare 'no_such_key'"):
+        dem._overrides(dem.QUICK, {}, {"no_such_key": 1.0}, seed=1, mechanical_only=True)

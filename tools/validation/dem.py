@@ -58,6 +58,10 @@ QUICK, CREEP = "mudstone_quick_shear", "mudstone_shear_creep"
 SEEDS = [(15485863, 32452843), (15485867, 32452867), (15485917, 32452909),
          (15485927, 32452883), (15485933, 32452919), (15485941, 32452921)]
 MECH = ("G", "c", "mu_p")
+# parameters of the bond degradation laws: they act only through creep time, so the quick-shear
+# deck (no creep stage) runs without them (and with bond_model parallel); every other switch or
+# parameter (contact_law, rolling_model, rolling_eta, ...) reaches the quick deck as well
+DEGRADATION_PREFIXES = ("psc_", "ageing_")
 CALLS = []
 
 
@@ -126,7 +130,7 @@ def _overrides(template, switches, params, seed, mechanical_only=False, deck=Non
     decl = _declared(template)
     ov = {}
     for k, v in {**(deck or {}), **switches, **params}.items():
-        if mechanical_only and k not in MECH and k != "bond_model" and k not in (deck or {}):
+        if mechanical_only and k.startswith(DEGRADATION_PREFIXES):
             continue
         if k not in decl:
             if k in (deck or {}):         # a [dem].overrides key only the other deck has
