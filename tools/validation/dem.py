@@ -57,7 +57,6 @@ QUICK, CREEP = "mudstone_quick_shear", "mudstone_shear_creep"
 # (insertion, size-class) seeds per replica; LIGGGHTS needs primes > 10000 (random.cpp)
 SEEDS = [(15485863, 32452843), (15485867, 32452867), (15485917, 32452909),
          (15485927, 32452883), (15485933, 32452919), (15485941, 32452921)]
-MECH = ("G", "c", "mu_p")
 # parameters of the bond degradation laws: they act only through creep time, so the quick-shear
 # deck (no creep stage) runs without them (and with bond_model parallel); every other switch or
 # parameter (contact_law, rolling_model, rolling_eta, ...) reaches the quick deck as well
