@@ -8,8 +8,9 @@ the mechanism and show a held-out gain of at least GAIN_MIN. A no-effect control
 significant discrepancy; one case has its hidden rate far outside the default calibration start.
 
 Deck: templates/mudstone_shear_creep at CI particle sizes in a 50 mm box (288 spheres, ~850
-parallel bonds), stepwise shear creep at sigma_n = 200 kPa, 4 stages tau = 80...320 kPa of
-168 h each (creep clock, fixed 8 h increments; 2,000 loading steps per stage).  Weak bonds (c = 8e4 Pa: sigma_c = 4.8 MPa) so
+parallel bonds), stepwise shear creep at sigma_n = 200 kPa, 5 stages tau = 80...400 kPa of
+168 h each, the 320 kPa stage held out (creep clock, fixed 8 h increments; 2,000 loading steps
+per stage).  Weak bonds (c = 8e4 Pa: sigma_c = 4.8 MPa) so
 that the catalogue's default thresholds (PSC sigma_a/sigma_c = 0.3, ageing beta1 = 0.4) are
 reached by some bonds at these stresses.  Baseline = the bonded model WITHOUT degradation run
 through the same creep schedule (bond_model psc with psc_beta1 = 0: the creep clock and its
@@ -19,8 +20,15 @@ mistaken for a mechanism.
 
 PSC and ageing act only through bond breakage in this implementation (a shrinking PSC bond keeps
 its force until it breaks), so at these observables the two can be indistinguishable: the loop
-then lists them as such (ambiguous_with, dBIC within 2) and the test accepts the hidden
-mechanism as the cause or as indistinguishable from it.
+then lists them as such (ambiguous_with: dBIC within 2, or a ranking that not every replica
+packing agrees on, loop._ambiguity) and the test accepts the hidden mechanism as the cause or as
+indistinguishable from it -- and requires the hidden mechanism's OWN fit to carry the gain.
+
+Why 5 stages with 320 kPa held out (measured, validation/README.md): ageing with the
+catalogue's activation ratio beta1 = 0.4 does not act below 320 kPa on the replica packings 1-3
+(creep strain at 240 kPa unchanged for beta3 5e-7...3e-6; truth packing: z 2.7); with the
+earlier 4 stages and 240 kPa held out the held-out row had no ageing in it (RMS z 1.33) and the
+test could not pass (it was a strict xfail).
 
 Calibration budget: one rate parameter per candidate (psc_beta1, ageing_beta3; the shape
 parameters stay at the catalogue defaults: ``[loop].catalogue_fixed``), on a
@@ -48,8 +56,8 @@ GAIN_MIN = 0.25           # the held-out RMS z must fall by at least a quarter (
                           # 288-sphere packings limits the gain; measured gains in validation/README.md)
 TRUTH_SEED = 4            # packing of the 'measured' specimen (replicas use 1..3)
 HOUR = 3600.0
-TAUS_KPA = [80, 160, 240, 320]
-HELD_OUT_KPA = [240]
+TAUS_KPA = [80, 160, 240, 320, 400]
+HELD_OUT_KPA = [320]
 # hidden rate ranges (log10 uniform), chosen where the effect is visible at these stresses
 # without failing the specimen in the first stage
 # (with 8 h creep increments a faster rate breaks every activated bond in the first increment:
@@ -110,8 +118,9 @@ fixed = {{ G = {G}, c = {c}, mu_p = {mu_p}, psc_beta1 = 0.0 }}
 catalogue_fixed = ["psc_beta2", "psc_sigma_a_ratio", "ageing_beta1", "ageing_beta2"]
 catalogue_ranges = {{ psc_beta1 = [1.0e-11, 1.0e-5], ageing_beta3 = [1.0e-12, 1.0e-6] }}
 ci_replicas = 3
+calibration_replicas = 3
 presearch_grid = 12
-n_presearch = 4
+n_presearch = 13
 n_starts = 1
 max_nfev = 6
 bic_threshold = 10.0
@@ -189,20 +198,8 @@ def _surface_is_dem(res):
     assert dem.CALLS and all(c["runs"] for c in dem.CALLS)
 
 
-AGEING_BELOW_NOISE = pytest.mark.xfail(strict=True, reason=(
-    "measured: hidden ageing with the catalogue's activation ratio beta1 = 0.4 (held fixed) acts "
-    "only at the 320 kPa stage of the truth packing (beta3 1e-6: creep strain z = 32 against the "
-    "same packing without ageing; 240 kPa: z = 2.7); the loop finds the discrepancy on the "
-    "calibration rows, but the held-out 240 kPa row has none (RMS z 1.33) and the fitted ageing "
-    "(beta3 2.2e-7, the best the 4-point pre-search + 6 steps found) leaves the replicas' held-out "
-    "prediction unchanged (dBIC +1.39 = the k ln n penalty): no cause, no gain. Visible at lower activation: beta1 = 0.3, beta3 = 1e-7 "
-    "gives z = 5 / 105 at 240 / 320 kPa. Needs beta1 calibrated (a 2-D surface) or a held-out "
-    "stage at >= 320 kPa (validation/README.md)"))
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("effect", ["bond_stress_corrosion",
-                                    pytest.param("bond_ageing", marks=AGEING_BELOW_NOISE)])
+@pytest.mark.parametrize("effect", ["bond_stress_corrosion", "bond_ageing"])
 def test_dem_loop_names_hidden_effect(tmp_path, effect):
     case_path, hidden = make_synthetic(tmp_path, effect, seed=11 + list(HIDDEN).index(effect))
     _neutral(tmp_path, case_path, effect)
@@ -213,6 +210,10 @@ def test_dem_loop_names_hidden_effect(tmp_path, effect):
     named = [v["cause"]] + v["ambiguous_with"]
     assert effect in named, (v, {k: c.get("delta_bic") for k, c in res["candidates"].items()})
     assert v["gain"] >= GAIN_MIN, v
+    # the hidden mechanism's own fit carries the gain too (not only the candidate ranked first)
+    own = res["candidates"][effect]
+    base = res["baseline"]["rms_z"]
+    assert (base - own["rms_z"]) / base >= GAIN_MIN, (base, own["rms_z"])
     # the rate found is not the calibration floor (the gain comes from the mechanism acting)
     name, lo, hi = HIDDEN[effect]
     spec = load_case(case_path).candidates[list(HIDDEN).index(effect)].params[name]

@@ -166,3 +166,43 @@ def test_dem_quick_deck_gets_mechanical_switches_but_no_degradation_law():
     assert ov["bond_model"] == "parallel" and "psc_beta1" not in ov
     with pytest.raises(KeyError, match="does not declare 'no_such_key'"):
         dem._overrides(dem.QUICK, {}, {"no_such_key": 1.0}, seed=1, mechanical_only=True)
+
+
+def test_ambiguity_margin_and_replica_ranking():
+    """A runner-up is 'not distinguishable' when its dBIC is within the margin, or when it also
+    explains the discrepancy and fits some replica packing at least as well as the best one."""
+    from tools.validation.loop import DEFAULT_LOOP, _ambiguity
+    best = {"delta_bic": -40.0, "rms_z_replicas": [1.0, 1.2, 1.1]}
+    near = {"delta_bic": -39.0, "rms_z_replicas": [3.0, 3.0, 3.0]}       # margin rule
+    packing = {"delta_bic": -30.0, "rms_z_replicas": [1.5, 1.1, 2.0]}    # wins replica 2
+    clear = {"delta_bic": -30.0, "rms_z_replicas": [1.5, 1.3, 2.0]}      # loses every replica
+    weak = {"delta_bic": -5.0, "rms_z_replicas": [0.9, 0.9, 0.9]}        # explains nothing
+    names = {id(near): "near", id(packing): "packing", id(clear): "clear", id(weak): "weak"}
+    out = _ambiguity(best, [near, packing, clear, weak], names, DEFAULT_LOOP)
+    assert set(out) == {"near", "packing"}
+    assert "replica 2" in out["packing"] and "dBIC within" in out["near"]
+    # one replica: the ranking rule has nothing to compare
+    one = {"delta_bic": -30.0, "rms_z_replicas": [0.5]}
+    assert _ambiguity({"delta_bic": -40.0, "rms_z_replicas": [1.0]}, [one], {id(one): "one"},
+                      DEFAULT_LOOP) == {}
+
+
+def test_presearch_covers_every_surface_node_when_the_budget_allows():
+    """presearch_grid = g and n_presearch >= (g+1)^d: every node of the grid is evaluated once."""
+    import numpy as np
+    from tools.validation import loop as L
+    from tools.validation.schema import ParamSpec
+    case = load_case(ROOT / "validation/cases/example_user_case.toml")
+    seen = []
+
+    def sim(case_, switches, params, seed):
+        seen.append(round(params["x"], 12))
+        out = {}
+        for m in L.measured(case_):
+            out[m.key] = np.zeros_like(m.values)
+        return out
+
+    spec = ParamSpec(name="x", default=0.5, vmin=0.0, vmax=1.0, scale="linear", unit="1", doc="")
+    opts = {**L.DEFAULT_LOOP, "presearch_grid": 4, "n_presearch": 5, "max_nfev": 1, "n_starts": 1}
+    L.calibrate(case, sim, {}, {}, {"x": spec}, [1], opts)
+    assert {0.0, 0.25, 0.5, 0.75, 1.0} <= set(seen)

@@ -356,8 +356,13 @@ def _direct(case, switches, params, seed):
     key = (str(case.path), json.dumps(switches, sort_keys=True),
            json.dumps({k: float(v) if isinstance(v, (int, float)) else v for k, v in params.items()},
                       sort_keys=True), int(seed))
-    if key in _MEMO:
+    with _run_lock(("direct",) + key):      # one thread per evaluation; the others wait for it
+        if key not in _MEMO:
+            _MEMO[key] = _evaluate(case, switches, params, seed)
         return _MEMO[key]
+
+
+def _evaluate(case, switches, params, seed):
     out, recs, run_dirs = {}, {}, {}
     triax = case.deck_template in TEMPLATE_ALIASES
     for ds_id, ds in case.datasets.items():
@@ -379,7 +384,6 @@ def _direct(case, switches, params, seed):
     CALLS.append({"switches": dict(switches), "params": {k: float(v) for k, v in params.items()},
                   "seed": int(seed), "runs": {k: str(v) for k, v in run_dirs.items()},
                   "outputs": {k: v.tolist() for k, v in out.items()}})
-    _MEMO[key] = out
     return out
 
 

@@ -14,6 +14,8 @@ noise_rel enters as noise_rel / ln 10 decades).
 from __future__ import annotations
 
 import math
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,6 +26,7 @@ from . import observables as OBS
 from .schema import Case, ParamSpec
 
 NO_DISCREPANCY = "no significant discrepancy"
+THREADS = 4      # replicas / pre-search points evaluated at once (each waits for a simulator slot)
 DEFAULT_LOOP = {"alpha": 0.01, "bic_threshold": 10.0, "n_presearch": 24, "n_starts": 2,
                 "max_nfev": 80, "calibration_replicas": 1, "ambiguity_margin": 2.0,
                 "screen_by_signature": False, "ci_replicas": 2,
@@ -53,9 +56,19 @@ def measured(case: Case) -> list:
     return out
 
 
+def _pmap(fn, items, workers: int = THREADS):
+    """[fn(x) for x in items] on up to ``workers`` threads (the order of the results is kept).
+    The simulator caps how many expensive runs go at once (the DEM adaptor's run slots)."""
+    items = list(items)
+    if workers <= 1 or len(items) <= 1:
+        return [fn(x) for x in items]
+    with ThreadPoolExecutor(max_workers=min(workers, len(items))) as ex:
+        return list(ex.map(fn, items))
+
+
 def predict(case, simulate, switches, params, seeds):
     """Replica mean and sd of every observable, in residual space (log10 for 'log' ones)."""
-    runs = [simulate(case, switches, params, int(s)) for s in seeds]
+    runs = _pmap(lambda s: simulate(case, switches, params, int(s)), seeds)
     mean, sd, per = {}, {}, {}
     for m in measured(case):
         arr = np.array([OBS.transform(m.name, r[m.key]) for r in runs])
@@ -165,8 +178,11 @@ def calibrate(case, simulate, switches, fixed: dict, free: dict, seeds, opts, rn
         p.update({n: s.from_unit(x) for n, s, x in zip(names, specs, u)})
         return p
 
+    lock = threading.Lock()
+
     def resid(u):
-        nfev[0] += 1
+        with lock:
+            nfev[0] += 1
         mean, sd, _ = predict(case, simulate, switches, params_of(u), seeds)
         z = zscores(meas, mean, sd, "calibration")
         v = np.concatenate([a[np.isfinite(a)] for a in z.values()])
@@ -182,13 +198,19 @@ def calibrate(case, simulate, switches, fixed: dict, free: dict, seeds, opts, rn
     dims = [i for i, n in enumerate(names) if search is None or n in search]
     npre = int(opts["n_presearch"])
     if npre > 0 and dims:
-        pts = qmc.Halton(d=len(dims), seed=rng_seed).random(npre)
         g = int(opts.get("presearch_grid", 0))
-        if g > 0:       # pre-search on the nodes of a response surface (one evaluation per point)
-            pts = np.round(pts * g) / g
+        if g > 0 and (g + 1) ** len(dims) <= npre:
+            # the whole grid of response-surface nodes fits the budget: evaluate every node
+            axes = np.meshgrid(*[np.arange(g + 1) / g] * len(dims), indexing="ij")
+            pts = np.stack([a.ravel() for a in axes], axis=1)
+        else:
+            pts = qmc.Halton(d=len(dims), seed=rng_seed).random(npre)
+            if g > 0:   # pre-search on the nodes of a response surface (one evaluation per point)
+                pts = np.round(pts * g) / g
+        npre = len(pts)
         full = np.tile(u0, (npre, 1))
         full[:, dims] = pts
-        costs = [float(np.sum(resid(u) ** 2)) for u in full]
+        costs = _pmap(lambda u: float(np.sum(resid(u) ** 2)), full)
         for k in np.argsort(costs)[: int(opts["n_starts"])]:
             starts.append(full[k])
     best = None
@@ -214,6 +236,27 @@ def _ic(c2, n, k):
 def _rms(z):
     c2, n = chi2(z)
     return math.sqrt(c2 / n) if n else float("nan")
+
+
+def _ambiguity(best: dict, others: list, names: dict, opts: dict) -> dict:
+    """Candidates that cannot be told apart from the best one, with the reason.
+
+    Two rules, either suffices: (1) its dBIC is within ``ambiguity_margin`` of the best one's;
+    (2) it also explains the discrepancy (dBIC below -``bic_threshold``) and it fits at least
+    one replica packing as well as the best one does (per-replica RMS z on the compared rows):
+    a ranking that the packings do not all agree on is packing scatter, not evidence.
+    """
+    out = {}
+    for c in others:
+        if c["delta_bic"] - best["delta_bic"] < float(opts["ambiguity_margin"]):
+            out[names[id(c)]] = f"dBIC within {float(opts['ambiguity_margin']):g} of the best"
+        elif c["delta_bic"] < -float(opts["bic_threshold"]):
+            rb, rc = best.get("rms_z_replicas") or [], c.get("rms_z_replicas") or []
+            won = [i + 1 for i, (a, b) in enumerate(zip(rb, rc)) if b <= a]
+            if len(rb) > 1 and won:
+                out[names[id(c)]] = ("fits replica " + ", ".join(map(str, won))
+                                     + " as well as the best: ranking not the same on every packing")
+    return out
 
 
 def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
@@ -306,13 +349,13 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
         results["candidates"][cand.name] = entry
     ranked = sorted((c for c in results["candidates"].values() if "ic" in c), key=lambda c: c["delta_bic"])
     names = {id(v): k for k, v in results["candidates"].items()}
-    verdict = {"discrepancy": discrepancy, "cause": None, "ambiguous_with": [],
+    verdict = {"discrepancy": discrepancy, "cause": None, "ambiguous_with": [], "ambiguity": {},
                "statement": NO_DISCREPANCY}
     if discrepancy and ranked and ranked[0]["delta_bic"] < -float(opts["bic_threshold"]):
         best = ranked[0]
         verdict["cause"] = names[id(best)]
-        verdict["ambiguous_with"] = [names[id(c)] for c in ranked[1:]
-                                     if c["delta_bic"] - best["delta_bic"] < float(opts["ambiguity_margin"])]
+        verdict["ambiguity"] = _ambiguity(best, ranked[1:], names, opts)
+        verdict["ambiguous_with"] = list(verdict["ambiguity"])
         before, after = results["baseline"]["rms_z"], best["rms_z"]
         verdict.update({"rms_z_before": before, "rms_z_after": after,
                         "gain": (before - after) / before if before > 0 else 0.0,

@@ -102,8 +102,9 @@ def case_markdown(res, pngs):
               f"(gain {100 * v['gain']:.0f} %)",
               f"- spread over replicas (RMS z after): {', '.join(_fmt(x) for x in spread)}",
               f"- ΔBIC {_fmt(v['delta_bic'])}, ΔAIC {_fmt(v['delta_aic'])}"]
-        if v["ambiguous_with"]:
-            L.append(f"- not distinguishable (ΔBIC within margin) from: {', '.join(v['ambiguous_with'])}")
+        why = v.get("ambiguity") or {n: "ΔBIC within margin" for n in v["ambiguous_with"]}
+        for n, reason in why.items():
+            L.append(f"- not distinguishable from `{n}`: {reason}")
         L.append("")
     b = res["baseline"]
     L += ["## Baseline", "", "Calibrated parameters (SI): " +
