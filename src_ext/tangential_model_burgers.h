@@ -263,6 +263,36 @@ namespace ContactModels
         j_forces.delta_torque[2] += -sidata.crj * tor3;
     }
 
+    // Tail shared by every path: the tangential dashpot -gammat*vtr while the contact sticks (none
+    // while it slides, as in `tangential history`), then forces and torques on the pair or wall.
+    inline void dampAndApply(const SurfacesIntersectData & sidata, double Ft1, double Ft2, double Ft3,
+                             const bool sliding, ForceData & i_forces, ForceData & j_forces)
+    {
+        if (!sliding)
+        {
+          const double gammat = sidata.gammat;
+          Ft1 -= (gammat*sidata.vtr1);
+          Ft2 -= (gammat*sidata.vtr2);
+          Ft3 -= (gammat*sidata.vtr3);
+        }
+        if (!sidata.is_wall)
+        {
+          applyPairForce(sidata, Ft1, Ft2, Ft3, i_forces, j_forces);
+          return;
+        }
+        const double * const en = sidata.en;
+        const double tor1 = en[1] * Ft3 - en[2] * Ft2;
+        const double tor2 = en[2] * Ft1 - en[0] * Ft3;
+        const double tor3 = en[0] * Ft2 - en[1] * Ft1;
+        const double area_ratio = sidata.area_ratio;
+        i_forces.delta_F[0] += Ft1 * area_ratio;
+        i_forces.delta_F[1] += Ft2 * area_ratio;
+        i_forces.delta_F[2] += Ft3 * area_ratio;
+        i_forces.delta_torque[0] += -sidata.cri * tor1 * area_ratio;
+        i_forces.delta_torque[1] += -sidata.cri * tor2 * area_ratio;
+        i_forces.delta_torque[2] += -sidata.cri * tor3 * area_ratio;
+    }
+
     // Hertz-Mindlin phase, particle pair, contact not converted, pass that updates history: the same
     // operations in the same order as `tangential history` (results equal bit for bit).
     inline void hertzMindlinPair(const SurfacesIntersectData & sidata, double * const shear,
@@ -287,7 +317,8 @@ namespace ContactModels
         double Ft3 = -(kt * shear[2]);
         const double Ft_shear = kt * shrmag;
         const double Ft_friction = xmu * fabs(sidata.Fn);
-        if (Ft_shear > Ft_friction)
+        const bool sliding = Ft_shear > Ft_friction;
+        if (sliding)
         {
           if (shrmag != 0.0)
           {
@@ -301,14 +332,7 @@ namespace ContactModels
           }
           else Ft1 = Ft2 = Ft3 = 0.0;
         }
-        else
-        {
-          const double gammat = sidata.gammat;
-          Ft1 -= (gammat*sidata.vtr1);
-          Ft2 -= (gammat*sidata.vtr2);
-          Ft3 -= (gammat*sidata.vtr3);
-        }
-        applyPairForce(sidata, Ft1, Ft2, Ft3, i_forces, j_forces);
+        dampAndApply(sidata, Ft1, Ft2, Ft3, sliding, i_forces, j_forces);
     }
 
     // Creep phase, particle pair, converted contact, pass that updates history (the creep branch of
@@ -332,15 +356,7 @@ namespace ContactModels
         double F[3];
         const bool sliding = step_force(st, c, du, Fmax, F);
         for (int d = 0; d < 3; d++) { hist[SLOT_SHEAR+d] = st.a[d]; hist[SLOT_KELVIN+d] = st.k[d]; }
-        double Ft1 = -F[0], Ft2 = -F[1], Ft3 = -F[2];
-        if (!sliding)
-        {
-          const double gammat = sidata.gammat;
-          Ft1 -= gammat*sidata.vtr1;
-          Ft2 -= gammat*sidata.vtr2;
-          Ft3 -= gammat*sidata.vtr3;
-        }
-        applyPairForce(sidata, Ft1, Ft2, Ft3, i_forces, j_forces);
+        dampAndApply(sidata, -F[0], -F[1], -F[2], sliding, i_forces, j_forces);
     }
 
     // Every case: both phases, conversion and back-conversion, walls, passes without history update.
@@ -445,32 +461,7 @@ namespace ContactModels
           }
         }
 
-        double Ft1 = -F[0], Ft2 = -F[1], Ft3 = -F[2];
-        if (!sliding)
-        {
-          const double gammat = sidata.gammat;
-          Ft1 -= gammat*sidata.vtr1;
-          Ft2 -= gammat*sidata.vtr2;
-          Ft3 -= gammat*sidata.vtr3;
-        }
-
-        if(sidata.is_wall)
-        {
-            const double tor1 = en[1] * Ft3 - en[2] * Ft2;
-            const double tor2 = en[2] * Ft1 - en[0] * Ft3;
-            const double tor3 = en[0] * Ft2 - en[1] * Ft1;
-            const double area_ratio = sidata.area_ratio;
-            i_forces.delta_F[0] += Ft1 * area_ratio;
-            i_forces.delta_F[1] += Ft2 * area_ratio;
-            i_forces.delta_F[2] += Ft3 * area_ratio;
-            i_forces.delta_torque[0] += -sidata.cri * tor1 * area_ratio;
-            i_forces.delta_torque[1] += -sidata.cri * tor2 * area_ratio;
-            i_forces.delta_torque[2] += -sidata.cri * tor3 * area_ratio;
-        }
-        else
-        {
-            applyPairForce(sidata, Ft1, Ft2, Ft3, i_forces, j_forces);
-        }
+        dampAndApply(sidata, -F[0], -F[1], -F[2], sliding, i_forces, j_forces);
     }
 
     inline void surfacesClose(SurfacesCloseData & scdata, ForceData&, ForceData&)
