@@ -206,3 +206,23 @@ def test_presearch_covers_every_surface_node_when_the_budget_allows():
     opts = {**L.DEFAULT_LOOP, "presearch_grid": 4, "n_presearch": 5, "max_nfev": 1, "n_starts": 1}
     L.calibrate(case, sim, {}, {}, {"x": spec}, [1], opts)
     assert {0.0, 0.25, 0.5, 0.75, 1.0} <= set(seen)
+
+
+def test_catalogue_values_set_start_and_held_values(tmp_path):
+    """[loop].catalogue_values = {p = v}: the candidate's p starts at (or, with catalogue_fixed,
+    is held at) v; an unknown name, a non-number or a value outside the range is a schema error
+    naming the field."""
+    case = _copy_example(tmp_path)
+    base = case.read_text()
+    case.write_text(base.replace("[loop]\n", '[loop]\ncatalogue_fixed = ["psc_beta2"]\n'
+                                 'catalogue_values = { psc_beta2 = 15.0, psc_beta1 = 3.0e-6 }\n'))
+    c = load_case(case)
+    psc = next(cd for cd in c.candidates if cd.name == "bond_stress_corrosion")
+    assert psc.params["psc_beta2"].default == 15.0 and not psc.params["psc_beta2"].calibrate
+    assert psc.params["psc_beta1"].default == 3.0e-6 and psc.params["psc_beta1"].calibrate
+    for bad, msg in [("psc_beta9 = 1.0", "not a parameter"), ('psc_beta2 = "x"', "must be a number"),
+                     ("psc_beta2 = 1000.0", "outside the range")]:
+        case.write_text(base.replace("[loop]\n", f"[loop]\ncatalogue_values = {{ {bad} }}\n"))
+        with pytest.raises(SchemaError) as e:
+            load_case(case)
+        assert "loop.catalogue_values." in str(e.value) and msg in str(e.value), str(e.value)

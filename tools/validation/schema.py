@@ -335,6 +335,22 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
                                 "default": min(max(s.default, lo), hi)})
         cands = [Candidate(cd.name, cd.title, cd.switches, {n: narrow(s) for n, s in cd.params.items()},
                            cd.signature, cd.source, cd.description) for cd in cands]
+    # start values (held values, with catalogue_fixed) of catalogue parameters in this case
+    values = data.get("loop", {}).get("catalogue_values", {})
+    for p, v in values.items():
+        where = f"loop.catalogue_values.{p}"
+        if p not in known:
+            raise SchemaError(path, where, f"{p!r} is not a parameter of the case's candidates")
+        if not isinstance(v, (int, float)) or isinstance(v, bool):
+            raise SchemaError(path, where, f"must be a number (SI), got {v!r}")
+        spec = next(cd.params[p] for cd in cands if p in cd.params)
+        if not spec.vmin <= float(v) <= spec.vmax:
+            raise SchemaError(path, where, f"{v!r} outside the range [{spec.vmin:g}, {spec.vmax:g}]")
+    if values:
+        cands = [Candidate(cd.name, cd.title, cd.switches,
+                           {n: (ParamSpec(**{**s.__dict__, "default": float(values[n])}) if n in values else s)
+                            for n, s in cd.params.items()},
+                           cd.signature, cd.source, cd.description) for cd in cands]
     if held:
         cands = [Candidate(cd.name, cd.title, cd.switches,
                            {n: (ParamSpec(**{**s.__dict__, "calibrate": False}) if n in held else s)
