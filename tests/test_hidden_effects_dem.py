@@ -34,7 +34,8 @@ Calibration budget: one rate parameter per candidate (psc_beta1, ageing_beta3; t
 parameters stay at the catalogue defaults: ``[loop].catalogue_fixed``), on a
 response surface whose nodes are DEM runs (tools.validation.dem.surface_nodes: 12 cells over the
 calibration range, narrowed for this case to 6 decades: 0.5 decade per cell, linear
-interpolation in log10 of the rate; the pre-search runs on the nodes).  Runs are cached on disk under
+interpolation in log10 of the rate; the pre-search evaluates every one of the 13 nodes, and the
+calibration z-scores average over all 3 replicas).  Runs are cached on disk under
 build/validation_runs/ (deck hash), so a second session re-uses them.
 
 The candidates that act in this deck are the two bond laws; Burgers creep and rolling
