@@ -226,3 +226,11 @@ def test_catalogue_values_set_start_and_held_values(tmp_path):
         with pytest.raises(SchemaError) as e:
             load_case(case)
         assert "loop.catalogue_values." in str(e.value) and msg in str(e.value), str(e.value)
+
+
+@pytest.mark.parametrize("path", sorted(CASES.glob("*.toml")), ids=lambda p: p.stem)
+def test_every_shipped_case_passes_the_schema_check(path):
+    """Every case make validate runs (and the worked example) loads: data with units and
+    provenance, observables, deck switches and parameters, loop options -- no simulation."""
+    case = load_case(path)
+    assert case.candidates and case.observables
