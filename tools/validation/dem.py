@@ -50,6 +50,7 @@ import numpy as np
 from .. import ROOT
 from .. import direct_shear as DS
 from ..deck import ParamSet, params_file
+from . import loop as LOOP
 from . import observables as OBS
 
 LABEL = "DEM (LIGGGHTS direct shear box, seed 000 decks)"
@@ -112,13 +113,7 @@ def _run_lock(key):
 
 def _pmap(case, fn, items):
     """[fn(x) for x in items], on up to jobs threads (each thread waits for a run slot)."""
-    items = list(items)
-    j = _jobs(case)
-    if j <= 1 or len(items) <= 1:
-        return [fn(x) for x in items]
-    from concurrent.futures import ThreadPoolExecutor
-    with ThreadPoolExecutor(max_workers=min(j, len(items))) as ex:
-        return list(ex.map(fn, items))
+    return LOOP.pmap(fn, items, _jobs(case))
 
 
 def _declared(template):

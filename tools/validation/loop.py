@@ -16,14 +16,14 @@ from __future__ import annotations
 import math
 import threading
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy import optimize, stats
 from scipy.stats import qmc
 
 from . import observables as OBS
-from .schema import Case, ParamSpec
+from .schema import Case
 
 NO_DISCREPANCY = "no significant discrepancy"
 THREADS = 4      # replicas / pre-search points evaluated at once (each waits for a simulator slot)
@@ -56,7 +56,7 @@ def measured(case: Case) -> list:
     return out
 
 
-def _pmap(fn, items, workers: int = THREADS):
+def pmap(fn, items, workers: int = THREADS):
     """[fn(x) for x in items] on up to ``workers`` threads (the order of the results is kept).
     The simulator caps how many expensive runs go at once (the DEM adaptor's run slots)."""
     items = list(items)
@@ -68,7 +68,7 @@ def _pmap(fn, items, workers: int = THREADS):
 
 def predict(case, simulate, switches, params, seeds):
     """Replica mean and sd of every observable, in residual space (log10 for 'log' ones)."""
-    runs = _pmap(lambda s: simulate(case, switches, params, int(s)), seeds)
+    runs = pmap(lambda s: simulate(case, switches, params, int(s)), seeds)
     mean, sd, per = {}, {}, {}
     for m in measured(case):
         arr = np.array([OBS.transform(m.name, r[m.key]) for r in runs])
@@ -210,7 +210,7 @@ def calibrate(case, simulate, switches, fixed: dict, free: dict, seeds, opts, rn
         npre = len(pts)
         full = np.tile(u0, (npre, 1))
         full[:, dims] = pts
-        costs = _pmap(lambda u: float(np.sum(resid(u) ** 2)), full)
+        costs = pmap(lambda u: float(np.sum(resid(u) ** 2)), full)
         for k in np.argsort(costs)[: int(opts["n_starts"])]:
             starts.append(full[k])
     best = None
@@ -326,7 +326,7 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
         sw = dict(case.baseline_switches)
         sw.update(cand.switches)
         if opts["refit_baseline"]:       # the baseline's free parameters are re-fitted with the candidate's
-            free = {n: ParamSpec(**{**s.__dict__, "default": base_fit.params[n]}) for n, s in free_b.items()}
+            free = {n: replace(s, default=base_fit.params[n]) for n, s in free_b.items()}
         else:                            # budget: the candidate is calibrated on the calibrated baseline
             free = {}
         free.update({n: s for n, s in cand.params.items() if s.calibrate})

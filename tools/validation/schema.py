@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -331,10 +331,8 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
             lo, hi = (float(x) for x in ranges[s.name])
             if s.scale == "log" and lo <= 0:
                 raise SchemaError(path, f"loop.catalogue_ranges.{s.name}", "log-scaled: min must be > 0")
-            return ParamSpec(**{**s.__dict__, "vmin": lo, "vmax": hi,
-                                "default": min(max(s.default, lo), hi)})
-        cands = [Candidate(cd.name, cd.title, cd.switches, {n: narrow(s) for n, s in cd.params.items()},
-                           cd.signature, cd.source, cd.description) for cd in cands]
+            return replace(s, vmin=lo, vmax=hi, default=min(max(s.default, lo), hi))
+        cands = _map_params(cands, narrow)
     # start values (held values, with catalogue_fixed) of catalogue parameters in this case
     values = data.get("loop", {}).get("catalogue_values", {})
     for p, v in values.items():
@@ -346,20 +344,17 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
         spec = next(cd.params[p] for cd in cands if p in cd.params)
         if not spec.vmin <= float(v) <= spec.vmax:
             raise SchemaError(path, where, f"{v!r} outside the range [{spec.vmin:g}, {spec.vmax:g}]")
-    if values:
-        cands = [Candidate(cd.name, cd.title, cd.switches,
-                           {n: (ParamSpec(**{**s.__dict__, "default": float(values[n])}) if n in values else s)
-                            for n, s in cd.params.items()},
-                           cd.signature, cd.source, cd.description) for cd in cands]
-    if held:
-        cands = [Candidate(cd.name, cd.title, cd.switches,
-                           {n: (ParamSpec(**{**s.__dict__, "calibrate": False}) if n in held else s)
-                            for n, s in cd.params.items()},
-                           cd.signature, cd.source, cd.description) for cd in cands]
+    cands = _map_params(cands, lambda s: replace(s, default=float(values[s.name])) if s.name in values else s)
+    cands = _map_params(cands, lambda s: replace(s, calibrate=False) if s.name in held else s)
     return Case(path=path, name=c["name"], title=c.get("title", c["name"]),
                 deck_template=c["deck_template"], simulator=sim, replicas=int(c.get("replicas", 3)),
                 datasets=dsets, observables=obs, baseline_switches=bsw, baseline_params=bparams,
                 fixed=fixed, candidates=cands, loop=dict(data.get("loop", {})), raw=data)
+
+
+def _map_params(cands, fn):
+    """The candidates with every parameter spec s replaced by fn(s) (case-level budget choices)."""
+    return [replace(cd, params={n: fn(s) for n, s in cd.params.items()}) for cd in cands]
 
 
 def _check_switches(path, where, switches, declared, template=None):
