@@ -61,3 +61,38 @@ def test_committed_decks_are_current(tmp_path):
             committed = DECKS / sub / fresh.name
             assert committed.read_text() == fresh.read_text(), \
                 f"{committed} is stale: run `make decks`"
+
+
+@pytest.mark.parametrize("raw", ["nan", "NaN", "inf", "-inf", "1e400", "-1e400"])
+def test_non_finite_override_is_refused_naming_key_and_template(tmp_path, raw):
+    """float() parses all of these; NaN passes every min/max check (comparisons are False) and
+    1e400 is inf. None may reach a deck: the error names the key and the template, and no deck
+    file is written."""
+    with pytest.raises(DeckError, match=r"template 'specimen.in.j2': parameter 'sigma_target' "
+                                        r"must be a finite number"):
+        render("specimen_box", "ci", {"sigma_target": raw}, outdir=tmp_path)
+    with pytest.raises(DeckError, match=r"template 'specimen.in.j2': parameter 'n_particles' must be int"):
+        render("specimen_box", "ci", {"n_particles": raw}, outdir=tmp_path)
+    assert not list(tmp_path.glob("in.*"))
+
+
+def test_non_finite_value_in_params_file_is_refused(tmp_path):
+    """TOML itself allows nan and inf as float literals."""
+    for lit in ("nan", "inf", "-inf"):
+        p = tmp_path / "x.params.toml"
+        p.write_text('[meta]\ntemplate = "a"\ncase = "x"\n'
+                     f'[params.k]\ntype = "float"\nvalue = {lit}\ndoc = "k"\n')
+        with pytest.raises(DeckError, match=r"x.params.toml \[params.k\]: parameter 'k' must be a finite"):
+            ParamSet(p)
+
+
+def test_cli_render_with_nan_exits_with_the_error(tmp_path):
+    import subprocess
+    import sys
+    from tools import ROOT
+    r = subprocess.run([sys.executable, "-m", "tools", "deck", "render", "specimen_box",
+                        "--set", "sigma_target=nan", "--out", str(tmp_path)],
+                       cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode != 0
+    assert "parameter 'sigma_target' must be a finite number" in r.stdout + r.stderr
+    assert not list(tmp_path.glob("in.*"))

@@ -25,6 +25,7 @@ range, or a template that uses an undefined name is an error naming the key and 
 from __future__ import annotations
 
 import hashlib
+import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -55,6 +56,15 @@ class Param:
 
 
 def _coerce(value, typ, key, where):
+    out = _coerce_type(value, typ, key, where)
+    if typ == "float" and not math.isfinite(out):
+        # float('nan'), float('inf') and float('1e400') (= inf) parse; none is a deck value, and
+        # NaN would pass every range check below (every comparison with NaN is False)
+        raise DeckError(f"{where}: parameter '{key}' must be a finite number, got {value!r}")
+    return out
+
+
+def _coerce_type(value, typ, key, where):
     py = TYPES[typ]
     if typ == "bool":
         if isinstance(value, bool):
@@ -76,7 +86,7 @@ def _coerce(value, typ, key, where):
                     raise ValueError
                 return int(f)
             return py(value)
-        except ValueError:
+        except (ValueError, OverflowError):   # int('1e400') -> int(inf) overflows
             pass
     raise DeckError(f"{where}: parameter '{key}' must be {typ}, got {value!r}")
 
