@@ -23,6 +23,7 @@ class RunResult:
     wall_s: float
     stdout: str = ""
     errors: list = field(default_factory=list)
+    command: list = field(default_factory=list)     # the command line that ran (run logs)
 
 
 def mpi_env():
@@ -80,7 +81,7 @@ def run_liggghts(deck, workdir, np: int = 1, variables: dict | None = None,
     out = proc.stdout + proc.stderr
     errors = [ln.strip() for ln in out.splitlines() if ln.strip().startswith("ERROR")]
     res = RunResult(workdir=workdir, log=workdir / "log.liggghts", returncode=proc.returncode,
-                    wall_s=wall, stdout=out, errors=errors)
+                    wall_s=wall, stdout=out, errors=errors, command=list(cmd))
     if check and (proc.returncode != 0 or errors):
         first = errors[0] if errors else f"exit code {proc.returncode}"
         tail = "\n".join(out.splitlines()[-25:])
