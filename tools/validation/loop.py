@@ -30,7 +30,7 @@ THREADS = 4      # replicas / pre-search points evaluated at once (each waits fo
 DEFAULT_LOOP = {"alpha": 0.01, "bic_threshold": 10.0, "n_presearch": 24, "n_starts": 2,
                 "max_nfev": 80, "calibration_replicas": 1, "ambiguity_margin": 2.0,
                 "screen_by_signature": False, "ci_replicas": 2,
-                "refit_baseline": True, "presearch_grid": 0}
+                "refit_baseline": True, "presearch_grid": 0, "min_gain": 0.30}
 
 
 @dataclass
@@ -227,6 +227,52 @@ def calibrate(case, simulate, switches, fixed: dict, free: dict, seeds, opts, rn
     return Fit(params_of(res.x), cost, nfev[0], bool(res.success), names)
 
 
+# ------------------------------------------------------------------ can the data decide?
+def compared_points(case: Case) -> tuple:
+    """(rows compared by the information criterion, their count): the usable held-out points,
+    or the calibration points when nothing usable is held out."""
+    meas = measured(case)
+    held = sum(int((m.usable & m.held_out).sum()) for m in meas)
+    if held:
+        return "held_out", held
+    return "calibration", sum(int((m.usable & ~m.held_out).sum()) for m in meas)
+
+
+def required_chi2(n: int, k: int, threshold: float) -> float:
+    """Smallest baseline chi2 on the compared rows that lets a candidate with ``k`` added
+    parameters reach dBIC < -threshold: dBIC = chi2_cand - chi2_base + k ln n and chi2_cand >= 0,
+    so the baseline must miss by chi2_base > threshold + k ln n."""
+    return float(threshold) + k * (math.log(n) if n > 0 else 0.0)
+
+
+def design(case: Case) -> dict:
+    """What the split demands before any run: per candidate the baseline chi2 (and RMS z per
+    compared point) it must exceed for the threshold to be reachable at all."""
+    opts = dict(DEFAULT_LOOP)
+    opts.update(case.loop)
+    rows, n = compared_points(case)
+    T = float(opts["bic_threshold"])
+    out = {"compare_on": rows, "n": n, "bic_threshold": T, "min_gain": float(opts["min_gain"]),
+           "candidates": {}}
+    for c in case.candidates:
+        k = sum(1 for s in c.params.values() if s.calibrate)
+        need = required_chi2(n, k, T)
+        out["candidates"][c.name] = {"k": k, "required_chi2": need,
+                                     "required_rms_z": math.sqrt(need / n) if n else math.inf}
+    return out
+
+
+def _undecidable_reason(chi2_base: float, n: int, ks: dict, threshold: float, rows: str) -> str | None:
+    """None when some candidate can still reach the threshold, else the plain-words reason."""
+    best = {c: -chi2_base + k * (math.log(n) if n > 0 else 0.0) for c, k in ks.items()}
+    if not best or min(best.values()) < -threshold:
+        return None
+    lo = min(best.values())
+    return (f"the data cannot decide: the baseline misses the {n} {rows.replace('_', '-')} point(s) by "
+            f"chi2 {chi2_base:.3g} only, so even a perfect candidate reaches dBIC {lo:.3g}, not "
+            f"-{threshold:g} (fix: hold out more conditions, compare whole curves, or add data)")
+
+
 # ------------------------------------------------------------------ the loop
 def _ic(c2, n, k):
     return {"chi2": c2, "n": n, "k_added": k, "aic": c2 + 2 * k,
@@ -256,6 +302,25 @@ def _ambiguity(best: dict, others: list, names: dict, opts: dict) -> dict:
             if len(rb) > 1 and won:
                 out[names[id(c)]] = ("fits replica " + ", ".join(map(str, won))
                                      + " as well as the best: ranking not the same on every packing")
+    return out
+
+
+def per_condition(meas: list, base_mean: dict, cand_mean: dict, rows: str) -> list:
+    """The gain in the data's own units: per compared row the measured value, the baseline's and
+    the candidate's prediction and their absolute errors (SI; log observables back-transformed)."""
+    out = []
+    for m in meas:
+        sel = m.usable & (m.held_out if rows == "held_out" else ~m.held_out)
+        log = OBS.REGISTRY[m.name].space == "log"
+        back = (lambda a: 10 ** np.asarray(a, float)) if log else (lambda a: np.asarray(a, float))
+        pb, pc = back(base_mean[m.key]), back(cand_mean[m.key])
+        xname = next(iter(m.conditions))
+        x = np.asarray(m.conditions[xname], float)
+        for i in np.flatnonzero(sel):
+            out.append({"key": m.key, "name": m.name, "x_name": xname, "x": float(x[i]),
+                        "measured": float(m.values[i]), "baseline": float(pb[i]),
+                        "candidate": float(pc[i]), "error_before": float(abs(pb[i] - m.values[i])),
+                        "error_after": float(abs(pc[i] - m.values[i]))})
     return out
 
 
@@ -315,10 +380,18 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
                                        "x": np.asarray(next(iter(m.conditions.values())), float).tolist()}
                                for m in meas},
                "candidates": {}}
+    undecidable = _undecidable_reason(
+        ic_base["chi2"], ic_base["n"],
+        {c.name: sum(1 for s in c.params.values() if s.calibrate) for c in case.candidates},
+        float(opts["bic_threshold"]), compare_on) if discrepancy else None
     for cand in case.candidates:
         prior = [lab for lab in cand.signature if any(lab in s for s in sig_c + sig_h)]
         entry = {"title": cand.title, "switches": cand.switches, "prior_signature": cand.signature,
                  "signature_match": prior}
+        if undecidable:
+            entry["skipped"] = "threshold unreachable on this split (see verdict)"
+            results["candidates"][cand.name] = entry
+            continue
         if opts["screen_by_signature"] and discrepancy and not prior:
             entry["skipped"] = "signature does not match"
             results["candidates"][cand.name] = entry
@@ -343,7 +416,8 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
         entry.update({"params": {n: fit.params[n] for n in cand.params}, "calibration_cost": fit.cost,
                       "nfev": fit.nfev, "ic": _ic(*chi2(z), k), "rms_z": _rms(z),
                       "rms_z_replicas": per_replica_rms(per, compare_on),
-                      "prediction": {kk: v.tolist() for kk, v in mean.items()}})
+                      "prediction": {kk: v.tolist() for kk, v in mean.items()},
+                      "remaining_signature": signature(meas, z, mean, opts["alpha"])[0]})
         entry["delta_bic"] = entry["ic"]["bic"] - ic_base["bic"]
         entry["delta_aic"] = entry["ic"]["aic"] - ic_base["aic"]
         results["candidates"][cand.name] = entry
@@ -351,8 +425,25 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
     names = {id(v): k for k, v in results["candidates"].items()}
     verdict = {"discrepancy": discrepancy, "cause": None, "ambiguous_with": [], "ambiguity": {},
                "statement": NO_DISCREPANCY}
-    if discrepancy and ranked and ranked[0]["delta_bic"] < -float(opts["bic_threshold"]):
-        best = ranked[0]
+    min_gain = float(opts["min_gain"])
+    brms = results["baseline"]["rms_z"]
+    gain_of = (lambda c: (brms - c["rms_z"]) / brms if brms > 0 else 0.0)
+    passing = [c for c in ranked if c["delta_bic"] < -float(opts["bic_threshold"])]
+    if ranked:
+        verdict["best_candidate"] = names[id(ranked[0])]
+        verdict["per_condition"] = per_condition(meas, bmean, {k: np.asarray(v) for k, v in
+                                                               ranked[0]["prediction"].items()}, compare_on)
+    if undecidable:
+        verdict["statement"] = undecidable
+        verdict["undecidable"] = True
+    elif discrepancy and passing and gain_of(passing[0]) < min_gain:
+        best = passing[0]
+        verdict["statement"] = (f"discrepancy not explained well enough: {names[id(best)]} passes dBIC "
+                                f"({best['delta_bic']:.1f}) but the {compare_on} RMS z falls by "
+                                f"{100 * gain_of(best):.0f} % only (minimum effect {100 * min_gain:.0f} %)")
+        verdict.update({"delta_bic": best["delta_bic"], "gain": gain_of(best), "below_min_gain": True})
+    elif discrepancy and passing:
+        best = passing[0]
         verdict["cause"] = names[id(best)]
         verdict["ambiguity"] = _ambiguity(best, ranked[1:], names, opts)
         verdict["ambiguous_with"] = list(verdict["ambiguity"])
@@ -363,7 +454,12 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
                         "delta_bic": best["delta_bic"], "delta_aic": best["delta_aic"]})
         verdict["statement"] = (f"{verdict['cause']}: {compare_on} RMS z {before:.3g} -> {after:.3g}"
                                 f" (dBIC {best['delta_bic']:.1f})")
+        verdict["remaining_signature"] = best["remaining_signature"]
+        verdict["per_condition"] = per_condition(meas, bmean, {k: np.asarray(v) for k, v in
+                                                               best["prediction"].items()}, compare_on)
     elif discrepancy:
-        verdict["statement"] = "discrepancy not explained by any candidate"
+        why = (f" (best: {names[id(ranked[0])]}, dBIC {ranked[0]['delta_bic']:.1f} against the "
+               f"threshold -{float(opts['bic_threshold']):g})") if ranked else " (no candidate ran)"
+        verdict["statement"] = "discrepancy not explained by any candidate" + why
     results["verdict"] = verdict
     return results

@@ -84,6 +84,51 @@ def plot_observable(res, key, path):
     plt.close(fig)
 
 
+def _edge(name_unit, x):
+    unit, f = EDGE.get(name_unit, (name_unit, 1.0))
+    return x * f, ("" if unit == "1" else unit)
+
+
+def answer(res) -> list:
+    """The user's question answered in plain words: what is missing, how much better with it
+    (per condition, in the data's units), what remains unexplained, whether the data could decide."""
+    v = res["verdict"]
+    b = res["baseline"]
+    sig = [s for s in b["signature_calibration"] + b["signature_held_out"] if s != NO_DISCREPANCY]
+    L = ["## Answer", ""]
+    if not v["discrepancy"]:
+        L.append("- The baseline model already agrees with the data within the noise and the replica "
+                 "scatter: nothing is missing that these data can show.")
+    else:
+        L.append(f"- What the baseline gets wrong: {', '.join(dict.fromkeys(sig))}.")
+        if v.get("cause"):
+            L.append(f"- What is missing: **{v['cause']}** ({res['candidates'][v['cause']]['title']}); "
+                     f"with it the {res['compare_on'].replace('_', '-')} RMS z falls "
+                     f"{_fmt(v['rms_z_before'])} → {_fmt(v['rms_z_after'])} ({100 * v['gain']:.0f} %).")
+        elif v.get("undecidable"):
+            L.append(f"- The data cannot decide: {v['statement']}.")
+        else:
+            L.append(f"- Not explained by any candidate of the catalogue: {v['statement']}.")
+        rows = v.get("per_condition") or []
+        if rows:
+            who = v.get("cause") or v.get("best_candidate")
+            L.append(f"- Error per condition, in the data's units (baseline → {who}):")
+            for r in rows:
+                unit_o = res["observables"][r["key"]]["unit"]
+                xu, xf = X_EDGE.get(r["x_name"], ("SI", 1.0))
+                eb, u = _edge(unit_o, r["error_before"])
+                ea, _ = _edge(unit_o, r["error_after"])
+                mv, _ = _edge(unit_o, r["measured"])
+                L.append(f"  - {r['name']} at {r['x_name']} = {_fmt(r['x'] * xf)} {xu}: measured "
+                         f"{_fmt(mv)} {u}, error {_fmt(eb)} → {_fmt(ea)} {u}")
+        rem = [s for s in (v.get("remaining_signature") or []) if s != NO_DISCREPANCY]
+        if v.get("cause"):
+            L.append("- What remains unexplained: " + (", ".join(rem) if rem else
+                     "nothing significant on the compared rows") + ".")
+    L.append("")
+    return L
+
+
 def case_markdown(res, pngs):
     v = res["verdict"]
     sur = res["simulator"] == "surrogate"
@@ -91,6 +136,7 @@ def case_markdown(res, pngs):
     if sur:
         L += ["> **SURROGATE simulator** (closed-form stand-in for development, not DEM): "
               "these numbers test the loop, not the physics.", ""]
+    L += answer(res)
     L += [f"- simulator: `{res['simulator']}` {res.get('simulator_label', '')}",
           f"- scale: `{res['scale']}`, replicas (seeds): {res['replicas']}",
           f"- compared on: **{res['compare_on']}** ({res['held_out_points']} held-out points, "
