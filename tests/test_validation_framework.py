@@ -137,10 +137,54 @@ def test_cli_check_and_run_write_report(tmp_path, capsys):
     assert main_validate(["--case", str(CASES / "example_user_case.toml"), "--out", str(out)]) == 0
     res = json.loads((out / "results.json").read_text())
     assert res[0]["simulator"] == "surrogate"
-    assert res[0]["verdict"]["cause"] == "burgers_contact_creep"
+    # the shipped example's generating mechanism and parameters are recorded nowhere, so its
+    # verdict is not asserted here (see test_cli_names_the_mechanism_that_made_the_data)
+    assert res[0]["verdict"]["cause"] in [None, *res[0]["candidates"]]
     md = (out / "example_user_case.md").read_text()
     assert "SURROGATE" in md
     assert len(list(out.glob("*.png"))) == 4 and (out / "index.md").exists()
+
+
+# truth of the regenerated example data: recorded here, next to the assertion that uses it
+TRUTH_PARAMS = {"G": 1.25e8, "c": 2.9e5, "mu_p": 0.5, "Ck": 3.8e7, "Cm": 2.0e11}
+TRUTH_NOISE = 0.02          # relative, below the case's noise_rel (0.05-0.1)
+
+
+def _regenerate_example(tmp_path, switches):
+    """The worked example's CSVs rewritten with values made by the surrogate with `switches`
+    (TRUTH_PARAMS, replica seed 1, 2 % seeded noise, 3 significant digits as in the file)."""
+    import numpy as np
+    import pandas as pd
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    path = _copy_example(tmp_path)
+    case = load_case(path)
+    sim = surrogate.simulate(case, switches, TRUTH_PARAMS, seed=1)
+    rng = np.random.default_rng(20261218)
+    for ds_id, ds in case.datasets.items():
+        raw = pd.read_csv(ds.data.path)
+        for o in case.observables:
+            if o.dataset != ds_id:
+                continue
+            v = sim[f"{ds_id}.{o.name}"]
+            if o.name != "time_to_failure":          # no failure: the stage duration, exact
+                v = v * np.exp(rng.normal(0.0, TRUTH_NOISE, len(v)))
+            raw[o.column] = [float(f"{x / {'kPa': 1e3, 'h': 3600.0}.get(ds.data.units[o.column], 1.0):.3g}")
+                             for x in v]
+        raw["source"] = f"tests/test_validation_framework.py: surrogate {switches or 'baseline'}"
+        raw.to_csv(ds.data.path, index=False)
+    return path
+
+
+@pytest.mark.parametrize("switches,cause", [({"tangential_model": "burgers"}, "burgers_contact_creep"),
+                                            ({}, None)], ids=["burgers", "no_effect"])
+def test_cli_names_the_mechanism_that_made_the_data(tmp_path, switches, cause):
+    """The example case on data whose generating mechanism is known: Burgers contact creep is
+    named when it made the data, and nothing is named when the baseline made it (control)."""
+    case = _regenerate_example(tmp_path / "case", switches)
+    out = tmp_path / "report"
+    assert main_validate(["--case", str(case), "--out", str(out)]) == 0
+    res = json.loads((out / "results.json").read_text())[0]
+    assert res["verdict"]["cause"] == cause, res["verdict"]
 
 
 def test_blind_points_reported_as_predictions(tmp_path):
