@@ -15,7 +15,7 @@ import numpy as np
 
 from .. import ROOT, TEMPLATES
 from . import observables as OBS
-from .datasets import Dataset, DatasetError, load_dataset, to_si
+from .datasets import Dataset, DatasetError, check_noise, load_dataset, to_si
 
 TESTS = ("creep_stage", "quick_shear", "triaxial_shear")
 UNIT_DIMENSION = {"1": "1", "-": "1", "pct": "1", "%": "1", "Pa": "Pa", "kPa": "Pa", "MPa": "Pa",
@@ -253,6 +253,10 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
         if UNIT_DIMENSION.get(unit) != UNIT_DIMENSION.get(spec.unit):
             raise SchemaError(path, f"{where}.column", f"unit {unit!r} of {col!r} does not match "
                               f"observable unit {spec.unit!r}")
+        try:
+            check_noise(f"{path.name}: {where}", o.get("noise_rel"), o.get("noise_abs"))
+        except DatasetError as exc:
+            raise SchemaError(path, f"{where}.noise", str(exc)) from exc
         nabs = o.get("noise_abs")
         nabs_si = None
         if nabs is not None:   # in the column's unit (decades for log observables)
@@ -269,9 +273,10 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
         col = sel.get("column")
         if col not in ds.data.raw.columns:
             raise SchemaError(path, f"{where}.column", f"no column {col!r}")
-        vals = np.asarray(sel.get("values", []), dtype=float)
-        colv = ds.data.raw[col].to_numpy(dtype=float)
-        ds.held_out |= np.isin(colv, vals)
+        try:   # every held-out value must exist in the data (never an empty selection)
+            ds.held_out |= ds.data.rows_with(col, sel.get("values", []), where=f"{path.name}: {where}")
+        except DatasetError as exc:
+            raise SchemaError(path, f"{where}.values", str(exc)) from exc
     for ds in dsets.values():
         if "split" in ds.data.raw.columns:
             ds.held_out |= ds.data.raw["split"].astype(str).str.strip().eq("held_out").to_numpy()
