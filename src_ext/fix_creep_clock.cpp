@@ -14,6 +14,7 @@
 #include "force.h"
 #include "modify.h"
 #include "update.h"
+#include "ext_parse.h"
 #include <mpi.h>
 #include <cmath>
 #include <cstdio>
@@ -62,78 +63,71 @@ FixCreepClock::FixCreepClock(LAMMPS *lmp, int narg, char **arg) :
   ratio_(-1.0), done_(false), breaks_at_start_(0.0), pb_time_at_start_(0.0),
   start_known_(false), warned_time_(false), warned_nobonds_(false)
 {
+  const geomech::parse::Args args(error, "fix creep/clock");
   int iarg = 3;
   while (iarg < narg) {
     const char *kw = arg[iarg];
-    if (iarg + 1 >= narg)
-      error->fix_error(FLERR, this, msg("missing value after keyword %s", kw).c_str());
-    const char *val = arg[iarg+1];
+    const char *val = args.value(iarg, narg, arg);
+    const std::string got = std::string(", got '") + val + "'";
     if (strcmp(kw, "bond") == 0) {
       delete [] bond_id_;
       bond_id_ = new char[strlen(val) + 1];
       strcpy(bond_id_, val);
       iarg += 2;
     } else if (strcmp(kw, "duration") == 0) {
-      if (iarg + 2 >= narg)
-        error->fix_error(FLERR, this, "keyword duration needs a value and a unit (hours or seconds)");
-      duration_ = force->numeric(FLERR, val);
-      const char *unit = arg[iarg+2];
+      duration_ = args.real(kw, val, "a stage length and a unit (hours or seconds)");
+      const char *unit = args.value(iarg, narg, arg, 1, "a unit (hours or seconds) after the length");
       if (strcmp(unit, "hours") == 0 || strcmp(unit, "h") == 0) {
-        duration_ *= kSecondsPerHour; in_hours_ = true;
+        in_hours_ = true;
       } else if (strcmp(unit, "seconds") == 0 || strcmp(unit, "s") == 0) {
         in_hours_ = false;
       } else {
-        error->fix_error(FLERR, this, msg("keyword duration: unit must be hours or seconds, not %s", unit).c_str());
+        args.fail(kw, std::string("unit must be hours or seconds, got '") + unit + "'");
       }
-      if (!(duration_ > 0.0) || std::isinf(duration_))
-        error->fix_error(FLERR, this, "keyword duration must be > 0 and finite");
+      if (!(duration_ > 0.0)) args.fail(kw, "must be > 0" + got);
+      if (in_hours_) duration_ *= kSecondsPerHour;
+      if (!std::isfinite(duration_)) args.fail(kw, "must be finite" + got);
       iarg += 3;
     } else if (strcmp(kw, "fraction") == 0) {
-      fraction_ = force->numeric(FLERR, val);
-      if (!(fraction_ > 0.0 && fraction_ < 1.0))
-        error->fix_error(FLERR, this, "keyword fraction must be in (0,1)");
+      fraction_ = args.real(kw, val, "a fraction in (0,1)");
+      if (!(fraction_ > 0.0 && fraction_ < 1.0)) args.fail(kw, "must be in (0,1)" + got);
       iarg += 2;
     } else if (strcmp(kw, "step") == 0) {
-      fixed_step_ = force->numeric(FLERR, val);
-      if (!(fixed_step_ > 0.0) || std::isinf(fixed_step_))
-        error->fix_error(FLERR, this, "keyword step must be > 0 [s]");
+      fixed_step_ = args.real(kw, val, "a creep time increment [s]");
+      if (!(fixed_step_ > 0.0)) args.fail(kw, "must be > 0 [s]" + got);
       iarg += 2;
     } else if (strcmp(kw, "dt_max") == 0) {
-      dt_max_ = force->numeric(FLERR, val);
-      if (!(dt_max_ > 0.0))
-        error->fix_error(FLERR, this, "keyword dt_max must be > 0 [s]");
+      dt_max_ = args.real(kw, val, "a creep time increment [s]");
+      if (!(dt_max_ > 0.0)) args.fail(kw, "must be > 0 [s]" + got);
       iarg += 2;
     } else if (strcmp(kw, "tol") == 0) {
-      tol_ = force->numeric(FLERR, val);
-      if (!(tol_ > 0.0 && tol_ < 1.0))
-        error->fix_error(FLERR, this, "keyword tol (unbalanced-force ratio) must be in (0,1)");
+      tol_ = args.real(kw, val, "an unbalanced-force ratio in (0,1)");
+      if (!(tol_ > 0.0 && tol_ < 1.0)) args.fail(kw, "(unbalanced-force ratio) must be in (0,1)" + got);
       iarg += 2;
     } else if (strcmp(kw, "every") == 0) {
-      every_ = force->inumeric(FLERR, val);
-      if (every_ < 1) error->fix_error(FLERR, this, "keyword every must be >= 1");
+      every_ = args.int_value(kw, val, "a number of steps");
+      if (every_ < 1) args.fail(kw, "must be >= 1" + got);
       iarg += 2;
     } else if (strcmp(kw, "max_steps") == 0) {
-      max_steps_ = atol(val);
-      if (max_steps_ < 1) error->fix_error(FLERR, this, "keyword max_steps must be >= 1");
+      max_steps_ = args.integer(kw, val, "a number of steps");
+      if (max_steps_ < 1) args.fail(kw, "must be >= 1" + got);
       iarg += 2;
     } else if (strcmp(kw, "stop_at_break") == 0) {
-      if (strcmp(val, "yes") == 0) stop_at_break_ = true;
-      else if (strcmp(val, "no") == 0) stop_at_break_ = false;
-      else error->fix_error(FLERR, this, "keyword stop_at_break must be yes or no");
+      stop_at_break_ = args.yes_no(kw, val);
       iarg += 2;
     } else if (strcmp(kw, "progress") == 0) {
-      progress_every_ = force->inumeric(FLERR, val);
-      if (progress_every_ < 0) error->fix_error(FLERR, this, "keyword progress must be >= 0");
+      progress_every_ = args.int_value(kw, val, "a number of increments");
+      if (progress_every_ < 0) args.fail(kw, "must be >= 0" + got);
       iarg += 2;
     } else {
-      error->fix_error(FLERR, this, msg("unknown keyword %s", kw).c_str());
+      args.fail_command(std::string("unknown keyword ") + kw);
     }
   }
-  if (!bond_id_) error->fix_error(FLERR, this, "keyword bond (ID of the fix parallel/bond) is required");
-  if (duration_ < 0.0) error->fix_error(FLERR, this, "keyword duration (stage length, hours or seconds) is required");
+  if (!bond_id_) args.fail_command("keyword bond (ID of the fix parallel/bond) is required");
+  if (duration_ < 0.0) args.fail_command("keyword duration (stage length, hours or seconds) is required");
   if (fixed_step_ > 0.0 && (fraction_ > 0.0 || dt_max_ > 0.0))
-    error->fix_error(FLERR, this, "keyword step (fixed increment) excludes fraction and dt_max (adaptive increment)");
-  if (max_steps_ < every_) error->fix_error(FLERR, this, "keyword max_steps must be >= every");
+    args.fail_command("keyword step (fixed increment) excludes fraction and dt_max (adaptive increment)");
+  if (max_steps_ < every_) args.fail_command("keyword max_steps must be >= every");
 
   int ifix = modify->find_fix(bond_id_);
   if (ifix < 0)

@@ -38,6 +38,7 @@
 #include "variable.h"
 
 #include "membrane_kernel.h"
+#include "ext_parse.h"
 
 #include <cmath>
 #include <cstdio>
@@ -105,8 +106,8 @@ FixMembraneFlexible::FixMembraneFlexible(LAMMPS *lmp, int narg, char **arg) :
     if (strcmp(kw, "radius") == 0) { R0_ = parse_double(kw, iarg, narg, arg); have_radius = true; iarg += 2; }
     else if (strcmp(kw, "center") == 0) {
       if (iarg + 3 > narg) die(kw, "expecting 'center cx cy'");
-      cx_ = force->numeric(FLERR, arg[iarg + 1]);
-      cy_ = force->numeric(FLERR, arg[iarg + 2]);
+      cx_ = parse_double(kw, iarg, narg, arg);
+      cy_ = parse_double(kw, iarg + 1, narg, arg);
       iarg += 3;
     }
     else if (strcmp(kw, "nseg") == 0) { nseg_ = parse_int(kw, iarg, narg, arg); nseg_given_ = true; iarg += 2; }
@@ -115,7 +116,12 @@ FixMembraneFlexible::FixMembraneFlexible(LAMMPS *lmp, int narg, char **arg) :
     else if (strcmp(kw, "poisson") == 0) { nu_ = parse_double(kw, iarg, narg, arg); iarg += 2; }
     else if (strcmp(kw, "thickness") == 0) { t_ = parse_double(kw, iarg, narg, arg); iarg += 2; }
     else if (strcmp(kw, "density") == 0) { rho_ = parse_double(kw, iarg, narg, arg); iarg += 2; }
-    else if (strcmp(kw, "kn") == 0) { kn_ = parse_double(kw, iarg, narg, arg); iarg += 2; }
+    else if (strcmp(kw, "kn") == 0) {
+      kn_ = parse_double(kw, iarg, narg, arg);
+      // a negative kn would otherwise mean "not given" (the default kn = E r^2 / t)
+      if (!(kn_ > 0.0)) die(kw, std::string("must be > 0, got '") + arg[iarg + 1] + "'");
+      iarg += 2;
+    }
     else if (strcmp(kw, "contact_damping") == 0) { zeta_ = parse_double(kw, iarg, narg, arg); iarg += 2; }
     else if (strcmp(kw, "damping") == 0) { alpha_ = parse_double(kw, iarg, narg, arg); iarg += 2; }
     else if (strcmp(kw, "zlo") == 0) { zlo_cmd_ = parse_double(kw, iarg, narg, arg); have_zlo_ = true; iarg += 2; }
@@ -136,8 +142,15 @@ FixMembraneFlexible::FixMembraneFlexible(LAMMPS *lmp, int narg, char **arg) :
     }
     else if (strcmp(kw, "pressure") == 0) {
       if (iarg + 2 > narg) die(kw, "expecting a value or v_name");
-      if (strncmp(arg[iarg + 1], "v_", 2) == 0) p_var_ = arg[iarg + 1] + 2;
-      else p_const_ = force->numeric(FLERR, arg[iarg + 1]);
+      if (strncmp(arg[iarg + 1], "v_", 2) == 0) {
+        p_var_ = arg[iarg + 1] + 2;
+        if (p_var_.empty()) die(kw, "expecting a variable name after v_");
+      } else {
+        p_const_ = parse_double(kw, iarg, narg, arg);
+        if (p_const_ < 0.0)
+          die(kw, std::string("the confining pressure must be >= 0 (it pushes the membrane onto the specimen), got '")
+                  + arg[iarg + 1] + "'");
+      }
       have_pressure_ = true;
       iarg += 2;
     }
@@ -150,7 +163,7 @@ FixMembraneFlexible::FixMembraneFlexible(LAMMPS *lmp, int narg, char **arg) :
     }
     else if (strcmp(kw, "vtk") == 0) {
       if (iarg + 3 > narg) die(kw, "expecting 'vtk N prefix'");
-      vtk_every_ = force->inumeric(FLERR, arg[iarg + 1]);
+      vtk_every_ = parse_int(kw, iarg, narg, arg);
       if (vtk_every_ <= 0) die(kw, "N must be > 0");
       vtk_prefix_ = arg[iarg + 2];
       iarg += 3;
@@ -232,13 +245,19 @@ void FixMembraneFlexible::die(const char *kw, const std::string &msg)
 double FixMembraneFlexible::parse_double(const char *kw, int iarg, int narg, char **arg)
 {
   if (iarg + 2 > narg) die(kw, "expecting a value");
-  return force->numeric(FLERR, arg[iarg + 1]);
+  double v = 0.0;
+  if (!geomech::parse::to_double(arg[iarg + 1], v))
+    die(kw, std::string("expects a finite number, got '") + arg[iarg + 1] + "'");
+  return v;
 }
 
 int FixMembraneFlexible::parse_int(const char *kw, int iarg, int narg, char **arg)
 {
   if (iarg + 2 > narg) die(kw, "expecting an integer");
-  return force->inumeric(FLERR, arg[iarg + 1]);
+  int v = 0;
+  if (!geomech::parse::to_int(arg[iarg + 1], v))
+    die(kw, std::string("expects an integer, got '") + arg[iarg + 1] + "'");
+  return v;
 }
 
 FixMeshSurface *FixMembraneFlexible::platen_fix(int which)

@@ -12,10 +12,13 @@
 #include "update.h"
 #include "variable.h"
 #include "memory.h"
+#include "modify.h"
+#include "ext_parse.h"
 #include <cstring>
 #include <cstdlib>
 #include <cmath>
 #include <limits>
+#include <string>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
@@ -39,51 +42,67 @@ FixParallelBond::FixParallelBond(LAMMPS *lmp, int narg, char **arg) :
   local_every_(0), published_step_(-1)
 {
   create_step_ = update->ntimestep;   // default: the next force evaluation (setup of next run)
+  const geomech::parse::Args args(error, "fix parallel/bond");
+  // one fix parallel/bond per run: the cohesion model, fix creep/clock and the crack log refer to
+  // "the" bond fix (Modify deletes a fix of the same ID before it builds its replacement)
+  for (int i = 0; i < modify->nfix; i++)
+    if (modify->fix[i] && strcmp(modify->fix[i]->style, "parallel/bond") == 0)
+      args.fail_command(std::string("only one fix parallel/bond is allowed (fix ") + modify->fix[i]->id +
+                        " is one already); unfix it first");
   bool have_seed = false;
   int iarg = 3;
   while (iarg < narg) {
-    if (iarg + 1 >= narg) error->fix_error(FLERR, this, "missing value after a keyword");
-    if (strcmp(arg[iarg], "seed") == 0) {
-      seed_ = atol(arg[iarg+1]); have_seed = true;
-    } else if (strcmp(arg[iarg], "gap") == 0) {
-      gap_ = force->numeric(FLERR, arg[iarg+1]);
-      if (gap_ < 0.0) error->fix_error(FLERR, this, "gap must be >= 0");
-    } else if (strcmp(arg[iarg], "create_at") == 0) {
-      if (strcmp(arg[iarg+1], "none") == 0) create_step_ = -1;
-      else if (strcmp(arg[iarg+1], "next") == 0) create_step_ = update->ntimestep;
+    const char *kw = arg[iarg];
+    if (strcmp(kw, "seed") == 0) {
+      const char *val = args.value(iarg, narg, arg, 0, "a positive integer");
+      seed_ = args.integer(kw, val, "a positive integer");
+      if (seed_ <= 0) args.fail(kw, std::string("must be > 0, got '") + val + "'");
+      have_seed = true;
+    } else if (strcmp(kw, "gap") == 0) {
+      const char *val = args.value(iarg, narg, arg, 0, "a distance");
+      gap_ = args.real(kw, val, "a distance");
+      if (gap_ < 0.0) args.fail(kw, std::string("must be >= 0, got '") + val + "'");
+    } else if (strcmp(kw, "create_at") == 0) {
+      const char *val = args.value(iarg, narg, arg, 0, "an integer step, next or none");
+      if (strcmp(val, "none") == 0) create_step_ = -1;
+      else if (strcmp(val, "next") == 0) create_step_ = update->ntimestep;
       else {
-        create_step_ = atol(arg[iarg+1]);
-        if (create_step_ < 0) error->fix_error(FLERR, this, "create_at must be >= 0, next or none");
+        create_step_ = args.integer(kw, val, "an integer step, next or none");
+        if (create_step_ < 0) args.fail(kw, std::string("must be >= 0, next or none, got '") + val + "'");
       }
-    } else if (strcmp(arg[iarg], "creep_dt") == 0) {
-      if (strncmp(arg[iarg+1], "v_", 2) == 0) {
-        int n = strlen(&arg[iarg+1][2]) + 1;
+    } else if (strcmp(kw, "creep_dt") == 0) {
+      const char *val = args.value(iarg, narg, arg, 0, "a time increment or v_name");
+      if (strncmp(val, "v_", 2) == 0) {
+        if (val[2] == '\0') args.fail(kw, "expects a variable name after v_");
+        int n = strlen(&val[2]) + 1;
+        delete [] creep_dt_var_;
         creep_dt_var_ = new char[n];
-        strcpy(creep_dt_var_, &arg[iarg+1][2]);
+        strcpy(creep_dt_var_, &val[2]);
       } else {
-        creep_dt_const_ = force->numeric(FLERR, arg[iarg+1]);
-        if (creep_dt_const_ < 0.0) error->fix_error(FLERR, this, "creep_dt must be >= 0");
+        creep_dt_const_ = args.real(kw, val, "a time increment [s] or v_name");
+        if (creep_dt_const_ < 0.0) args.fail(kw, std::string("must be >= 0, got '") + val + "'");
       }
-    } else if (strcmp(arg[iarg], "creep_fraction") == 0) {
-      creep_fraction_ = force->numeric(FLERR, arg[iarg+1]);
+    } else if (strcmp(kw, "creep_fraction") == 0) {
+      const char *val = args.value(iarg, narg, arg, 0, "a fraction");
+      creep_fraction_ = args.real(kw, val, "a fraction in (0,1)");
       if (creep_fraction_ <= 0.0 || creep_fraction_ >= 1.0)
-        error->fix_error(FLERR, this, "creep_fraction must be in (0,1)");
-    } else if (strcmp(arg[iarg], "local_every") == 0) {
-      local_every_ = force->inumeric(FLERR, arg[iarg+1]);
-      if (local_every_ <= 0) error->fix_error(FLERR, this, "local_every must be > 0");
-    } else if (strcmp(arg[iarg], "file") == 0) {
-      int n = strlen(arg[iarg+1]) + 1;
+        args.fail(kw, std::string("must be in (0,1), got '") + val + "'");
+    } else if (strcmp(kw, "local_every") == 0) {
+      const char *val = args.value(iarg, narg, arg, 0, "a positive integer");
+      local_every_ = args.int_value(kw, val, "a positive integer");
+      if (local_every_ <= 0) args.fail(kw, std::string("must be > 0, got '") + val + "'");
+    } else if (strcmp(kw, "file") == 0) {
+      const char *val = args.value(iarg, narg, arg, 0, "a file name");
+      int n = strlen(val) + 1;
+      delete [] logname_;
       logname_ = new char[n];
-      strcpy(logname_, arg[iarg+1]);
+      strcpy(logname_, val);
     } else {
-      char msg[256];
-      snprintf(msg, sizeof(msg), "unknown keyword %s", arg[iarg]);
-      error->fix_error(FLERR, this, msg);
+      args.fail_command(std::string("unknown keyword ") + kw);
     }
     iarg += 2;
   }
-  if (!have_seed) error->fix_error(FLERR, this, "keyword seed is required (bond strength draws)");
-  if (seed_ <= 0) error->fix_error(FLERR, this, "seed must be > 0");
+  if (!have_seed) args.fail_command("keyword seed is required (bond strength draws)");
 
   if (logname_ && comm->me == 0) {
     logfp_ = fopen(logname_, "w");
