@@ -121,7 +121,7 @@ def signature(meas: list, z: dict, mean: dict, alpha: float = 0.01):
         if p >= a:
             continue
         tag = OBS.REGISTRY[m.name].tag
-        mz = det["mean_z"]
+        mz = det["mean_z"] * OBS.REGISTRY[m.name].sense     # > 0: the data have more of it
         if tag == "time_dependent":
             labels.append("missing time-dependent strain" if mz > 0 else "too much time-dependent strain")
         elif tag == "failure":
@@ -136,6 +136,14 @@ def signature(meas: list, z: dict, mean: dict, alpha: float = 0.01):
             labels.append("peak too low" if mz > 0 else "peak too high")
         elif tag == "stiffness":
             labels.append("too stiff" if mz > 0 else "too soft")
+        elif tag == "peak_strain":
+            labels.append("peak too early" if mz > 0 else "peak too late")
+        elif tag == "critical":
+            labels.append("critical-state angle too low" if mz > 0 else "critical-state angle too high")
+        elif tag == "softening":
+            labels.append("softening missing" if mz > 0 else "too much softening")
+        elif tag == "dilation":
+            labels.append("dilation too small" if mz > 0 else "dilation too large")
         # stress dependence: trend of the residual with the first condition
         x = np.asarray(next(iter(m.conditions.values())), dtype=float)[sel]
         if n >= 3 and np.ptp(x) > 0:
@@ -143,7 +151,14 @@ def signature(meas: list, z: dict, mean: dict, alpha: float = 0.01):
             tstat = res.slope / res.stderr if res.stderr > 0 else (np.inf if res.slope else 0.0)
             det["trend_t"] = float(tstat)
             if abs(tstat) > 3.0:
-                labels.append(f"stress-dependence too {'weak' if tstat > 0 else 'strong'} ({m.name})")
+                # weak/strong = the model's slope against the condition is flatter/steeper than the
+                # data's (a residual growing with the stress means a flatter model for a quantity
+                # that rises with it, a steeper one for a quantity that falls with it, as phi_p)
+                sm = stats.linregress(x, OBS.transform(m.name, m.values)[sel]).slope
+                sp = stats.linregress(x, np.asarray(mean[m.key], float)[sel]).slope
+                det["slope_measured"], det["slope_model"] = float(sm), float(sp)
+                steeper = abs(sp) > abs(sm) if np.sign(sp) == np.sign(sm) else tstat < 0
+                labels.append(f"stress-dependence too {'strong' if steeper else 'weak'} ({m.name})")
     labels = list(dict.fromkeys(labels))
     return (labels or [NO_DISCREPANCY]), details
 

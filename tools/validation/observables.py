@@ -37,6 +37,7 @@ class Observable:
     floor: float
     description: str
     compute: Callable[[dict], float]
+    sense: float = 1.0          # +1: a larger value means more of the tagged property; -1: less
 
 
 def _metrics(rec):
@@ -96,6 +97,93 @@ register(Observable("q_peak", "triaxial_shear", "Pa", "strength", "linear", 1e3,
                     lambda r: float(np.max(r["stress"]))))
 register(Observable("phi_peak", "triaxial_shear", "rad", "strength", "linear", 1e-3,
                     "peak friction angle asin(q / (q + 2 s3)) of a drained triaxial test", _phi_peak))
+
+
+# ---- scalars of a drained triaxial curve (the same functions reduce a measured curve and a
+# simulated record: tools.analysis.triaxial). Record: {"strain": eps_a, "stress": q (Pa),
+# "sigma3": Pa array, "eps_v": contraction-positive volumetric strain (needed by the eps_v ones)}.
+def _tx(r):
+    key = "_tx"
+    if key not in r:
+        from ..analysis import triaxial as TX
+        ea = np.asarray(r["strain"], float)
+        ev = np.asarray(r["eps_v"], float) if "eps_v" in r else np.full(ea.shape, np.nan)
+        r[key] = TX.triaxial_curve({"eps_a": ea, "eps_v": ev, "q": np.asarray(r["stress"], float),
+                                    "sigma3": np.asarray(r["sigma3"], float)}, q="q", sigma3="sigma3")
+    return r[key]
+
+
+def _need_ev(r, name):
+    if "eps_v" not in r:
+        raise KeyError(f"observable {name!r} needs the volumetric strain 'eps_v' in the triaxial "
+                       "record (the dataset or the simulator adaptor does not provide it)")
+
+
+def _eps_a_peak(r):
+    from ..analysis import triaxial as TX
+    return TX.peak_friction(_tx(r))["eps_a_q_peak"]
+
+
+def _phi_cs(r):
+    from ..analysis import triaxial as TX
+    return math.radians(TX.critical_state(_tx(r))["phi_cs_deg"])
+
+
+def _softening(r):
+    """Post-peak drop of q relative to the peak, (q_peak - q_cs) / q_peak (0: no softening)."""
+    from ..analysis import triaxial as TX
+    c = _tx(r)
+    qp = TX.peak_friction(c)["q_peak"]
+    return float((qp - TX.critical_state(c)["q_cs"]) / qp) if qp > 0 else 0.0
+
+
+def _eps_v_end(r):
+    _need_ev(r, "eps_v_end")
+    return float(np.asarray(r["eps_v"], float)[-1])
+
+
+def _psi_max(r):
+    """Maximum dilatancy angle, sin(psi) = -(d eps_v/d eps_a) / (2 - d eps_v/d eps_a) (axisymmetric
+    compression, eps_v = eps_a + 2 eps_r), from a 5-point moving mean of the slope (radians)."""
+    _need_ev(r, "psi_max")
+    c = _tx(r)
+    d = -c["dilatancy"].to_numpy(float)          # d eps_v / d eps_a
+    if len(d) >= 5:
+        d = np.convolve(d, np.ones(5) / 5, mode="valid")
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = -d / (2.0 - d)
+    s = s[np.isfinite(s)]
+    return float(math.asin(min(max(np.max(s), -1.0), 1.0))) if s.size else float("nan")
+
+
+def _e50(r):
+    """Secant modulus at half the peak deviator: q_50 / eps_a(q_50) on the rising branch (Pa)."""
+    c = _tx(r)
+    ea, q = c["eps_a"].to_numpy(float), c["q"].to_numpy(float)
+    j = int(np.nanargmax(q))
+    half = 0.5 * q[j]
+    k = int(np.argmax(q[: j + 1] >= half))
+    if k == 0:
+        return float(half / ea[0]) if ea[0] > 0 else float("nan")
+    e = np.interp(half, [q[k - 1], q[k]], [ea[k - 1], ea[k]])
+    return float(half / e) if e > 0 else float("nan")
+
+
+for _name, _tag, _unit, _floor, _desc, _fn, _sense in [
+    ("eps_a_peak", "peak_strain", "1", 1e-3, "axial strain at the peak of q", _eps_a_peak, 1.0),
+    ("phi_cs", "critical", "rad", 1e-3, "critical-state friction angle: mean mobilised angle over "
+     "the last 10 % of the axial-strain range", _phi_cs, 1.0),
+    ("softening", "softening", "1", 0.01, "post-peak drop (q_peak - q_cs) / q_peak", _softening, 1.0),
+    ("eps_v_end", "dilation", "1", 1e-4, "volumetric strain (contraction positive) at the end of "
+     "the record", _eps_v_end, -1.0),
+    ("psi_max", "dilation", "rad", 1e-3, "maximum dilatancy angle", _psi_max, 1.0),
+    ("E50", "stiffness", "Pa", 1e5, "secant modulus at half the peak deviator", _e50, -1.0),
+]:
+    register(Observable(_name, "triaxial_shear", _unit, _tag, "linear", _floor, _desc, _fn, _sense))
+
+#: the scalars a measured triaxial curve is reduced to (those needing eps_v only when it is given)
+CURVE_SCALARS = ("q_peak", "phi_peak", "eps_a_peak", "phi_cs", "softening", "E50", "eps_v_end", "psi_max")
+NEEDS_EPS_V = ("eps_v_end", "psi_max")
 
 
 PRIMARY_MIN = 1.0e-4    # creep strain after decelerating creep that counts as primary creep

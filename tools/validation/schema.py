@@ -17,7 +17,8 @@ from .. import ROOT, TEMPLATES
 from . import observables as OBS
 from .datasets import Dataset, DatasetError, check_noise, load_dataset, to_si
 
-TESTS = ("creep_stage", "quick_shear", "triaxial_shear")
+TESTS = ("creep_stage", "quick_shear", "triaxial_shear", "triaxial_curve")
+CURVE_KEYS = {"eps_a": "1", "q": "Pa", "eps_v": "1"}     # [[datasets]].curve: column map (dimension)
 UNIT_DIMENSION = {"1": "1", "-": "1", "pct": "1", "%": "1", "Pa": "Pa", "kPa": "Pa", "MPa": "Pa",
                   "GPa": "Pa", "s": "s", "min": "s", "h": "s", "1/s": "1/s", "1/h": "1/s",
                   "per_h": "1/s", "per_s": "1/s", "deg": "rad", "rad": "rad"}
@@ -80,6 +81,7 @@ class DatasetSpec:
     data: Dataset
     conditions: dict             # simulator input -> SI array over rows
     held_out: np.ndarray         # bool per row
+    curves: list = field(default_factory=list)   # triaxial_curve: the measured record per row
 
 
 @dataclass
@@ -182,6 +184,72 @@ def _resolve(case_path: Path, rel: str) -> Path:
     return (case_path.parent / p).resolve()
 
 
+def _curve_dataset(path, where, d, ds) -> DatasetSpec:
+    """A ``triaxial_curve`` dataset: curves as a lab writes them (q and eps_v against eps_a, one
+    curve per condition), reduced to one row per condition by the observables' own functions
+    (the same ones that reduce a simulated record), SI columns named after the observables."""
+    import pandas as pd
+    cmap = d.get("curve")
+    if not isinstance(cmap, dict) or "eps_a" not in cmap or "q" not in cmap:
+        raise SchemaError(path, f"{where}.curve", "map the curve columns: curve = { eps_a = "
+                          "\"<axial strain column>\", q = \"<deviator column>\", eps_v = \"<volumetric "
+                          "strain column, contraction positive>\" } (eps_v optional)")
+    if "sigma3" not in d["conditions"]:
+        raise SchemaError(path, f"{where}.conditions.sigma3", "a triaxial curve needs the confining "
+                          "stress column (one curve per sigma3)")
+    si = {}
+    for k, col in cmap.items():
+        if k not in CURVE_KEYS:
+            raise SchemaError(path, f"{where}.curve.{k}", f"unknown curve key (known: {', '.join(CURVE_KEYS)})")
+        if col not in ds.raw.columns:
+            raise SchemaError(path, f"{where}.curve.{k}", f"no column {col!r} in {ds.path.name}")
+        unit = ds.units.get(col)
+        if unit is None or UNIT_DIMENSION.get(unit) != CURVE_KEYS[k]:
+            raise SchemaError(path, f"{where}.curve.{k}", f"column {col!r} has unit {unit!r}, "
+                              f"expected a {CURVE_KEYS[k]!r} quantity")
+        si[k] = ds.si(col)
+    for k, col in d["conditions"].items():
+        if col not in ds.raw.columns or ds.units.get(col) is None:
+            raise SchemaError(path, f"{where}.conditions.{k}", f"no numeric column {col!r} in {ds.path.name}")
+    ccols = list(d["conditions"].values())
+    groups = ds.raw.groupby(ccols, sort=False).indices
+    rows, curves = [], []
+    for gkey, idx in groups.items():
+        idx = np.sort(np.asarray(idx))
+        ea = si["eps_a"][idx]
+        col = cmap["eps_a"]
+        if len(idx) < 5:
+            raise SchemaError(path, f"{where}.curve.eps_a", f"{ds.path.name} rows {idx[0] + 2}-"
+                              f"{idx[-1] + 2}: a curve needs >= 5 points, this one has {len(idx)}")
+        bad = np.flatnonzero(~(np.diff(ea) > 0))
+        if bad.size:
+            r = idx[bad[0] + 1]
+            raise SchemaError(path, f"{where}.curve.eps_a", f"{ds.path.name}: row {r + 2}, column "
+                              f"'{col}': {ds.raw[col].iloc[r]} after {ds.raw[col].iloc[idx[bad[0]]]}: "
+                              "the axial strain of a curve must increase strictly")
+        rec = {"strain": ea, "stress": si["q"][idx],
+               "sigma3": ds.si(d["conditions"]["sigma3"])[idx]}
+        if "eps_v" in si:
+            rec["eps_v"] = si["eps_v"][idx]
+        row = {c: ds.raw[c].iloc[idx[0]] for c in ccols}
+        for k in ("seed", "source", "kind", "note"):
+            if k in ds.raw.columns:
+                row[k] = ds.raw[k].iloc[idx[0]]
+        for name in OBS.CURVE_SCALARS:
+            if name in OBS.NEEDS_EPS_V and "eps_v" not in rec:
+                continue
+            row[name] = OBS.compute(name, dict(rec))
+        rows.append(row)
+        curves.append(rec)
+    raw = pd.DataFrame(rows)
+    units = {c: ds.units[c] for c in ccols}
+    units.update({c: None for c in ("seed", "source", "kind", "note") if c in raw.columns})
+    units.update({n: OBS.REGISTRY[n].unit for n in OBS.CURVE_SCALARS if n in raw.columns})
+    derived = Dataset(ds.path, raw, dict(ds.meta), units)
+    conds = {k: derived.si(col) for k, col in d["conditions"].items()}
+    return DatasetSpec(d["id"], "triaxial_shear", derived, conds, np.zeros(len(raw), dtype=bool), curves)
+
+
 def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
     """Load and validate a case file; ``simulator`` overrides [case].simulator."""
     path = Path(path)
@@ -215,6 +283,9 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
             ds = load_dataset(_resolve(path, d["file"]))
         except DatasetError as exc:
             raise SchemaError(path, f"{where}.file", str(exc)) from exc
+        if d["test"] == "triaxial_curve":
+            dsets[d["id"]] = _curve_dataset(path, where, d, ds)
+            continue
         conds = {}
         for k, col in d["conditions"].items():
             if col not in ds.raw.columns:
@@ -229,7 +300,7 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
         raise SchemaError(path, "observables", "at least one [[observables]] entry is needed")
     for i, o in enumerate(data["observables"]):
         where = f"observables[{i}]"
-        for key in ("name", "dataset", "column"):
+        for key in ("name", "dataset"):
             if key not in o:
                 raise SchemaError(path, f"{where}.{key}", "missing")
         if o["name"] not in OBS.REGISTRY:
@@ -242,6 +313,16 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
         if spec.test != ds.test:
             raise SchemaError(path, f"{where}.name", f"observable {o['name']!r} reads a "
                               f"{spec.test!r} test, dataset {o['dataset']!r} is {ds.test!r}")
+        if ds.curves:          # a measured curve: the scalar is derived from it (no column)
+            if o.get("column") not in (None, o["name"]):
+                raise SchemaError(path, f"{where}.column", f"dataset {o['dataset']!r} holds curves: "
+                                  "its observables are derived from them, give no column")
+            if o["name"] not in ds.data.raw.columns:
+                raise SchemaError(path, f"{where}.name", f"{o['name']!r} needs the volumetric strain: "
+                                  f"add eps_v to datasets.curve of {o['dataset']!r}")
+            o = {**o, "column": o["name"]}
+        elif "column" not in o:
+            raise SchemaError(path, f"{where}.column", "missing")
         col = o["column"]
         if col not in ds.data.raw.columns:
             raise SchemaError(path, f"{where}.column", f"no column {col!r} in {ds.data.path.name}")
