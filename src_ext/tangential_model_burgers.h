@@ -293,46 +293,20 @@ namespace ContactModels
         i_forces.delta_torque[2] += -sidata.cri * tor3 * area_ratio;
     }
 
-    // Hertz-Mindlin phase, particle pair, contact not converted, pass that updates history: the same
-    // operations in the same order as `tangential history` (results equal bit for bit).
+    // Hertz-Mindlin phase, particle pair, contact not converted, pass that updates history: the
+    // kernel's elastic_step, the same operations in the same order as `tangential history`
+    // (results equal bit for bit).
     inline void hertzMindlinPair(const SurfacesIntersectData & sidata, double * const shear,
                                  ForceData & i_forces, ForceData & j_forces)
     {
         if(sidata.contact_flags)
             *sidata.contact_flags |= CONTACT_TANGENTIAL_MODEL;
-        const double * const en = sidata.en;
         const double dt = update->dt;
-        shear[0] += sidata.vtr1 * dt;
-        shear[1] += sidata.vtr2 * dt;
-        shear[2] += sidata.vtr3 * dt;
-        const double rsht = shear[0]*en[0] + shear[1]*en[1] + shear[2]*en[2];
-        shear[0] -= rsht * en[0];
-        shear[1] -= rsht * en[1];
-        shear[2] -= rsht * en[2];
-        const double shrmag = sqrt(shear[0]*shear[0] + shear[1]*shear[1] + shear[2]*shear[2]);
-        const double kt = sidata.kt;
-        const double xmu = coeffFrict[sidata.itype][sidata.jtype];
-        double Ft1 = -(kt * shear[0]);
-        double Ft2 = -(kt * shear[1]);
-        double Ft3 = -(kt * shear[2]);
-        const double Ft_shear = kt * shrmag;
-        const double Ft_friction = xmu * fabs(sidata.Fn);
-        const bool sliding = Ft_shear > Ft_friction;
-        if (sliding)
-        {
-          if (shrmag != 0.0)
-          {
-            const double ratio = Ft_friction / Ft_shear;
-            Ft1 *= ratio;
-            Ft2 *= ratio;
-            Ft3 *= ratio;
-            shear[0] = -Ft1/kt;
-            shear[1] = -Ft2/kt;
-            shear[2] = -Ft3/kt;
-          }
-          else Ft1 = Ft2 = Ft3 = 0.0;
-        }
-        dampAndApply(sidata, Ft1, Ft2, Ft3, sliding, i_forces, j_forces);
+        const double du[3] = { sidata.vtr1 * dt, sidata.vtr2 * dt, sidata.vtr3 * dt };
+        const double Fmax = coeffFrict[sidata.itype][sidata.jtype] * fabs(sidata.Fn);
+        const geomech::burgers::ElasticStepResult r =
+            geomech::burgers::elastic_step(shear, du, sidata.en, sidata.kt, Fmax);
+        dampAndApply(sidata, -r.F[0], -r.F[1], -r.F[2], r.sliding, i_forces, j_forces);
     }
 
     // Creep phase, particle pair, converted contact, pass that updates history (the creep branch of
@@ -350,11 +324,10 @@ namespace ContactModels
         const StepCoeffs c = step_coeffs(hist[SLOT_KM], hist[SLOT_KK], dtCm_[ij], dtCk_[ij]);
         State st;
         for (int d = 0; d < 3; d++) { st.a[d] = hist[SLOT_SHEAR+d]; st.k[d] = hist[SLOT_KELVIN+d]; }
-        rotate_state(st, sidata.en);
         const double du[3] = { sidata.vtr1 * dt, sidata.vtr2 * dt, sidata.vtr3 * dt };
         const double Fmax = coeffFrict[sidata.itype][sidata.jtype] * fabs(sidata.Fn);
         double F[3];
-        const bool sliding = step_force(st, c, du, Fmax, F);
+        const bool sliding = step_force(st, c, sidata.en, du, Fmax, F);
         for (int d = 0; d < 3; d++) { hist[SLOT_SHEAR+d] = st.a[d]; hist[SLOT_KELVIN+d] = st.k[d]; }
         dampAndApply(sidata, -F[0], -F[1], -F[2], sliding, i_forces, j_forces);
     }
@@ -389,8 +362,7 @@ namespace ContactModels
         {
           // converted contact seen in a pass that must not update history: its current force
           for (int d = 0; d < 3; d++) F[d] = Km_c * shear[d];
-          const double Fm = vectorMag3D(F);
-          if (Fm > Fmax) { for (int d = 0; d < 3; d++) F[d] *= Fmax / Fm; sliding = true; }
+          sliding = cap_force(F, Fmax);
         }
         else if (!creep_)
         {
@@ -404,28 +376,16 @@ namespace ContactModels
             for (int d = 0; d < 3; d++) kel[d] = 0.0;
             Km_c = Kk_c = 0.0;
           }
+          // the kernel's Hertz-Mindlin step (same operations, in the same order, as tangential
+          // history); without history update only the force of the stored spring, capped
           if (update_history)
           {
-            // same operations, in the same order, as tangential history
-            shear[0] += du[0]; shear[1] += du[1]; shear[2] += du[2];
-            const double rsht = shear[0]*en[0] + shear[1]*en[1] + shear[2]*en[2];
-            shear[0] -= rsht*en[0]; shear[1] -= rsht*en[1]; shear[2] -= rsht*en[2];
+            const ElasticStepResult r = elastic_step(shear, du, en, kt, Fmax);
+            for (int d = 0; d < 3; d++) F[d] = r.F[d];
+            sliding = r.sliding;
           }
-          const double shrmag = vectorMag3D(shear);
-          for (int d = 0; d < 3; d++) F[d] = kt * shear[d];
-          const double Ft_shear = kt * shrmag;
-          if (Ft_shear > Fmax)
-          {
-            sliding = true;
-            if (shrmag != 0.0)
-            {
-              const double ratio = Fmax / Ft_shear;
-              for (int d = 0; d < 3; d++) F[d] *= ratio;
-              if (update_history)
-                for (int d = 0; d < 3; d++) shear[d] = F[d] / kt;
-            }
-            else F[0] = F[1] = F[2] = 0.0;
-          }
+          else
+            sliding = elastic_force(shear, kt, Fmax, false, F);
         }
         else
         {
@@ -447,8 +407,7 @@ namespace ContactModels
             const StepCoeffs c = step_coeffs(Km_c, Kk_c, dtCm_[ij], dtCk_[ij]);
             State st;
             for (int d = 0; d < 3; d++) { st.a[d] = shear[d]; st.k[d] = kel[d]; }
-            rotate_state(st, en);
-            sliding = step_force(st, c, du, Fmax, F);
+            sliding = step_force(st, c, en, du, Fmax, F);
             for (int d = 0; d < 3; d++) { shear[d] = st.a[d]; kel[d] = st.k[d]; }
           }
           else
@@ -456,8 +415,7 @@ namespace ContactModels
             // pass without history update (e.g. setup): force of the current state, re-capped
             if (Km_c > 0.0) for (int d = 0; d < 3; d++) F[d] = Km_c * shear[d];
             else            for (int d = 0; d < 3; d++) F[d] = kt * shear[d];
-            const double Fm = vectorMag3D(F);
-            if (Fm > Fmax) { for (int d = 0; d < 3; d++) F[d] *= Fmax / Fm; sliding = true; }
+            sliding = cap_force(F, Fmax);
           }
         }
 

@@ -413,7 +413,9 @@ run 10
      "coefficientRotationalSliding (eta) must be >= 0"),
     (header().replace("model hertz", "model hooke").replace(
         "pair_coeff", "fix m9 all property/global characteristicVelocity scalar 1.0\npair_coeff") + TWO_SPHERES,
-     "requires 'model hertz'"),
+     # refused by the model's own check, or (with patch 0004, non-compiled combinations refused)
+     # by pair_style gran naming the combination
+     ("requires 'model hertz'", "combination 'model hooke tangential burgers")),
     (header(creep=2) + TWO_SPHERES, "burgersCreep must be 0"),
     (header(creep=1) + TWO_SPHERES.replace(f"{2 * RAD - 1e-6}", f"{4 * RAD}"), "before any"),
 ], ids=["Cm_negative", "Ck_zero", "fk_negative", "Jn_negative", "eta_negative", "normal_hooke",
@@ -422,4 +424,5 @@ def test_parameter_errors(run_deck, deck, message):
     with pytest.raises(LiggghtsError) as exc:
         run_deck(deck)
     assert "burgers" in str(exc.value) or "iwashita_oda" in str(exc.value)
-    assert message in str(exc.value)
+    alternatives = message if isinstance(message, tuple) else (message,)
+    assert any(m in str(exc.value) for m in alternatives), str(exc.value)

@@ -41,7 +41,9 @@
 // want to track it.
 //
 // Contact-plane rotation: stored vectors are projected onto the current tangent plane before the step
-// (v -= (v.n) n), as LIGGGHTS's `tangential history` does for its shear displacement.
+// (v -= (v.n) n), as LIGGGHTS's `tangential history` does for its shear displacement: elastic_step and
+// the step_force overload with the normal n do it; the DEM adaptor (tangential_model_burgers.h) calls
+// only those, so the tested code is the code that runs.
 //
 // Hertz-Mindlin phase (before creep, seed 003 §2.1.1 and §2.2.3): a single elastic spring kt with the
 // same slider: s += du; F = kt*s; if |F| > Fmax: F scaled to Fmax and s = F/kt (tangential history).
@@ -210,18 +212,60 @@ struct ElasticStepResult {
   bool sliding;
 };
 
-// s += du; F = kt*s; slider at Fmax (s reset to F/kt when sliding).
-inline ElasticStepResult elastic_step(double s[3], const double du[3], double kt, double Fmax) {
+// Slider on a force vector: if |F| > Fmax, F is scaled to |F| = Fmax. Returns whether it acts.
+// (Force of a stored state in a pass that must not update history.)
+inline bool cap_force(double F[3], double Fmax) {
+  const double Fm = norm3(F);
+  if (!(Fm > Fmax)) return false;
+  const double scale = Fmax/Fm;  // Fm > Fmax >= 0
+  for (int d = 0; d < 3; ++d) F[d] *= scale;
+  return true;
+}
+
+// Force of the spring s: F = kt*s, capped by the slider at Fmax (|kt*s| > Fmax: F scaled to Fmax).
+// With reset (a step that updates history) a sliding spring is reset to s = F/kt, so that it
+// carries the capped force. Same operations, in the same order, as LIGGGHTS's `tangential history`.
+inline bool elastic_force(double s[3], double kt, double Fmax, bool reset, double F[3]) {
+  const double s_mag = norm3(s);
+  for (int d = 0; d < 3; ++d) F[d] = kt*s[d];
+  const double F_mag = kt*s_mag;
+  const bool sliding = F_mag > Fmax;
+  if (sliding) {
+    if (s_mag != 0.0) {
+      const double ratio = Fmax/F_mag;
+      for (int d = 0; d < 3; ++d) F[d] *= ratio;
+      if (reset)
+        for (int d = 0; d < 3; ++d) s[d] = F[d]/kt;
+    } else {
+      F[0] = F[1] = F[2] = 0.0;  // only for Fmax < 0 (not a physical input)
+    }
+  }
+  return sliding;
+}
+
+// One Hertz-Mindlin step in the current contact plane (unit normal n):
+//     s += du;  s -= (s.n) n  (the stored displacement follows the rotating contact plane);
+//     F = kt*s; slider at Fmax (s reset to F/kt when sliding).
+// The projection keeps the in-plane part only: under a rigid rotation of the contact plane by a
+// small angle theta per step about an axis normal to s, |s| shrinks by cos(theta) per step
+// (|s| cos^N(theta) after N steps, -> |s| for theta -> 0 at a fixed total angle) and s turns with
+// the plane; a rotation about n (twist) leaves s fixed in space. This is `tangential history`'s
+// update, operation for operation (tests/kernels/test_burgers.cpp compares it bit for bit).
+inline ElasticStepResult elastic_step(double s[3], const double du[3], const double n[3], double kt, double Fmax) {
   ElasticStepResult r;
   for (int d = 0; d < 3; ++d) s[d] += du[d];
-  const double F_mag = kt*norm3(s);
-  r.sliding = F_mag > Fmax;
-  const double scale = r.sliding ? (F_mag > 0.0 ? Fmax/F_mag : 0.0) : 1.0;
-  for (int d = 0; d < 3; ++d) {
-    r.F[d] = kt*s[d]*scale;
-    if (r.sliding) s[d] = kt > 0.0 ? r.F[d]/kt : 0.0;
-  }
+  project_to_plane(s, n);
+  r.sliding = elastic_force(s, kt, Fmax, true, r.F);
   return r;
+}
+
+// One Burgers step in the current contact plane (unit normal n): the stored vectors a, k are
+// projected onto the plane (rotate_state), then step_force. du must lie in that plane (the
+// tangential relative velocity times dt).
+inline bool step_force(State& s, const StepCoeffs& c, const double n[3], const double du[3], double Fmax,
+                       double F[3]) {
+  rotate_state(s, n);
+  return step_force(s, c, du, Fmax, F);
 }
 
 // Conversion at creep switch-on: from the Hertz-Mindlin spring (displacement s, stiffness kt) to a

@@ -191,7 +191,8 @@ static void test_slider() {
   double sh[3] = {0, 0, 0};
   const double kt = 1e9;
   double dv[3] = {3e-9, 4e-9, 0.0};
-  ElasticStepResult er = elastic_step(sh, dv, kt, mu_N);
+  const double nz[3] = {0.0, 0.0, 1.0};
+  ElasticStepResult er = elastic_step(sh, dv, nz, kt, mu_N);
   CHECK(er.sliding);
   CHECK_REL(norm3(er.F), mu_N, 1e-14);
   CHECK_REL(kt * norm3(sh), mu_N, 1e-14);
@@ -246,6 +247,149 @@ static void test_plane_rotation() {
   CHECK(s.a[0] == 1.0 && s.k[1] == 2.0);
 }
 
+// Reference: the Hertz-Mindlin update of LIGGGHTS-PUBLIC 3.8.0 `tangential history`
+// (tangential_model_history.h, surfacesIntersect), written out as there; the force on particle i
+// is Ft. The kernel's elastic_step must give the same bits (it is what the DEM adaptor runs).
+static bool liggghts_history_step(double shear[3], const double vtr[3], double dt, const double en[3],
+                                  double kt, double xmu, double Fn, double Ft[3]) {
+  shear[0] += vtr[0] * dt;
+  shear[1] += vtr[1] * dt;
+  shear[2] += vtr[2] * dt;
+  const double rsht = shear[0]*en[0] + shear[1]*en[1] + shear[2]*en[2];
+  shear[0] -= rsht * en[0];
+  shear[1] -= rsht * en[1];
+  shear[2] -= rsht * en[2];
+  const double shrmag = std::sqrt(shear[0]*shear[0] + shear[1]*shear[1] + shear[2]*shear[2]);
+  Ft[0] = -(kt * shear[0]);
+  Ft[1] = -(kt * shear[1]);
+  Ft[2] = -(kt * shear[2]);
+  const double Ft_shear = kt * shrmag;
+  const double Ft_friction = xmu * std::fabs(Fn);
+  const bool sliding = Ft_shear > Ft_friction;
+  if (sliding) {
+    if (shrmag != 0.0) {
+      const double ratio = Ft_friction / Ft_shear;
+      for (int d = 0; d < 3; ++d) { Ft[d] *= ratio; shear[d] = -Ft[d]/kt; }
+    } else Ft[0] = Ft[1] = Ft[2] = 0.0;
+  }
+  return sliding;
+}
+
+// unit normal of a contact plane tilted by angle phi about the x axis, then spun by psi about z
+static void tilted_normal(double phi, double psi, double n[3]) {
+  n[0] = std::sin(phi) * std::sin(psi);
+  n[1] = -std::sin(phi) * std::cos(psi);
+  n[2] = std::cos(phi);
+}
+
+static void test_elastic_step_is_tangential_history() {
+  // a contact whose plane wobbles and rotates, loaded back and forth through the slider
+  const double kt = 3.7e8, xmu = 0.45, dt = 2.3e-7;
+  double s_k[3] = {0, 0, 0}, s_ref[3] = {0, 0, 0};
+  int nslide = 0;
+  for (int i = 0; i < 4000; ++i) {
+    double n[3];
+    tilted_normal(0.3 * std::sin(1e-3 * i), 2e-3 * i, n);
+    // a velocity with a normal component too (the step removes it with the projection)
+    const double vtr[3] = {6e-5 * std::cos(3e-3 * i), 4.5e-5 * std::sin(2e-3 * i), 1e-5};
+    const double Fn = 2.0 + std::sin(5e-3 * i);
+    double Ft[3];
+    const bool sl_ref = liggghts_history_step(s_ref, vtr, dt, n, kt, xmu, Fn, Ft);
+    const double du[3] = {vtr[0] * dt, vtr[1] * dt, vtr[2] * dt};
+    const ElasticStepResult r = elastic_step(s_k, du, n, kt, xmu * std::fabs(Fn));
+    CHECK(r.sliding == sl_ref);
+    for (int d = 0; d < 3; ++d) {
+      CHECK(-r.F[d] == Ft[d]);          // bit for bit
+      CHECK(s_k[d] == s_ref[d]);
+    }
+    CHECK(std::fabs(dot3(s_k, n)) < 1e-15 * (norm3(s_k) + 1e-300) + 1e-30);  // stays in the plane
+    if (r.sliding) ++nslide;
+  }
+  std::printf("elastic_step vs tangential history: 4000 steps bit-identical (%d sliding)\n", nslide);
+  CHECK(nslide > 100 && nslide < 3900);   // both regimes exercised
+  // the pass without history update: force of the stored spring, capped, spring untouched
+  double s2[3] = {4e-9, -3e-9, 0.0};
+  double F[3];
+  CHECK(elastic_force(s2, 1e9, 1.0, false, F));
+  CHECK_REL(norm3(F), 1.0, 1e-15);
+  CHECK(s2[0] == 4e-9 && s2[1] == -3e-9);
+  CHECK(!elastic_force(s2, 1e9, 10.0, false, F));
+  CHECK(F[0] == 1e9 * 4e-9 && F[1] == 1e9 * -3e-9);
+  double G[3] = {3.0, 4.0, 0.0};
+  CHECK(cap_force(G, 2.5));
+  CHECK_REL(G[0], 1.5, 1e-15);
+  CHECK_REL(G[1], 2.0, 1e-15);
+  CHECK(!cap_force(G, 2.5 * (1 + 1e-12)));
+}
+
+static void test_contact_plane_projection() {
+  // Rigid rotation of the contact plane by Theta in N equal steps theta = Theta/N about the axis
+  // e = n0 x t0 (t0: direction of the shear spring), no displacement increment. Closed form of the
+  // step-wise projection: s_N = |s_0| cos^N(theta) t_N, t_N = t0 rotated by Theta, so |F| is kept
+  // up to the factor cos^N(theta) = 1 - Theta*theta/2 + ... (-> 1 as theta -> 0) and F turns with
+  // the plane.
+  const double kt = 1e9, Fmax = 1e300;
+  const double Theta = 0.5;  // rad
+  const int Ns[] = {10, 100, 1000};
+  const double z[3] = {0, 0, 0};
+  for (int N : Ns) {
+    const double theta = Theta / N;
+    double s[3] = {2e-9, 0.0, 0.0};     // t0 = x, n0 = z, e = n0 x t0 = y
+    const double F0 = kt * norm3(s);
+    ElasticStepResult r;
+    r.F[0] = r.F[1] = r.F[2] = 0.0;
+    for (int i = 1; i <= N; ++i) {
+      // rotation by i*theta about y: n_i = (sin, 0, cos), t_i = (cos, 0, -sin)
+      const double n[3] = {std::sin(i * theta), 0.0, std::cos(i * theta)};
+      r = elastic_step(s, z, n, kt, Fmax);
+    }
+    const double tN[3] = {std::cos(Theta), 0.0, -std::sin(Theta)};
+    const double expect = F0 * std::pow(std::cos(theta), N);
+    CHECK_REL(norm3(r.F), expect, 1e-13);
+    CHECK_REL(dot3(r.F, tN) / norm3(r.F), 1.0, 1e-14);     // turned with the plane
+    CHECK(std::fabs(norm3(r.F) / F0 - 1.0) < Theta * theta);  // |F| kept to O(Theta*theta)
+    std::printf("plane rotated %.2f rad in %d steps: |F|/|F0| = %.12f (cos^N = %.12f)\n",
+                Theta, N, norm3(r.F) / F0, std::pow(std::cos(theta), N));
+  }
+  {
+    // rotation about t0 itself: s stays normal to n, nothing changes (exactly)
+    double s[3] = {2e-9, 0.0, 0.0};
+    for (int i = 1; i <= 100; ++i) {
+      const double n[3] = {0.0, -std::sin(0.01 * i), std::cos(0.01 * i)};
+      const ElasticStepResult r = elastic_step(s, z, n, kt, Fmax);
+      CHECK(r.F[0] == kt * 2e-9 && r.F[1] == 0.0 && r.F[2] == 0.0);
+    }
+    // twist about n: the projection does not turn s (LIGGGHTS's history has no twist update)
+    const double n[3] = {0, 0, 1};
+    const ElasticStepResult r = elastic_step(s, z, n, kt, Fmax);
+    CHECK(r.F[0] == kt * 2e-9 && r.F[1] == 0.0);
+  }
+  {
+    // the creep step in a rotating plane: the stored a and k follow the same closed form, and the
+    // overload with n is rotate_state + step_force, bit for bit
+    const Params p = fig3();
+    const double dt = 1e-7;
+    const StepCoeffs c = step_coeffs(p.Km, p.Kk, dt / p.Cm, dt / p.Ck);
+    State s1; zero_state(s1);
+    s1.a[0] = 1e-9; s1.k[0] = 5e-10;
+    State s2 = s1;
+    const int N = 200;
+    const double theta = 0.3 / N;
+    double F[3], F2[3];
+    for (int i = 1; i <= N; ++i) {
+      const double n[3] = {std::sin(i * theta), 0.0, std::cos(i * theta)};
+      step_force(s1, c, n, z, Fmax, F);
+      rotate_state(s2, n);
+      step_force(s2, c, z, Fmax, F2);
+      for (int d = 0; d < 3; ++d) CHECK(F[d] == F2[d] && s1.a[d] == s2.a[d] && s1.k[d] == s2.k[d]);
+    }
+    // a and k stay in the final plane, along t_N
+    const double nN[3] = {std::sin(0.3), 0.0, std::cos(0.3)};
+    CHECK(std::fabs(dot3(s1.a, nN)) < 1e-14 * norm3(s1.a));
+    CHECK(std::fabs(dot3(s1.k, nN)) < 1e-14 * norm3(s1.k));
+    CHECK(std::fabs(dot3(F, nN)) < 1e-14 * norm3(F));
+  }
+}
 
 static void test_energy_balance() {
   // constant force T: the work T*du of each step equals the change of the spring energies
@@ -317,6 +461,8 @@ int main() {
   test_slider();
   test_conversion();
   test_plane_rotation();
+  test_elastic_step_is_tangential_history();
+  test_contact_plane_projection();
   test_energy_balance();
   return check_summary("test_burgers");
 }
