@@ -127,3 +127,16 @@ def test_upstream_files_are_copied_and_inputs_enter_the_key(tmp_path, fake):
     c = X.run(T, "ci", {"sigma_n": 2e5}, runs_root=tmp_path, case="child",
               inputs=lambda d: (d / "specimen.data").write_text("atoms 2"))
     assert b.key != c.key and (c.folder / "specimen.data").read_text() == "atoms 2"
+
+
+def test_a_caller_named_folder_is_reused_only_for_its_own_key(tmp_path, fake):
+    wd = tmp_path / "sweep" / "prep"
+    a = X.run(T, "ci", {"sigma_n": 2e5}, folder=wd)
+    assert a.folder == wd and (wd / "done").exists() and fake["calls"] == 1
+    assert X.run(T, "ci", {"sigma_n": 2e5}, folder=wd).cached and fake["calls"] == 1
+    b = X.run(T, "ci", {"sigma_n": 5e5}, folder=wd)           # other deck, same folder: re-run
+    assert not b.cached and fake["calls"] == 2
+    assert json.loads((wd / "run.json").read_text())["key"] == b.key
+    # a caller-named upstream is known by its logged key
+    c = X.run(T, "ci", {"sigma_n": 2e5}, upstream=wd, runs_root=tmp_path)
+    assert c.upstream == b.key

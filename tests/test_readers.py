@@ -343,3 +343,66 @@ def test_real_liggghts_dumps(run_deck, tmp_path):
     cw = CoordinationNumber(d, pairs, wall_contacts=walls, include_wall_contacts=True).run(start=-1)
     assert cw.results.specimen["Z"].tolist() == [3.0]
     assert cw.results.specimen["n_wall_contacts"].tolist() == [4.0]
+
+
+# ---------------------------------------------------------------- summaries, cracks, VTK, frames
+
+def test_read_summary_scalars_lists_and_text(tmp_path):
+    from tools.readers import read_summary
+    p = tmp_path / "x.summary"
+    p.write_text("natoms 2000\ngeometry box\nbounds_m 0 1 0 2 0 3.5\nwalls xlo xhi\nlonely\n")
+    s = read_summary(p)
+    assert s["natoms"] == 2000.0 and s["geometry"] == "box" and s["walls"] == ["xlo", "xhi"]
+    assert s["bounds_m"] == [0.0, 1.0, 0.0, 2.0, 0.0, 3.5] and "lonely" not in s
+    assert read_summary(tmp_path / "none.summary", missing_ok=True) == {}
+    with pytest.raises(ReaderError):
+        read_summary(tmp_path / "none.summary")
+
+
+def test_read_kv_lines_by_phase(tmp_path):
+    from tools.readers import read_kv_lines
+    p = tmp_path / "prep.txt"
+    p.write_text("prep Lx 0.06 converged 1 mode servo\nnormal sigma 1.14e6\n")
+    kv = read_kv_lines(p)
+    assert kv["prep"] == {"Lx": 0.06, "converged": 1.0, "mode": "servo"} and kv["normal"]["sigma"] == 1.14e6
+
+
+def test_read_cracks_twelve_columns_and_empty(tmp_path):
+    from tools.readers import read_cracks
+    assert read_cracks(tmp_path).shape == (0, 12)
+    (tmp_path / "cracks.txt").write_text("# step t x y z mode i j s t sc tc\n"
+                                         + "10 0.5 1 2 3 1 4 5 1e6 2e6 3e6 4e6\n" * 2)
+    c = read_cracks(tmp_path)
+    assert c.shape == (2, 12) and c[0, 0] == 10 and c[1, 11] == 4e6
+
+
+def test_read_print_default_names_only_when_untitled(tmp_path):
+    p = tmp_path / "shear.print"
+    p.write_text("1 2 3\n4 5 6\n")
+    assert list(read_print(p, default_names=["a", "b", "c"]).columns) == ["a", "b", "c"]
+    p.write_text("# u v w\n1 2 3\n")
+    assert list(read_print(p, default_names=["a", "b", "c"]).columns) == ["u", "v", "w"]
+    with pytest.raises(ReaderError):
+        read_print(p.with_name("bad"), default_names=["a"])
+
+
+def test_read_membrane_vtk_points_over_several_lines(tmp_path):
+    from tools.readers import read_membrane_vtk
+    p = tmp_path / "membrane_1200.vtk"
+    p.write_text("# vtk DataFile Version 3.0\nmembrane step 1200\nASCII\nDATASET POLYDATA\n"
+                 "POINTS 3 double\n0 1 2 3 4 5\n6 7 8\nPOLYGONS 0 0\n")
+    step, pts = read_membrane_vtk(p)
+    assert step == 1200 and pts.shape == (3, 3) and pts[2, 2] == 8.0
+    p.write_text("# vtk\nno step\nASCII\nPOINTS 2 double\n0 1 2\n")
+    with pytest.raises(ReaderError, match="only 3 coordinates"):
+        read_membrane_vtk(p)
+
+
+def test_read_frames_is_read_atom_dump_as_arrays_sorted_by_id():
+    from tools.readers import read_frames
+    fr = read_frames(DATA / "atoms_two_frames.dump")
+    d = read_atom_dump(DATA / "atoms_two_frames.dump")
+    assert [f[0] for f in fr] == list(d.timesteps)
+    for (step, a, cols), f in zip(fr, d):
+        assert cols == list(d.headers[0].columns) and np.all(np.diff(a[:, cols.index("id")]) > 0)
+        np.testing.assert_array_equal(a[:, cols.index("x")], f.atoms["x"].to_numpy())

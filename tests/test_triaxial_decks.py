@@ -48,17 +48,17 @@ def specimen(tmp_path_factory):
 @pytest.fixture(scope="module")
 def shear_run(specimen, tmp_path_factory):
     d = tmp_path_factory.mktemp("tx_shear")
-    run_triaxial("sand_triaxial", "ci", {"eps_end": 0.06, **TEST_RATE}, specimen_dir=specimen, run_dir=d,
-                 np_=2, timeout=900)
-    return d
+    rd, _ = run_triaxial("sand_triaxial", "ci", {"eps_end": 0.06, **TEST_RATE}, specimen_dir=specimen,
+                         run_root=d, np_=2, timeout=900)
+    return rd
 
 
 @pytest.fixture(scope="module")
 def creep_run(specimen, tmp_path_factory):
     d = tmp_path_factory.mktemp("tx_creep")
-    run_triaxial("sand_triaxial_creep", "ci", {"q_creep": Q_CREEP, "n_creep": 8000, **TEST_RATE},
-                 specimen_dir=specimen, run_dir=d, np_=2, timeout=900)
-    return d
+    rd, _ = run_triaxial("sand_triaxial_creep", "ci", {"q_creep": Q_CREEP, "n_creep": 8000, **TEST_RATE},
+                         specimen_dir=specimen, run_root=d, np_=2, timeout=900)
+    return rd
 
 
 def test_shear_deck_runs_all_atoms_kept(shear_run):

@@ -45,6 +45,9 @@ from scipy.spatial import cKDTree
 from . import clusters as C
 from .decklib import granular_preamble
 from .meshgen import axis_plate
+from . import experiment as X
+from .readers import read_cracks, read_frames, read_kv_lines
+from .readers import read_print_array as read_print
 from .runner import run_liggghts
 
 N_OUT = 8            # entries per wall of fix servo/wall/stress
@@ -168,19 +171,24 @@ def compaction_deck(asm: C.Assembly, mat: Material, sigma0: float, steps: int, m
 
 
 def compact(asm, mat, sigma0, workdir, steps=8000, np_=1, **kw):
-    """Servo compaction of an RSA assembly (templates/rock_compaction) -> the packed Assembly
-    (walls' box, reached wall stresses and the wall time in meta)."""
+    """Servo compaction of an RSA assembly (templates/rock_compaction, run by tools.experiment
+    in workdir) -> the packed Assembly (walls' box, reached wall stresses and the wall time in meta)."""
     workdir = Path(workdir)
-    workdir.mkdir(parents=True, exist_ok=True)
     xlo, xhi, zlo, zhi = asm.box
-    C.write_data(asm, workdir / "specimen.data", mat.density, ntypes=asm.ntypes + 1,
-                 ybox=PLATE_YBOX * PLATE_SPAN * max(xhi - xlo, zhi - zlo))
-    deck, dt = compaction_deck(asm, mat, sigma0, steps, outdir=workdir, **kw)
-    res = run_liggghts(deck, workdir, np=np_)
+    scale = kw.pop("scale", "ci")
+    ov = compaction_overrides(asm, mat, sigma0, steps, **kw)
+    r = X.run("rock_compaction", scale, ov, np_, folder=workdir, inputs=lambda d: C.write_data(
+        asm, d / "specimen.data", mat.density, ntypes=asm.ntypes + 1,
+        ybox=PLATE_YBOX * PLATE_SPAN * max(xhi - xlo, zhi - zlo)))
     xlo, xhi, zlo, zhi, s1, s3, ymax = [float(v) for v in (workdir / "compacted.txt").read_text().split()]
     packed = C.from_dump(workdir / "dump.compacted", box=(xlo, xhi, zlo, zhi))
-    packed.meta.update(sigma_x=s1, sigma_z=s3, ymax=ymax, compaction_wall_s=res.wall_s)
+    packed.meta.update(sigma_x=s1, sigma_z=s3, ymax=ymax, compaction_wall_s=_wall(r))
     return packed
+
+
+def _wall(r) -> float:
+    """Wall time of a run (the logged one when it was served from the cache)."""
+    return float(r.wall_s or r.log.get("wall_s", 0.0))
 
 
 # ----------------------------------------------------------------------------- biaxial test
@@ -244,47 +252,21 @@ def _cluster_of(asm):
 
 def run_biaxial(asm, mat, sigma3, intra, inter, clustered, workdir, gap, strain_rate=2.0,
                 eps_max=0.03, chunk=2000, iso_steps=4000, np_=1, allow_weak_intra=False, seed=4711,
-                dt_frac=0.1, dump_every=None):
-    """One biaxial test (templates/clustered_biaxial) in workdir; returns analyse_biaxial's
-    record (+ sigma3, dt, wall_s), also written to workdir/result.json."""
+                dt_frac=0.1, dump_every=None, scale="ci"):
+    """One biaxial test (templates/clustered_biaxial, run by tools.experiment in workdir);
+    returns analyse_biaxial's record (+ sigma3, dt, wall_s), also written to workdir/result.json."""
     workdir = Path(workdir)
-    workdir.mkdir(parents=True, exist_ok=True)
-    write_biaxial_data(asm, mat, workdir)
-    deck, dt = biaxial_deck(asm, mat, sigma3, intra, inter, clustered, gap, strain_rate, eps_max,
-                            chunk, iso_steps, seed=seed, allow_weak_intra=allow_weak_intra,
-                            dt_frac=dt_frac, dump_every=dump_every, outdir=workdir)
-    res = run_liggghts(deck, workdir, np=np_)
+    ov = biaxial_overrides(asm, mat, sigma3, intra, inter, clustered, gap, strain_rate, eps_max, chunk,
+                           iso_steps, seed, dump_every, allow_weak_intra, dt_frac=dt_frac)
+    r = X.run("clustered_biaxial", scale, ov, np_, folder=workdir,
+              inputs=lambda d: write_biaxial_data(asm, mat, d))
     out = analyse_biaxial(workdir, asm)
-    out.update(sigma3=sigma3, dt=dt, wall_s=res.wall_s, clustered=clustered, np=np_)
+    out.update(sigma3=sigma3, dt=ov["dt"], wall_s=_wall(r), clustered=clustered, np=np_)
     (workdir / "result.json").write_text(json.dumps(out, indent=1))
     return out
 
 
 # ----------------------------------------------------------------------------- analysis
-def read_print(path):
-    rows = [[float(v) for v in ln.split()] for ln in Path(path).read_text().splitlines()
-            if ln.strip() and not ln.startswith("#")]
-    return np.array(rows)
-
-
-def read_frames(path):
-    """All frames of `dump custom ... id type x z`: list of (step, array sorted by id)."""
-    frames, lines = [], Path(path).read_text().splitlines()
-    k = 0
-    while k < len(lines):
-        if lines[k].startswith("ITEM: TIMESTEP"):
-            step = int(lines[k + 1])
-            n = int(lines[k + 3])
-            cols = lines[k + 8].split()[2:]
-            a = np.array([[float(v) for v in ln.split()] for ln in lines[k + 9:k + 9 + n]])
-            a = a[np.argsort(a[:, 0])]
-            frames.append((step, a, cols))
-            k += 9 + n
-        else:
-            k += 1
-    return frames
-
-
 def elastic_props(eps_a, eps_l, sd):
     """E (secant slope of the deviator between 10 % and 50 % of the peak) and nu
     (eps_lat/eps_a over the same range)."""
@@ -757,31 +739,6 @@ def write_aggregate_data(asm, workdir, box_half):
                         ybox=1.7 * box_half, margin=0.7 * 2 * box_half / L)
 
 
-def read_kv_lines(path) -> dict:
-    """prep.txt of the aggregate templates: '<phase> key value key value ...' per line."""
-    out = {}
-    for ln in Path(path).read_text().splitlines():
-        w = ln.split()
-        if not w:
-            continue
-        d = {}
-        for k in range(1, len(w) - 1, 2):
-            try:
-                d[w[k]] = float(w[k + 1])
-            except ValueError:
-                d[w[k]] = w[k + 1]
-        out[w[0]] = d
-    return out
-
-
-def read_cracks(workdir):
-    """Crack log rows: step creep_time x y z mode id1 id2 sigma tau sigma_c tau_c."""
-    f = Path(workdir) / "cracks.txt"
-    rows = [[float(v) for v in ln.split()] for ln in f.read_text().splitlines()
-            if ln.strip() and not ln.startswith("#")] if f.exists() else []
-    return np.array(rows).reshape(-1, 12)
-
-
 def creep_curve(a):
     """creep.print rows -> (creep_time, creep_disp, ...) keeping the last row of each creep time
     (the state after the mechanical cycling of that increment)."""
@@ -793,49 +750,39 @@ def creep_curve(a):
 def prep_aggregates(asm, workdir, template="aggregate_oedometer", np_=1, scale="ci", overrides=None,
                     timeout=3000) -> dict:
     """Compaction of an aggregate specimen (stage=prep of the template): four servo walls to
-    sigma_prep until the equilibrium criterion holds; writes workdir/prep.restart. Cached: a
-    finished prep folder (prep.restart and prep.txt) is reused. Returns prep.txt's 'prep' record."""
-    from .deck import render
+    sigma_prep until the equilibrium criterion holds; writes workdir/prep.restart. Run by
+    tools.experiment in workdir (cached by the run key: deck, data file, ranks, binary).
+    Returns prep.txt's 'prep' record (also written to workdir/prep.json)."""
     workdir = Path(workdir)
-    workdir.mkdir(parents=True, exist_ok=True)
     ov = aggregate_overrides(asm)
     ov.update(overrides or {})
     ov["stage"] = "prep"
-    sig = json.dumps({"asm": asm.signature(), "ov": ov, "template": template}, sort_keys=True)
-    if (workdir / "prep.restart").exists() and (workdir / "prep.key").exists() \
-            and (workdir / "prep.key").read_text() == sig:
-        return json.loads((workdir / "prep.json").read_text())
-    write_aggregate_data(asm, workdir, ov["box_half"])
-    deck = render(template, scale, ov, outdir=workdir)
-    res = run_liggghts(deck, workdir, np=np_, timeout=timeout)
+    r = X.run(template, scale, ov, np_, folder=workdir, timeout=timeout,
+              inputs=lambda d: write_aggregate_data(asm, d, ov["box_half"]))
     prep = read_kv_lines(workdir / "prep.txt")["prep"]
-    prep["wall_s"] = res.wall_s
+    prep["wall_s"] = _wall(r)
     prep["porosity_discs"] = 1.0 - float(np.sum(np.pi * asm.r ** 2)) / (prep["Lx"] * prep["Lz"])
     (workdir / "prep.json").write_text(json.dumps(prep, indent=1))
-    (workdir / "prep.key").write_text(sig)
     return prep
 
 
 def run_oedometer(asm, sigma_v, workdir, prep_dir, np_=1, scale="ci", overrides=None, timeout=3000):
     """Seed 004 1D compression creep (templates/aggregate_oedometer, stage=test) on the compacted
-    specimen of prep_dir (prep_aggregates); returns the curves and the equilibrium record."""
-    import shutil
-    from .deck import render
+    specimen of prep_dir (prep_aggregates: the upstream run); returns the curves and the
+    equilibrium record."""
     workdir, prep_dir = Path(workdir), Path(prep_dir)
-    workdir.mkdir(parents=True, exist_ok=True)
     prep = json.loads((prep_dir / "prep.json").read_text())
     ov = aggregate_overrides(asm)
     ov.update(overrides or {})
     ov.update(sigma_v=sigma_v, stage="test", prep_Lx=prep["Lx"], prep_ztop=prep["ztop"])
-    shutil.copy(prep_dir / "prep.restart", workdir / "prep.restart")
-    deck = render("aggregate_oedometer", scale, ov, outdir=workdir)
-    res = run_liggghts(deck, workdir, np=np_, timeout=timeout)
-    out = analyse_creep(workdir, asm, res.wall_s, ov, kind="oedometer")
+    r = X.run("aggregate_oedometer", scale, ov, np_, prep_dir, upstream_files=("prep.restart",),
+              folder=workdir, timeout=timeout)
+    out = analyse_creep(workdir, asm, _wall(r), ov, kind="oedometer")
     out["prep"] = prep
     out["equilibrium_ok"] = bool(prep.get("converged") == 1 and out["load"].get("converged") == 1)
     out["porosity_discs_prep"] = prep["porosity_discs"]
     (workdir / "result.json").write_text(json.dumps(out, indent=1))
-    (workdir / "prep.restart").unlink()
+    (workdir / "prep.restart").unlink(missing_ok=True)
     return out
 
 
@@ -855,21 +802,17 @@ def write_shear_box_meshes(folder, prep, box_half, side_margin=0.5, lip_length=0
 
 def run_direct_shear(asm, tau, workdir, prep_dir, np_=1, scale="ci", overrides=None, timeout=3000):
     """Seed 004 direct-shear creep (templates/aggregate_direct_shear) at sigma_n (default 1.14 MPa)
-    and shear stress tau on the compacted specimen of prep_dir (prep_aggregates)."""
-    import shutil
-    from .deck import render
+    and shear stress tau on the compacted specimen of prep_dir (prep_aggregates: the upstream run)."""
     workdir, prep_dir = Path(workdir), Path(prep_dir)
-    workdir.mkdir(parents=True, exist_ok=True)
     prep = json.loads((prep_dir / "prep.json").read_text())
     ov = aggregate_overrides(asm)
     ov.update(overrides or {})
     ov.update(tau_target=tau, prep_xlo=prep["xlo"], prep_Lx=prep["Lx"], prep_zlo=prep["zlo"],
               prep_ztop=prep["ztop"])
-    shutil.copy(prep_dir / "prep.restart", workdir / "prep.restart")
-    write_shear_box_meshes(workdir, prep, ov["box_half"], ov.get("side_margin", 0.5), ov.get("lip_length", 0.5))
-    deck = render("aggregate_direct_shear", scale, ov, outdir=workdir)
-    res = run_liggghts(deck, workdir, np=np_, timeout=timeout)
-    out = analyse_creep(workdir, asm, res.wall_s, ov, kind="shear")
+    r = X.run("aggregate_direct_shear", scale, ov, np_, prep_dir, upstream_files=("prep.restart",),
+              folder=workdir, timeout=timeout, inputs=lambda d: write_shear_box_meshes(
+                  d, prep, ov["box_half"], ov.get("side_margin", 0.5), ov.get("lip_length", 0.5)))
+    out = analyse_creep(workdir, asm, _wall(r), ov, kind="shear")
     out["prep"] = prep
     out["load"] = out.pop("normal", None) or read_kv_lines(workdir / "prep.txt").get("normal")
     out["shear"] = read_kv_lines(workdir / "prep.txt").get("shear")
@@ -877,7 +820,7 @@ def run_direct_shear(asm, tau, workdir, prep_dir, np_=1, scale="ci", overrides=N
                                  and out["shear"].get("converged") == 1)
     out["failed"] = bool(out["creep"] and out["creep"].get("failed") == 1)
     (workdir / "result.json").write_text(json.dumps(out, indent=1))
-    (workdir / "prep.restart").unlink()
+    (workdir / "prep.restart").unlink(missing_ok=True)
     return out
 
 

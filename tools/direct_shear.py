@@ -1,10 +1,10 @@
-"""Seed 000 direct shear box: render + run (cached by deck hash) + reduce + micro-analysis.
+"""Seed 000 direct shear box: render + run (tools.experiment) + reduce + micro-analysis.
 
 Decks: ``templates/direct_shear.in.j2`` with ``mudstone_quick_shear.params.toml`` (quick shear at
 constant velocity) and ``mudstone_shear_creep.params.toml`` (stepwise creep with a shear-stress
-servo and fix creep/clock). Every run lives in ``runs/<case>/<scale>-<deck hash>/``; a folder
-with ``done`` in it is reused (same deck text = same result: LIGGGHTS is deterministic for a
-fixed number of ranks).
+servo and fix creep/clock). Every run lives in ``runs/<case>/<scale>-<key>/`` (tools.experiment:
+key of the deck text, rank count and binary build id); a folder with ``done`` in it is reused
+(same deck text = same result: LIGGGHTS is deterministic for a fixed number of ranks).
 
 Outputs read here: ``shear.print`` (columns in the template header), ``specimen.summary``,
 ``cracks.txt`` (crack log of fix parallel/bond), ``dump.shear`` (if dump_every > 0).
@@ -21,15 +21,14 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import shutil
 from pathlib import Path
 
 import numpy as np
 
-from . import ROOT, RUNS
+from . import ROOT
 from .analysis import creep as C
-from .deck import deck_hash, render
-from .runner import run_liggghts
+from . import experiment as X
+from . import readers as R
 
 PRINT_COLUMNS = ["step", "stage", "phase", "creep_time_s", "tau_Pa", "shear_strain", "shear_disp_m",
                  "normal_disp_m", "sigma_n_Pa", "n_tensile", "n_shear", "n_intact", "tau_target_Pa"]
@@ -40,73 +39,16 @@ STAGES = ROOT / "validation" / "data" / "mudstone_creep_stages.csv"
 # ------------------------------------------------------------------ running
 def run_case(name: str, scale: str = "ci", overrides: dict | None = None, np_: int = 1,
              run_root: Path | None = None, timeout: float = 3600, quiet: bool = False) -> Path:
-    """Render templates/<name> with overrides and run it; returns the run folder (cached)."""
-    import tempfile
-    root = Path(run_root or RUNS) / name
-    root.mkdir(parents=True, exist_ok=True)
-    # a private render folder: several runs (threads of quick_series, other processes) may be
-    # rendering into the same root at once
-    tmp = Path(tempfile.mkdtemp(prefix="_render-", dir=root))
-    try:
-        return _run_rendered(name, scale, overrides, np_, root, tmp, timeout, quiet)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-
-
-def _run_rendered(name, scale, overrides, np_, root, tmp, timeout, quiet) -> Path:
-    deck = render(name, scale, {k: v for k, v in (overrides or {}).items()}, outdir=tmp)
-    # the hash ignores the header's '# overrides:' line: the variable lines carry every value,
-    # so two renders with the same values (in any override order) share one run
-    h = _body_hash(deck, np_)
-    run_dir = root / f"{scale}-{h}"
-    if (run_dir / "done").exists() and (run_dir / deck.name).exists() and _body_hash(run_dir / deck.name, np_) == h:
-        return run_dir                        # cached: the folder's deck is this deck
-    for d in root.glob(f"{scale}-*"):        # runs stored under an older naming
-        dk = d / deck.name
-        if (d / "done").exists() and dk.exists() and _body_hash(dk, np_) == h:
-            return d
-    if run_dir.exists():
-        shutil.rmtree(run_dir)
-    shutil.copytree(tmp, run_dir)
-    if not quiet:
-        print(f"direct_shear: running {run_dir} ...", flush=True)
-    res = run_liggghts(run_dir / deck.name, run_dir, np=np_, timeout=timeout)
-    (run_dir / "done").write_text(f"{res.wall_s:.1f}\n")
-    if not quiet:
-        print(f"direct_shear: {run_dir.name} finished in {res.wall_s:.1f} s", flush=True)
-    return run_dir
-
-
-def _body_hash(deck: Path, np_: int) -> str:
-    import hashlib
-    body = "\n".join(ln for ln in Path(deck).read_text().splitlines() if not ln.startswith("# overrides:"))
-    return hashlib.sha1((body + f"\nnp={np_}").encode()).hexdigest()[:10]
+    """Render templates/<name> with overrides and run it (tools.experiment: cached by the deck
+    text, rank count and binary); returns the run folder."""
+    return X.run(name, scale, overrides, np_, runs_root=run_root, timeout=timeout, quiet=quiet).folder
 
 
 def read_shear_print(run_dir) -> dict:
-    d = np.loadtxt(Path(run_dir) / "shear.print", ndmin=2)
-    return {c: d[:, i] for i, c in enumerate(PRINT_COLUMNS)}
-
-
-def read_summary(run_dir) -> dict:
-    out = {}
-    p = Path(run_dir) / "specimen.summary"
-    if p.exists():
-        for ln in p.read_text().splitlines():
-            k, _, v = ln.partition(" ")
-            try:
-                out[k] = float(v)
-            except ValueError:
-                out[k] = v
-    return out
-
-
-def read_cracks(run_dir) -> np.ndarray:
-    """Crack log rows: step creep_time x y z mode id1 id2 sigma_max tau_max sigma_c tau_c."""
-    p = Path(run_dir) / "cracks.txt"
-    if not p.exists():
-        return np.zeros((0, 12))
-    return np.loadtxt(p, comments="#", ndmin=2).reshape(-1, 12)
+    """shear.print as {column: array}, columns by the file's title line (PRINT_COLUMNS for files
+    of decks written without one)."""
+    tab = R.read_print(Path(run_dir) / "shear.print", default_names=PRINT_COLUMNS)
+    return {c: tab[c].to_numpy() for c in tab.columns}
 
 
 # ------------------------------------------------------------------ quick shear
@@ -352,7 +294,7 @@ def creep_records(run_dir, history: str = "hold"):
     t, eps = pr["creep_time_s"], pr["shear_strain"]
     keep = np.zeros(len(t), bool)
     starts, levels, failed = [], [], {}
-    summ = read_summary(run_dir)
+    summ = R.read_summary(Path(run_dir) / "specimen.summary", missing_ok=True)
     for k in sorted(set(stage[stage > 0])):
         load = np.nonzero((stage == k) & (phase == 1))[0]
         cr = np.nonzero((stage == k) & (phase == 2))[0]

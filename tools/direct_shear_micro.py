@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from .analysis.packing import Porosity
-from .direct_shear import read_cracks, read_shear_print, read_summary
+from .direct_shear import read_shear_print
+from .readers import read_cracks, read_summary
 from .readers import read_atom_dump
 
 STRAINS = (0.005, 0.01, 0.015, 0.02, 0.025, 0.03)
@@ -39,7 +40,7 @@ EDGE_FRACTION = 0.25       # outer quarter of the half-width on each side = 'edg
 def analyse_micro(run_dir: Path, plots: bool = True) -> dict:
     run_dir = Path(run_dir)
     pr = read_shear_print(run_dir)
-    summ = read_summary(run_dir)
+    summ = read_summary(Path(run_dir) / "specimen.summary", missing_ok=True)
     L = float(summ.get("L_m", 0.1))
     out = {"run": str(run_dir)}
     # ---- cracks vs shear strain

@@ -10,7 +10,11 @@ Formats
 * ``dump local`` of ``compute pair/gran/local`` -> :func:`read_pair_local` / :class:`LocalDump`
   (and of ``compute wall/gran/local``          -> :func:`read_wall_local`)
 * thermo blocks of ``log.liggghts``            -> :func:`read_thermo`
-* ``fix print ... file F`` output               -> :func:`read_print`
+* ``fix print ... file F`` output               -> :func:`read_print` (columns by the title line)
+* ``print ... file X.summary`` key/value lines   -> :func:`read_summary`
+* ``<phase> key value key value ...`` lines     -> :func:`read_kv_lines` (prep.txt of the aggregate decks)
+* crack log of ``fix parallel/bond``            -> :func:`read_cracks`
+* legacy VTK of ``fix membrane/flexible``       -> :func:`read_membrane_vtk`
 
 Every reader raises :class:`ReaderError` (a ``ValueError``) naming the file and the problem
 for missing files and malformed content.
@@ -800,7 +804,8 @@ def read_thermo(logpath, concat: bool = False):
 # fix print files
 # ----------------------------------------------------------------------------------------
 
-def read_print(path, names: Sequence[str] | None = None) -> pd.DataFrame:
+def read_print(path, names: Sequence[str] | None = None,
+               default_names: Sequence[str] | None = None) -> pd.DataFrame:
     """Output of ``fix print N "..." file F title "# name1 name2 ..."`` as a float64 DataFrame.
 
     Column names: ``names`` if given, else the last header line before the data whose
@@ -808,7 +813,8 @@ def read_print(path, names: Sequence[str] | None = None) -> pd.DataFrame:
     line may also be written without ``#``.  LIGGGHTS' default title
     (``# Fix print output for fix ID``) names no columns: then pass ``names``.  Repeated
     header lines (``fix print ... append`` over several runs) are accepted when identical.
-    Values are as printed (SI).
+    ``default_names``: the columns when no header line names them (files of older decks
+    written without a title). Values are as printed (SI).
     """
     p = _existing(path)
     header = list(names) if names is not None else None
@@ -836,8 +842,11 @@ def read_print(path, names: Sequence[str] | None = None) -> pd.DataFrame:
                     header = cand
                     break
             else:
-                raise ReaderError(f"{p}: line {lineno}: no header line names the {len(vals)} columns "
-                                  f"(header lines: {[c for _, c in candidates]}); pass names=")
+                if default_names is not None and len(default_names) == len(vals):
+                    header = list(default_names)
+                else:
+                    raise ReaderError(f"{p}: line {lineno}: no header line names the {len(vals)} columns "
+                                      f"(header lines: {[c for _, c in candidates]}); pass names=")
         if len(vals) != len(header):
             raise ReaderError(f"{p}: line {lineno}: {len(vals)} values, expected {len(header)} "
                               f"({header})")
@@ -847,3 +856,99 @@ def read_print(path, names: Sequence[str] | None = None) -> pd.DataFrame:
     if len(set(header)) != len(header):
         raise ReaderError(f"{p}: duplicate column names {header}")
     return pd.DataFrame(rows, columns=header, dtype=np.float64)
+
+
+# ----------------------------------------------------------------------------------------
+# key/value files, crack logs, membrane VTK
+# ----------------------------------------------------------------------------------------
+
+def _number_or_text(tokens):
+    try:
+        nums = [float(v) for v in tokens]
+        return nums[0] if len(nums) == 1 else nums
+    except ValueError:
+        return tokens[0] if len(tokens) == 1 else list(tokens)
+
+
+def read_summary(path, missing_ok: bool = False) -> dict:
+    """``key v1 v2 ...`` lines (the decks' ``*.summary`` files) -> {key: float | [floats] | str
+    | [str]}: one value gives a scalar, several a list; numbers where every value parses.
+    A line with a key and no value is skipped. ``missing_ok``: {} for a missing file."""
+    p = Path(path)
+    if missing_ok and not p.exists():
+        return {}
+    out = {}
+    for line in _existing(p).read_text(errors="replace").splitlines():
+        parts = line.split()
+        if len(parts) >= 2:
+            out[parts[0]] = _number_or_text(parts[1:])
+    return out
+
+
+def read_kv_lines(path) -> dict:
+    """``<phase> key value key value ...`` lines (prep.txt of the aggregate templates) ->
+    {phase: {key: float | str}}."""
+    out = {}
+    for ln in _existing(path).read_text(errors="replace").splitlines():
+        w = ln.split()
+        if not w:
+            continue
+        d = {}
+        for k in range(1, len(w) - 1, 2):
+            try:
+                d[w[k]] = float(w[k + 1])
+            except ValueError:
+                d[w[k]] = w[k + 1]
+        out[w[0]] = d
+    return out
+
+
+CRACK_COLUMNS = ("step", "creep_time_s", "x", "y", "z", "mode", "id1", "id2", "sigma_max", "tau_max",
+                 "sigma_c", "tau_c")
+
+
+def read_cracks(run_dir, name: str = "cracks.txt") -> np.ndarray:
+    """Crack log of fix parallel/bond (``run_dir/name``): rows of the 12 columns CRACK_COLUMNS
+    (step creep_time x y z mode id1 id2 sigma_max tau_max sigma_c tau_c); '#' lines skipped;
+    an empty (0, 12) array when the run wrote none."""
+    p = Path(run_dir) / name
+    if not p.exists():
+        return np.zeros((0, len(CRACK_COLUMNS)))
+    rows = [[float(v) for v in ln.split()] for ln in p.read_text(errors="replace").splitlines()
+            if ln.strip() and not ln.lstrip().startswith("#")]
+    return np.array(rows, dtype=np.float64).reshape(-1, len(CRACK_COLUMNS))
+
+
+def read_print_array(path) -> np.ndarray:
+    """A print file's numeric rows as one float array ('#' lines skipped; no column names)."""
+    rows = [[float(v) for v in ln.split()] for ln in _existing(path).read_text(errors="replace").splitlines()
+            if ln.strip() and not ln.startswith("#")]
+    return np.array(rows)
+
+
+def read_membrane_vtk(path):
+    """(step, points (n, 3)) of a fix membrane/flexible legacy VTK file (the step from the
+    title line ``... step N``, -1 when it names none)."""
+    lines = _existing(path).read_text(errors="replace").splitlines()
+    m = re.search(r"step\s+(\d+)", lines[1]) if len(lines) > 1 else None
+    step = int(m.group(1)) if m else -1
+    try:
+        i = next(k for k, ln in enumerate(lines) if ln.startswith("POINTS"))
+    except StopIteration:
+        raise ReaderError(f"{path}: no POINTS section") from None
+    n = int(lines[i].split()[1])
+    vals = " ".join(lines[i + 1:]).split()[:3 * n]
+    if len(vals) < 3 * n:
+        raise ReaderError(f"{path}: POINTS {n} but only {len(vals)} coordinates")
+    return step, np.array(vals, float).reshape(n, 3)
+
+
+def read_frames(path) -> list:
+    """Every frame of a per-atom dump as (timestep, array of the dump's columns in file order,
+    rows sorted by id, column names): the plain-array view of :func:`read_atom_dump`."""
+    d = read_atom_dump(path, engine="pandas")
+    out = []
+    for i, h in enumerate(d.headers):
+        cols = list(h.columns)
+        out.append((h.timestep, d[i].atoms[cols].to_numpy(np.float64), cols))
+    return out

@@ -2,8 +2,8 @@
 
 Decks: ``templates/rockfill_triaxial.in.j2`` + ``rockfill_triaxial.params.toml`` (switches
 ``boundary`` flexible|rigid and ``relative_density`` 0.30|0.60|0.90, variable ``sigma3``).
-:func:`run_case` renders one case into ``runs/rockfill/<scale>-<boundary>-Dr<Dr>-s<kPa>/`` and
-runs it (skipped when its ``rockfill.summary`` exists).  Post-processing:
+:func:`run_case` runs one case through :mod:`tools.experiment` into ``runs/rockfill/<scale>-<key>/``
+(the key covers Dr, sigma3, boundary and every override; cached).  Post-processing:
 
 * :func:`shear_result` -- q and eps_v vs eps_a of the loading stage (``stage == 0`` of
   ``rockfill.print``), states A-E, softening/hardening (:mod:`tools.analysis.triaxial`);
@@ -28,14 +28,14 @@ from __future__ import annotations
 import argparse
 import json
 import re
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from . import RUNS
-from .deck import render
+from . import experiment as X
+from . import readers as R
 
 ROOT = Path(__file__).resolve().parents[1]
 DRS = ("0.30", "0.60", "0.90")
@@ -49,36 +49,33 @@ PAPER = {("0.60", 3.0e5): "softening", ("0.60", 9.0e5): "hardening",
 PAPER_RULE = "softening at low sigma3 / high Dr, hardening at high sigma3 / low Dr (seed 001 §3.1, §3.3)"
 
 
-def case_name(dr, sigma3, boundary="flexible", scale="ci"):
-    return f"{scale}-{boundary}-Dr{dr}-s{int(round(sigma3 / 1e3))}"
+def case_run(dr="0.60", sigma3=6.0e5, boundary="flexible", scale="ci", np_=1, root=None,
+             overrides=None, variables=None, force=False, timeout=3600, cached_only=False):
+    """The run (:class:`tools.experiment.Run`) of one case: runs/rockfill/<scale>-<key>/, the key
+    of the rendered deck (Dr, sigma3, boundary AND every override), ranks, -var variables and
+    binary. ``root``: the folder holding the run folders (default runs/rockfill)."""
+    root = Path(root or Path(RUNS) / "rockfill")
+    ov = {"relative_density": dr, "sigma3": sigma3, "boundary": boundary}
+    ov.update(overrides or {})
+    return X.run("rockfill_triaxial", scale, ov, np_, runs_root=root.parent, case=root.name,
+                 variables=variables, timeout=timeout, force=force, cached_only=cached_only)
 
 
 def run_case(dr="0.60", sigma3=6.0e5, boundary="flexible", scale="ci", np_=1, root=None,
              overrides=None, variables=None, force=False, timeout=3600) -> Path:
-    from .runner import run_liggghts
-    root = Path(root or Path(RUNS) / "rockfill")
-    run_dir = root / case_name(dr, sigma3, boundary, scale)
-    if (run_dir / "rockfill.summary").exists() and not force:
-        return run_dir
-    if run_dir.exists():
-        shutil.rmtree(run_dir)
-    ov = {"relative_density": dr, "sigma3": sigma3, "boundary": boundary}
-    ov.update(overrides or {})
-    deck = render("rockfill_triaxial", scale, ov, outdir=run_dir)
-    run_liggghts(deck, run_dir, np=np_, variables=variables, timeout=timeout)
-    return run_dir
+    """Run one case (cached, :func:`case_run`); returns the run folder."""
+    return case_run(dr, sigma3, boundary, scale, np_, root, overrides, variables, force, timeout).folder
+
+
+def find_case(dr, sigma3, boundary="flexible", scale="ci", root=None, overrides=None):
+    """The finished run folder of a case, or None (nothing is run)."""
+    r = case_run(dr, sigma3, boundary, scale, root=root, overrides=overrides, cached_only=True)
+    return r.folder if r else None
 
 
 def read_summary(run_dir) -> dict:
-    out = {}
-    for line in (Path(run_dir) / "rockfill.summary").read_text().splitlines():
-        k, *v = line.split()
-        if v:
-            try:
-                out[k] = float(v[0])
-            except ValueError:
-                out[k] = v[0]
-    return out
+    """rockfill.summary of a run folder (tools.readers.read_summary)."""
+    return R.read_summary(Path(run_dir) / "rockfill.summary")
 
 
 def read_record(run_dir) -> pd.DataFrame:
@@ -99,20 +96,6 @@ def shear_result(run_dir):
 
 
 # ---------------------------------------------------------------- membrane (VTK frames)
-def read_membrane_vtk(path):
-    """(step, points (n, 3)) of a fix membrane/flexible legacy VTK file."""
-    lines = Path(path).read_text().splitlines()
-    m = re.search(r"step\s+(\d+)", lines[1])
-    step = int(m.group(1)) if m else -1
-    i = next(k for k, l in enumerate(lines) if l.startswith("POINTS"))
-    n = int(lines[i].split()[1])
-    vals = np.array(" ".join(lines[i + 1:i + 1 + n]).split(), float)
-    while vals.size < 3 * n:                      # several points per line
-        break
-    pts = np.array(" ".join(lines[i + 1:]).split()[:3 * n], float).reshape(n, 3)
-    return step, pts
-
-
 def membrane_profiles(run_dir, nseg=None) -> pd.DataFrame:
     """Mean and max node radius per ring (height) for every membrane VTK frame; ``u_r`` relative
     to the frame at the start of loading (the first frame at or after the loading start)."""
@@ -120,7 +103,7 @@ def membrane_profiles(run_dir, nseg=None) -> pd.DataFrame:
     files = sorted(run_dir.glob("membrane_*.vtk"), key=lambda p: int(re.findall(r"\d+", p.stem)[-1]))
     rows = []
     for f in files:
-        step, pts = read_membrane_vtk(f)
+        step, pts = R.read_membrane_vtk(f)
         r = np.hypot(pts[:, 0], pts[:, 1])
         z = pts[:, 2]
         ns = nseg or int(np.sum(np.isclose(z, z[0], atol=1e-9)))
@@ -406,8 +389,8 @@ def plot_micro(m: dict, record: pd.DataFrame, path, title=""):
 def collect(subset, boundary="flexible", scale="ci", root=None):
     out = {}
     for dr, s3 in subset:
-        d = Path(root or Path(RUNS) / "rockfill") / case_name(dr, s3, boundary, scale)
-        if (d / "rockfill.summary").exists():
+        d = find_case(dr, s3, boundary, scale, root)
+        if d is not None and (d / "rockfill.summary").exists():
             out[(dr, s3)] = (read_summary(d), shear_result(d))
     return out
 
@@ -429,9 +412,8 @@ def main(argv=None):
             d = run_case(dr, s3, "rigid", a.scale, a.np)
             print(d, read_summary(d).get("qpeak_Pa"), flush=True)
     elif a.what == "compare":
-        root = Path(RUNS) / "rockfill"
-        c = compare_boundaries(root / case_name("0.90", 3.0e5, "flexible", a.scale),
-                               root / case_name("0.90", 3.0e5, "rigid", a.scale))
+        c = compare_boundaries(run_case("0.90", 3.0e5, "flexible", a.scale, a.np),
+                               run_case("0.90", 3.0e5, "rigid", a.scale, a.np))
         plot_compare(c, ROOT / "validation" / "results" / "seed001_rigid_vs_flexible.png",
                      "seed 001 CI, Dr 0.90, σ3 300 kPa: flexible membrane vs 8 rigid servo sectors")
         for tag in ("flexible", "rigid"):

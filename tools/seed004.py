@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from . import bonded as B
+from . import readers as R
 
 ANGULAR_SEEDS = (101, 202, 303, 404, 505, 606, 707, 808)     # 8 angular specimens (seed 004 sec. III)
 ROUNDED_SEEDS = (101, 202, 303, 404, 505, 606)               # 6 rounded specimens
@@ -363,8 +364,8 @@ def run_cascades(run, r_link=R_LINK, dt_link=DT_LINK):
     """Cascades of one matrix run (its folder's cracks.txt and creep.print) with the primary /
     secondary split; returns (cascades, creep_breaks rows, primary mask)."""
     wd = Path(run["dir"])
-    cr = creep_breaks(B.read_cracks(wd))
-    prim = classify_breaks(cr, increment_steps(B.read_print(wd / "creep.print")))
+    cr = creep_breaks(R.read_cracks(wd))
+    prim = classify_breaks(cr, increment_steps(R.read_print_array(wd / "creep.print")))
     asm = B.aggregate_of(run["shape"], run["seed"])
     return cascades(cr, r_link, dt_link, asm.cluster, prim), cr, prim
 
@@ -630,7 +631,7 @@ def plot_cascade_maps(items, path, r_link=R_LINK, dt_link=DT_LINK):
         g = sorted(set(lab.tolist()))[ci]
         rows = cr[lab == g]
         rows = rows[np.argsort(rows[:, 0], kind="stable")]
-        fr = B.read_frames(wd / "dump.creep0")[-1][1]
+        fr = R.read_frames(wd / "dump.creep0")[-1][1]
         asm = B.aggregate_of(run["shape"], run["seed"])
         agg = asm.cluster[fr[:, 0].astype(int) - 1]
         shade = 0.55 + 0.4 * ((agg * 0.618) % 1.0)

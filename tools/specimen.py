@@ -12,29 +12,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import RUNS
-from .deck import ParamSet, params_file, render, deck_hash
-from .runner import run_liggghts
+from . import experiment as X
+from .deck import params_file
+from .readers import read_summary
 
 # radius of each measurement sphere as a fraction of the smallest specimen dimension
 MEASUREMENT_SPHERE_FRACTION = 0.25
 CONTACT_KEYWORDS = ["pos", "id", "force", "delta"]   # as in templates/specimen.in.j2
-
-
-def read_summary(path) -> dict:
-    """specimen.summary: 'key v1 v2 ...' lines -> {key: float | list | str}."""
-    out = {}
-    for line in Path(path).read_text().splitlines():
-        parts = line.split()
-        if not parts:
-            continue
-        vals = parts[1:]
-        try:
-            nums = [float(v) for v in vals]
-            out[parts[0]] = nums[0] if len(nums) == 1 else nums
-        except ValueError:
-            out[parts[0]] = vals[0] if len(vals) == 1 else vals
-    return out
 
 
 def specimen_region(summary: dict):
@@ -132,17 +116,8 @@ def _plot(run_dir: Path, summary: dict, target: float):
 
 
 def run_specimen(geometry="box", scale="ci", np_=1, overrides=None, run_root=None, timeout=3600):
-    """Render + run + analyse; returns (run_dir, result dict)."""
+    """Render + run (tools.experiment: cached by the run key) + analyse; returns (run_dir, result dict)."""
     name = f"specimen_{geometry}"
     params_file(name)
-    tmp = Path(run_root or RUNS) / name / "_render"
-    deck = render(name, scale, overrides, outdir=tmp)
-    h = deck_hash(deck)
-    run_dir = Path(run_root or RUNS) / name / f"{scale}-{h}"
-    run_dir.mkdir(parents=True, exist_ok=True)
-    for f in tmp.iterdir():
-        (run_dir / f.name).write_bytes(f.read_bytes())
-    print(f"specimen: running {run_dir / deck.name} on {np_} rank(s) ...", flush=True)
-    res = run_liggghts(run_dir / deck.name, run_dir, np=np_, timeout=timeout)
-    print(f"specimen: LIGGGHTS finished in {res.wall_s:.1f} s", flush=True)
-    return run_dir, analyse(run_dir)
+    r = X.run(name, scale, overrides, np_, runs_root=run_root, timeout=timeout, quiet=False)
+    return r.folder, analyse(r.folder)

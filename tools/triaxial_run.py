@@ -3,36 +3,22 @@
 The triaxial decks (``templates/triaxial.in.j2`` with ``sand_triaxial.params.toml`` /
 ``sand_triaxial_creep.params.toml``) read ``specimen.restart`` written by the
 ``specimen_cylinder`` deck; :func:`prepare_specimen` renders and runs that deck once per set of
-overrides (cached by the deck hash), :func:`run_triaxial` copies the restart into a fresh run
-folder, renders the triaxial deck there and runs it.  :func:`shear_result` and
+overrides, :func:`run_triaxial` runs the triaxial deck on a copy of its restart; both through
+:mod:`tools.experiment` (cached by the run key; the specimen run is the triaxial run's upstream).  :func:`shear_result` and
 :func:`creep_curve` read ``triaxial.print`` (columns named in the deck's ``fix print`` title)
 and use :mod:`tools.analysis.triaxial` / :mod:`tools.analysis.creep`.
 """
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import numpy as np
 
-from . import RUNS
-from .deck import deck_hash, render
-from .runner import run_liggghts
+from . import experiment as X
+from .readers import read_summary
 
 LOOSE_SPECIMEN_CI = {"e_target": 0.815, "n_particles": 1383, "friction_prep": 0.5}
 LOOSE_SPECIMEN_PAPER = {"e_target": 0.815, "n_particles": 8713, "friction_prep": 0.5}
-
-
-def read_summary(path) -> dict:
-    out = {}
-    for line in Path(path).read_text().splitlines():
-        parts = line.split()
-        if len(parts) >= 2:
-            try:
-                out[parts[0]] = float(parts[1])
-            except ValueError:
-                out[parts[0]] = parts[1]
-    return out
 
 
 def deck_variables(run_dir) -> dict:
@@ -63,38 +49,28 @@ def run_summary(run_dir) -> dict:
 
 
 def prepare_specimen(scale="ci", overrides=None, np_=1, run_root=None, timeout=1800) -> Path:
-    """Run the specimen_cylinder deck (if its restart is not there yet); returns the run folder."""
-    root = Path(run_root or RUNS) / "specimen_cylinder"
-    tmp = root / "_render_tx"
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    deck = render("specimen_cylinder", scale, overrides, outdir=tmp)
-    run_dir = root / f"{scale}-{deck_hash(deck)}"
-    if (run_dir / "specimen.restart").exists():
-        return run_dir
-    run_dir.mkdir(parents=True, exist_ok=True)
-    for f in tmp.iterdir():
-        shutil.copy(f, run_dir / f.name)
-    run_liggghts(run_dir / deck.name, run_dir, np=np_, timeout=timeout)
-    return run_dir
+    """Run the specimen_cylinder deck (tools.experiment: cached by its key); returns the run folder."""
+    return specimen_run(scale, overrides, np_, run_root, timeout).folder
+
+
+def specimen_run(scale="ci", overrides=None, np_=1, run_root=None, timeout=1800, slots=None) -> X.Run:
+    """The specimen_cylinder run (:class:`tools.experiment.Run`) whose restart the triaxial decks read."""
+    return X.run("specimen_cylinder", scale, overrides, np_, runs_root=run_root, timeout=timeout,
+                 slots=slots)
 
 
 def run_triaxial(name="sand_triaxial", scale="ci", overrides=None, specimen_dir=None,
-                 run_dir=None, np_=1, variables=None, timeout=3600):
-    """Render ``name`` into ``run_dir`` (default runs/<name>/<scale>-<hash>), copy the restart, run."""
-    specimen_dir = Path(specimen_dir or prepare_specimen(scale, np_=np_))
-    tmp = Path(run_dir or (Path(RUNS) / name / "_render"))
-    deck = render(name, scale, overrides, outdir=tmp)
-    if run_dir is None:
-        run_dir = Path(RUNS) / name / f"{scale}-{deck_hash(deck, variables)}-{specimen_dir.name}"
-        run_dir.mkdir(parents=True, exist_ok=True)
-        for f in tmp.iterdir():
-            shutil.copy(f, run_dir / f.name)
-        deck = run_dir / deck.name
-    run_dir = Path(run_dir)
-    shutil.copy(specimen_dir / "specimen.restart", run_dir / "specimen.restart")
-    res = run_liggghts(deck, run_dir, np=np_, variables=variables, timeout=timeout)
-    return run_dir, res
+                 run_dir=None, np_=1, variables=None, timeout=3600, run_root=None, slots=None):
+    """Render ``name``, copy the specimen's restart and run it (tools.experiment: cached, the
+    specimen run is the upstream, its key enters this one's). ``specimen_dir``: a specimen run
+    (:class:`tools.experiment.Run` or folder; default :func:`prepare_specimen` at ``scale``).
+    ``run_root`` (``run_dir`` is its old name): the cache root, default runs/. Returns
+    (run folder, :class:`tools.experiment.Run`)."""
+    spec = specimen_dir if isinstance(specimen_dir, X.Run) else Path(
+        specimen_dir or prepare_specimen(scale, np_=np_))
+    r = X.run(name, scale, overrides, np_, upstream=spec, upstream_files=("specimen.restart",),
+              runs_root=run_root or run_dir, variables=variables, timeout=timeout, slots=slots)
+    return r.folder, r
 
 
 def read_record(run_dir):

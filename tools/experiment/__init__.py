@@ -158,8 +158,8 @@ def _upstream_key(upstream):
         return None, None
     if isinstance(upstream, Run):
         return upstream.key, upstream.folder
-    folder = Path(upstream)
-    return folder.name, folder                       # a folder: its name (scale-key) stands for it
+    folder = Path(upstream)                          # a run folder: its logged key, else its name
+    return _read_log(folder).get("key") or folder.name, folder
 
 
 def _files_of(folder: Path, skip: str) -> dict:
@@ -169,7 +169,8 @@ def _files_of(folder: Path, skip: str) -> dict:
 def run(template: str, scale: str = "ci", overrides: dict | None = None, np: int = 1,
         upstream=None, *, runs_root=None, case: str | None = None, upstream_files=(),
         inputs=None, variables: dict | None = None, timeout: float = 3600, slots=None,
-        quiet: bool = True, binary=None, tag: str = "") -> Run:
+        quiet: bool = True, binary=None, tag: str = "", force: bool = False,
+        cached_only: bool = False, folder=None) -> Run | None:
     """Render ``template`` at ``scale`` with ``overrides`` and run it on ``np`` ranks (cached).
 
     ``upstream``: the :class:`Run` (or run folder) this one restarts from; its key enters this
@@ -178,10 +179,13 @@ def run(template: str, scale: str = "ci", overrides: dict | None = None, np: int
     render folder before the key is computed (they enter the key). ``runs_root``: the cache root
     (default runs/); ``case``: the folder name under it (default: the template name).
     ``slots``: a semaphore held while LIGGGHTS runs (:func:`slots`). ``tag``: a suffix of the
-    folder name (kept for runs named after their upstream).
+    folder name (kept for runs named after their upstream). ``force``: run again even if a
+    finished run of the key is there. ``cached_only``: never run; the finished run or None.
+    ``folder``: a caller-named run folder instead of ``<root>/<case>/<scale>-<key>`` (drivers that
+    lay out their own sweep folders); it is reused only when its log names the same key.
     """
     from ..deck import render
-    root = Path(runs_root or RUNS) / (case or template)
+    root = Path(folder).parent if folder is not None else Path(runs_root or RUNS) / (case or template)
     root.mkdir(parents=True, exist_ok=True)
     up_key, up_dir = _upstream_key(upstream)
     # a private render folder: other threads/processes may render the same template at once
@@ -193,12 +197,21 @@ def run(template: str, scale: str = "ci", overrides: dict | None = None, np: int
         text = deck.read_text()
         bid = build_id(binary)
         key = run_key(text, np, up_key, bid, _files_of(tmp, deck.name), variables)
-        name = f"{scale}-{key}{tag}"
-        folder = root / name
+        same = True
+        if folder is None:
+            name = f"{scale}-{key}{tag}"
+            folder = root / name
+        else:
+            folder = Path(folder)
+            name = folder.name
         with _flock(root / f"{name}.lock"):
-            if (folder / DONE_NAME).exists():
+            if folder.name != f"{scale}-{key}{tag}":          # caller-named: its log must name this key
+                same = _read_log(folder).get("key") == key
+            if (folder / DONE_NAME).exists() and same and not force:
                 return Run(template, scale, key, folder, folder / deck.name, np, True,
                            upstream=up_key, log=_read_log(folder))
+            if cached_only:
+                return None
             if folder.exists():
                 shutil.rmtree(folder)                  # an unfinished or failed earlier try
             shutil.copytree(tmp, folder)

@@ -21,7 +21,8 @@ modulus), ``c`` (cohesion scale of the bond strengths, c/c_ref x Table 2's 20/32
 not act without creep time, so ``psc``/``ageing`` run as ``parallel`` there and share the cache).
 Replica seeds 1, 2, ... select the insertion/size seeds (primes) below.
 
-Runs are cached by deck hash under runs/<template>/<scale>-<hash>/ (tools.direct_shear.run_case).
+Runs go through tools.experiment.run (cached by the run key under runs/<template>/<scale>-<key>/;
+a triaxial run's upstream is its specimen_cylinder run).
 Scale and MPI ranks: environment ``GEOMECH_DEM_SCALE`` (ci | paper, default ci) and
 ``GEOMECH_DEM_NP`` (default 1) -- the loop's simulate() signature carries neither.
 Cache root: ``GEOMECH_DEM_RUNS`` (environment) overrides the case's ``[dem].runs`` (a private,
@@ -49,8 +50,9 @@ import numpy as np
 
 from .. import ROOT
 from .. import direct_shear as DS
+from .. import experiment as X
+from ..readers import read_summary
 from ..deck import ParamSet, params_file
-from . import loop as LOOP
 from . import observables as OBS
 
 LABEL = "DEM (LIGGGHTS direct shear box, seed 000 decks)"
@@ -95,25 +97,29 @@ def _jobs(case=None) -> int:
     return max(int(j or 1), 1)
 
 
-_SLOTS: dict = {}                          # jobs -> semaphore capping concurrent LIGGGHTS runs
-_SLOTS_LOCK = threading.Lock()
-_RUN_LOCKS: dict = {}                      # run folder -> lock (one thread runs a given deck)
+_LOCKS: dict = {}                          # evaluation key -> lock (one thread evaluates it)
+_LOCKS_LOCK = threading.Lock()
 
 
 def _slot(case):
-    j = _jobs(case)
-    with _SLOTS_LOCK:
-        return _SLOTS.setdefault(j, threading.BoundedSemaphore(j))
+    """The shared run slots of ``jobs`` concurrent LIGGGHTS runs (tools.experiment.slots)."""
+    return X.slots(_jobs(case))
 
 
 def _run_lock(key):
-    with _SLOTS_LOCK:
-        return _RUN_LOCKS.setdefault(str(key), threading.Lock())
+    with _LOCKS_LOCK:
+        return _LOCKS.setdefault(str(key), threading.Lock())
+
+
+def _run(case, template, ov, upstream=None, upstream_files=()):
+    """tools.experiment.run of ``template`` at the case's scale, ranks, cache root and run slots."""
+    return X.run(template, _scale(case), ov, _np(), upstream, runs_root=_run_root(case),
+                 upstream_files=upstream_files, slots=_slot(case), timeout=3600)
 
 
 def _pmap(case, fn, items):
     """[fn(x) for x in items], on up to jobs threads (each thread waits for a run slot)."""
-    return LOOP.pmap(fn, items, _jobs(case))
+    return X.pmap(fn, items, _jobs(case))
 
 
 def _declared(template):
@@ -144,8 +150,7 @@ def _quick(case, ds, switches, params, seed):
     def one(s):
         ov = _overrides(QUICK, switches, params, seed, mechanical_only=True, deck=deck)
         ov["sigma_n"] = float(s)
-        with _slot(case):            # run_case renders privately (thread-safe)
-            rd = DS.run_case(QUICK, _scale(case), ov, _np(), run_root=_run_root(case), quiet=True)
+        rd = _run(case, QUICK, ov).folder
         r = DS.quick_record(rd)
         return {"strain": r["strain"], "stress": r["stress"]}
     return _pmap(case, one, np.asarray(ds.conditions["sigma_n"], float))
@@ -175,9 +180,8 @@ def _creep(case, ds, switches, params, seed):
     ov = _overrides(CREEP, switches, params, seed, deck=_cfg(case).get("overrides", {}))
     ov.update(sigma_n=float(sig[0]), tau_step=float(tau[order][0]), n_stages=len(tau),
               stage_duration=float(dur[0]))
-    with _slot(case):
-        rd = DS.run_case(CREEP, _scale(case), ov, _np(), run_root=_run_root(case), quiet=True)
-    summ = DS.read_summary(rd)
+    rd = _run(case, CREEP, ov).folder
+    summ = read_summary(rd / "specimen.summary", missing_ok=True)
     failed = bool(summ.get("failed", 0))
     recs = [None] * len(tau)
     if ov.get("bond_model", "psc") not in ("psc", "ageing"):
@@ -235,52 +239,16 @@ def aliased(template, switches, params):
     return ov
 
 
-def _cached_run(case, name, ov, run_fn, tag=""):
-    """Render ``name`` with ``ov`` and run it with run_fn(deck, run_dir) unless a finished run of
-    the same deck text (and ``tag``: the specimen folder a restart comes from) exists; returns
-    the run folder. Thread-safe: a private render folder per call, one thread per run folder,
-    at most ``jobs`` runs at once."""
-    import shutil
-    import tempfile
-    from ..deck import render
-    root = (_run_root(case) or ROOT / "runs") / name
-    root.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix="_render-", dir=root))
-    try:
-        deck = render(name, _scale(case), ov, outdir=tmp)
-        run_dir = root / f"{_scale(case)}-{DS._body_hash(deck, _np())}{tag}"
-        with _run_lock(run_dir):
-            if (run_dir / "done").exists():
-                return run_dir
-            if run_dir.exists():
-                shutil.rmtree(run_dir)
-            shutil.copytree(tmp, run_dir)
-            with _slot(case):
-                res = run_fn(run_dir / deck.name, run_dir)
-            (run_dir / "done").write_text(f"{getattr(res, 'wall_s', 0.0):.1f}\n")
-            return run_dir
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-
-
 def _specimen(case, seed):
-    from ..runner import run_liggghts
     ov = dict(_cfg(case).get("specimen", {}))
     s_ins, s_size = SEEDS[(int(seed) - 1) % len(SEEDS)]
     ov["seed"], ov["seed_sizes"] = s_ins, s_size
-    return _cached_run(case, CYLINDER, ov,
-                       lambda deck, rd: run_liggghts(deck, rd, np=_np(), timeout=3600))
+    return _run(case, CYLINDER, ov)
 
 
 def _triax(case, name, ov, seed):
-    import shutil
-    from ..runner import run_liggghts
-    spec = _specimen(case, seed)
-
-    def run(deck, rd):
-        shutil.copy(spec / "specimen.restart", rd / "specimen.restart")
-        return run_liggghts(deck, rd, np=_np(), timeout=3600)
-    return _cached_run(case, name, ov, run, tag=f"-{spec.name}")
+    return _run(case, name, ov, upstream=_specimen(case, seed),
+                upstream_files=("specimen.restart",)).folder
 
 
 def _triax_overrides(case, template, switches, params, drop=()):
@@ -321,7 +289,7 @@ def _triax_creep(case, ds, switches, params, seed):
         ov = _triax_overrides(case, TRIAX_CREEP, switches, params)
         ov.update(mode="creep", q_creep=float(qi), sigma3=float(si))
         rd = _triax(case, TRIAX_CREEP, ov, seed)
-        summ = TR.read_summary(rd / "triaxial.summary")
+        summ = read_summary(rd / "triaxial.summary")
         c = TR.creep_curve(rd, strain="eps_a", time_factor=float(summ.get("creep_time_factor", 1.0)))
         tab = TR.read_record(rd)
         e0 = float(tab[tab["creep"] == 0]["eps_a"].to_numpy(float)[-1])
