@@ -643,24 +643,10 @@ void FixServoWallStress::end_of_step()
 
     w.v_ff = (feedforward_ && n_ov > 0.0 && all[NRED * iw + 2] > 0.0) ?
         all[NRED * iw + 4] / all[NRED * iw + 2] : 0.0;
-    w.v_in = servo_kernel::inward_velocity(alpha_, w.area, ksum, dt, w.sigma_meas,
-                                           w.sigma_target, vmax_, nc_all, csum);
-    if ((feedforward_ || tau_i_ > 0.0) && nc_all > 0) {
-      const double g = servo_kernel::gain(alpha_, w.area, ksum, dt, csum);
-      if (g > 0.0) {
-        const double err = w.sigma_target - w.sigma_meas;
-        double v = (feedforward_ ? w.v_ff : 0.0) + g * err;
-        if (tau_i_ > 0.0) {
-          // conditional integration (anti-windup): the integral does not grow while the
-          // velocity it would command lies beyond the cap
-          const double ierr_new = w.ierr + err * dt;
-          const double v_try = v + g * ierr_new / tau_i_;
-          if (std::fabs(v_try) < vmax_ || err * v_try < 0.0) w.ierr = ierr_new;
-          v += g * w.ierr / tau_i_;
-        }
-        if (std::isfinite(v)) w.v_in = servo_kernel::clamp_abs(v, vmax_);
-      }
-    }
+    // the control law (Eq. 6-9 with the feed-forward and PI extensions): servo_kernel.h
+    const servo_kernel::Law law = {alpha_, vmax_, feedforward_, tau_i_};
+    const servo_kernel::Measurement m = {w.area, ksum, csum, dt, w.sigma_meas, w.sigma_target, w.v_ff, nc_all};
+    w.v_in = servo_kernel::command_velocity(law, m, w.ierr);
 
     if (nc_all == 0 && !w.warned_no_contact) {
       if (comm->me == 0) {

@@ -67,6 +67,61 @@ inline double inward_velocity(double alpha, double area, double k_sum, double dt
   return clamp_abs(v, vmax);
 }
 
+// ---- the full control law of one wall and one step (what fix servo/wall/stress runs) ----
+//
+// Extensions of Eq. 6 (both off by default, fix servo/wall/stress keywords 'feedforward contacts'
+// and 'integral T'):
+//   feed-forward:  v_in = v_ff + G e,  e = sigma_target - sigma_measured, v_ff the stiffness-weighted
+//                  mean inward velocity of the particles touching the wall. The spring force then
+//                  changes by K (v_in - v_ff) dt per step, so the error again decays as (1 - alpha)
+//                  while the specimen surface moves; without it a surface receding at u leaves the
+//                  steady lag e_ss = u K dt / (alpha A).
+//   integral (PI): v_in = [v_ff] + G (e + I/T),  I += e dt  (conditional integration: I keeps its
+//                  value while the velocity it would command, v_try, lies at or beyond the cap, unless
+//                  the error would pull v_try back, e v_try < 0 -- anti-windup). At steady state e = 0
+//                  with I = T e_ss (the lag the integral replaces).
+//   Finally v_in = clamp(v, -vmax, vmax); without contacts, or with a gain that is not > 0, the
+//   plain law (inward_velocity) decides and I is left unchanged.
+struct Law {
+  double alpha;      // relaxation factor, (0, 1]
+  double vmax;       // velocity cap > 0 [length/time]
+  bool feedforward;  // add v_ff
+  double tau_i;      // integral time T > 0 [time]; 0 = no integral term
+};
+
+struct Measurement {
+  double area;            // wall area A [length^2]
+  double k_sum;           // total contact stiffness kn_w Nc [force/length]
+  double c_sum;           // total contact dashpot cn_w Nc [force*time/length]
+  double dt;              // time step [time]
+  double sigma_measured;  // wall stress, compression positive [force/length^2]
+  double sigma_target;    // target stress [force/length^2]
+  double v_ff;            // feed-forward velocity (used only with Law::feedforward) [length/time]
+  long n_contacts;        // Nc
+};
+
+// Inward wall velocity of the next step; ierr (the error integral I) is updated in place.
+inline double command_velocity(const Law &law, const Measurement &m, double &ierr)
+{
+  double v_in = inward_velocity(law.alpha, m.area, m.k_sum, m.dt, m.sigma_measured, m.sigma_target,
+                                law.vmax, m.n_contacts, m.c_sum);
+  if (!(law.feedforward || law.tau_i > 0.0) || m.n_contacts <= 0) return v_in;
+  const double g = gain(law.alpha, m.area, m.k_sum, m.dt, m.c_sum);
+  if (!(g > 0.0)) return v_in;
+  const double err = m.sigma_target - m.sigma_measured;
+  double v = (law.feedforward ? m.v_ff : 0.0) + g * err;
+  if (law.tau_i > 0.0) {
+    // conditional integration (anti-windup): the integral does not grow while the velocity it
+    // would command lies beyond the cap
+    const double ierr_new = ierr + err * m.dt;
+    const double v_try = v + g * ierr_new / law.tau_i;
+    if (std::fabs(v_try) < law.vmax || err * v_try < 0.0) ierr = ierr_new;
+    v += g * ierr / law.tau_i;
+  }
+  if (std::isfinite(v)) v_in = clamp_abs(v, law.vmax);
+  return v_in;
+}
+
 // stress increment (Eq. 7) caused by an inward move v_in*dt against total stiffness k_sum
 inline double stress_increment(double k_sum, double v_in, double dt, double area)
 {

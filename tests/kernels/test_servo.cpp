@@ -5,8 +5,127 @@
 
 using namespace servo_kernel;
 
+// ---- the full control law (command_velocity): P, feed-forward, PI with anti-windup ----
+// Wall against a linear spring of true total stiffness K_true (quasi-static): sigma' = sigma +
+// K_true (v_in - u) dt / A, u the speed at which the specimen surface recedes from the wall.
+static Measurement meas(double area, double k_est, double dt, double sm, double st, double v_ff, long nc)
+{
+  Measurement m;
+  m.area = area; m.k_sum = k_est; m.c_sum = 0.0; m.dt = dt;
+  m.sigma_measured = sm; m.sigma_target = st; m.v_ff = v_ff; m.n_contacts = nc;
+  return m;
+}
+
+static void test_command_velocity()
+{
+  const double dt = 1.0e-6, area = 4.0e-4, K = 1.0e6, st = 1.0e5;
+  const long nc = 50;
+  // pure P (no feed-forward, no integral) is exactly the plain law
+  {
+    const Law law = {0.5, 10.0, false, 0.0};
+    double I = 7.0;
+    for (double sm = 0.0; sm < 2.0e5; sm += 1.7e4) {
+      const double v = command_velocity(law, meas(area, K, dt, sm, st, 0.3, nc), I);
+      CHECK(v == inward_velocity(0.5, area, K, dt, sm, st, 10.0, nc));
+    }
+    CHECK(I == 7.0);   // no integral term: the integral is not touched
+  }
+  // pure P gain on a linear spring whose true stiffness is 1.5x the estimate: the error shrinks by
+  // the predicted ratio r = 1 - alpha K_true/K_est = 0.4 each step (geometric convergence)
+  {
+    const double alpha = 0.4, Ktrue = 1.5 * K, r = 1.0 - alpha * Ktrue / K;
+    const Law law = {alpha, 1e9, false, 0.0};
+    double sm = 0.0, I = 0.0;
+    // 12 steps: the error stays > 1e-5 of the target, far above the round-off of st - sm
+    for (int n = 1; n <= 12; ++n) {
+      const double e0 = st - sm;
+      sm += Ktrue * command_velocity(law, meas(area, K, dt, sm, st, 0.0, nc), I) * dt / area;
+      CHECK_REL((st - sm) / e0, r, 1e-9);
+    }
+    CHECK_REL(st - sm, st * std::pow(r, 12), 1e-9);
+  }
+  // feed-forward on a known stiffness (K_true = K_est, alpha = 1) reaches the target in ONE step
+  // although the surface recedes at u; without it the P law settles at the lag e_ss = u K dt/(alpha A)
+  {
+    const double u = 0.02;   // m/s, receding surface
+    double sm = 0.3 * st, I = 0.0;
+    const Law ff = {1.0, 1e9, true, 0.0};
+    sm += K * (command_velocity(ff, meas(area, K, dt, sm, st, u, nc), I) - u) * dt / area;
+    CHECK_REL(sm, st, 1e-12);
+    const double alpha = 0.5;
+    const Law p = {alpha, 1e9, false, 0.0};
+    sm = 0.3 * st;
+    for (int n = 0; n < 200; ++n)
+      sm += K * (command_velocity(p, meas(area, K, dt, sm, st, u, nc), I) - u) * dt / area;
+    const double lag = u * K * dt / (alpha * area);
+    CHECK_REL(st - sm, lag, 1e-9);
+    // PI removes the lag; the integral settles at I = T e_ss (closed form of the steady state)
+    const double T = 20.0 * dt;
+    const Law pi = {alpha, 1e9, false, T};
+    sm = 0.3 * st; I = 0.0;
+    for (int n = 0; n < 4000; ++n)
+      sm += K * (command_velocity(pi, meas(area, K, dt, sm, st, u, nc), I) - u) * dt / area;
+    CHECK(std::fabs(st - sm) < 1e-9 * lag);
+    CHECK_REL(I, T * lag, 1e-6);
+  }
+  // anti-windup: while the commanded velocity lies beyond the cap the integral keeps its value
+  // (clamped), and it is allowed to unwind when the error pulls the command back inside
+  {
+    const double vmax = 0.05, T = 50.0 * dt;
+    const Law pi = {0.5, vmax, false, T};
+    const double g = gain(0.5, area, K, dt);
+    double I = 0.0, sm = 0.0;
+    int n_sat = 0;
+    // far from the target: saturated, I stays exactly 0
+    for (int n = 0; n < 1000 && std::fabs(g * (st - sm)) > vmax; ++n) {
+      const double v = command_velocity(pi, meas(area, K, dt, sm, st, 0.0, nc), I);
+      CHECK(v == vmax);
+      CHECK(I == 0.0);
+      ++n_sat;
+      sm += K * v * dt / area;
+    }
+    CHECK(n_sat > 10);
+    // then it converges with a small overshoot ...
+    double peak = 0.0;
+    for (int n = 0; n < 3000; ++n) {
+      const double v = command_velocity(pi, meas(area, K, dt, sm, st, 0.0, nc), I);
+      CHECK(std::fabs(v) <= vmax);
+      sm += K * v * dt / area;
+      if (sm > peak) peak = sm;
+    }
+    CHECK_REL(sm, st, 1e-9);
+    // ... whereas a naive integral (always integrating) winds up during the approach and overshoots
+    double In = 0.0, sn = 0.0, peak_naive = 0.0;
+    for (int n = 0; n < n_sat + 3000; ++n) {
+      const double e = st - sn;
+      In += e * dt;
+      const double v = clamp_abs(g * (e + In / T), vmax);
+      sn += K * v * dt / area;
+      if (sn > peak_naive) peak_naive = sn;
+    }
+    std::printf("anti-windup: %d saturated steps, overshoot %.3g %% (naive integral %.3g %%)\n",
+                n_sat, 100.0 * (peak - st) / st, 100.0 * (peak_naive - st) / st);
+    CHECK(peak - st < 0.01 * st);
+    CHECK(peak_naive - st > 10.0 * (peak - st) + 0.01 * st);
+    // a wound-up integral that pulls against the cap unwinds (e v_try < 0 branch)
+    double Iw = -1e3 * T * st;     // would command a large outward velocity
+    const double I0 = Iw;
+    const double v = command_velocity(pi, meas(area, K, dt, 0.5 * st, st, 0.0, nc), Iw);
+    CHECK(v == -vmax);
+    CHECK(Iw == I0 + 0.5 * st * dt);   // integrated although the command is beyond the cap
+  }
+  // without contacts the plain law decides (free approach at the cap) and I is untouched
+  {
+    const Law pi = {0.5, 0.05, true, 1e-4};
+    double I = 3.0;
+    CHECK(command_velocity(pi, meas(area, 0.0, dt, 0.0, st, 0.01, 0), I) == 0.05);
+    CHECK(I == 3.0);
+  }
+}
+
 int main()
 {
+  test_command_velocity();
   const double dt = 1.0e-6, area = 4.0e-4, kn = 2.0e4;
   const long nc = 50;
   const double ksum = kn * nc;
