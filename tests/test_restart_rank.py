@@ -1,0 +1,322 @@
+"""Restart and rank tests that assert BIT-IDENTITY of the state the new styles keep (issue 17 item 3).
+
+Each restart test runs a tiny deck twice: straight through (N + M steps in one process) and in
+two processes (N steps, write_restart; read_restart in a new process, M steps). Both end with
+``write_dump`` of every per-atom quantity (x, v, omega, f, torque, radius) and of every pair's
+contact history (``compute pair/gran/local id history``: the 15 parallel-bond values -- state,
+bond radius, strengths, ageing integral G, bond forces and moments -- and the tangential /
+Burgers / rolling history), all printed with ``%.17g`` (enough digits to round-trip a double),
+plus the fixes' global vectors with ``thermo_modify format float %.17g``. The comparison is
+exact equality of the parsed doubles: any state the restart loses or re-initialises (a bond
+diameter, a corrosion clock, a creep-clock counter, a servo integral) changes digits.
+
+* PSC and ageing bond state under a constant creep increment (fix parallel/bond creep_dt);
+* fix creep/clock in the middle of a stage (stage time, increments, step counters, done flag);
+* Burgers contact creep + Iwashita-Oda rolling history of a small settling assembly;
+* fix servo/wall/stress with an integral term (integral T) on a platen over a bed;
+* 1 vs 2 MPI ranks for a creep-clock stage of a bonded block with bond breaks;
+* kill-and-resume of a creep-clock stage from its last periodic restart file.
+"""
+import math
+import os
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+import servo_decks as sd
+from test_contact_creep import assembly_deck
+from test_parallel_bond import A, GAP, R, SC, header, psc_props, thermo_rows
+from tools.runner import mpi_env
+
+pytestmark = pytest.mark.slow
+
+DENSITY = 2500.0
+MASS = DENSITY * 4 / 3 * math.pi * R**3
+KN_BOND = 1e12
+GAMMA = 0.5 * 2 * math.sqrt(KN_BOND * A * MASS)        # half-critical damping of one axial bond
+NB = 4                                                # NB^3 atoms on a simple cubic lattice
+FMT17 = "%.17g"
+
+
+# ---------------------------------------------------------------- full-precision state output
+def state_dump(pair_cols: int) -> str:
+    """write_dump of every atom and every pair history, full precision, sorted by atom id."""
+    atom_cols = "x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz radius"
+    n = len(atom_cols.split())
+    pcols = " ".join(f"c_pgl[{k}]" for k in range(1, pair_cols + 1))
+    return f"""
+write_dump all custom atoms.dump id {atom_cols} modify sort id format "%d{(' ' + FMT17) * n}"
+write_dump all local pairs.dump {pcols} modify format "{' '.join([FMT17] * pair_cols)}"
+"""
+
+
+def read_atoms(workdir):
+    lines = (workdir / "atoms.dump").read_text().splitlines()
+    k = next(i for i, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS"))
+    return np.array([[float(v) for v in ln.split()] for ln in lines[k + 1:]])
+
+
+# columns of a bonded pair row that are vectors "on atom 1" (bond shear force Fs, bending moment
+# Mb, tangential shear history): they change sign when the pair is listed as (id2, id1), as it is
+# for some pairs on 2 ranks (measured: the scalars Fn, Mt, R, strengths, G are the same)
+BOND_FLIP = [11, 12, 13, 15, 16, 17, 18, 19, 20]
+
+
+def read_pairs(workdir, flip=()):
+    """Pair rows as (id1 < id2), sorted by (id1, id2): neighbour-list order and orientation are
+    not state. A row listed as (id2, id1) has its `flip` columns negated."""
+    lines = (workdir / "pairs.dump").read_text().splitlines()
+    k = next(i for i, ln in enumerate(lines) if ln.startswith("ITEM: ENTRIES"))
+    rows = []
+    for ln in lines[k + 1:]:
+        r = [float(v) for v in ln.split()]
+        if r[0] > r[1]:
+            r[0], r[1] = r[1], r[0]
+            for c in flip:
+                r[c] = -r[c]
+        rows.append(r)
+    rows.sort(key=lambda r: (r[0], r[1]))
+    return np.array(rows)
+
+
+def crack_rows(workdir):
+    p = workdir / "cracks.txt"
+    if not p.exists():
+        return []
+    return [tuple(float(v) for v in ln.split()) for ln in p.read_text().splitlines()
+            if ln.strip() and not ln.startswith("#")]
+
+
+def assert_identical(a, b, what):
+    a, b = np.asarray(a), np.asarray(b)
+    assert a.shape == b.shape, f"{what}: shapes {a.shape} vs {b.shape}"
+    diff = np.abs(a - b)
+    if not np.array_equal(a, b):
+        i = np.unravel_index(np.argmax(diff), diff.shape)
+        pytest.fail(f"{what}: not bit-identical, {int((a != b).sum())} of {a.size} values differ, "
+                    f"max |diff| {diff.max():.3g} at {i} ({a[i]!r} vs {b[i]!r})")
+
+
+# ---------------------------------------------------------------- bonded block decks
+def block_props(degradation):
+    if degradation == "psc":
+        return psc_props(0.2 * SC, 1e-9, 4.0)
+    return """fix p8 all property/global pbDegradation peratomtypepair 1 2
+fix p10 all property/global pbBeta1 peratomtypepair 1 0.2
+fix p11 all property/global pbBeta2 peratomtypepair 1 10.0
+fix p12 all property/global pbBeta3 peratomtypepair 1 5e-5"""
+
+
+def block_setup(degradation, procs="", strength_sd=0.15):
+    """NB^3 bonded atoms, bottom layer held, top layer pulled: the model lines of the deck."""
+    L = 2 * R + GAP
+    atoms = "\n".join(f"create_atoms 1 single {(i - NB/2)*L} {(j - NB/2)*L} {(k - NB/2)*L} units box"
+                      for k in range(NB) for j in range(NB) for i in range(NB))
+    zb, zt = (-NB/2) * L, (NB/2 - 1) * L
+    deck = header(extra_props=block_props(degradation), box=0.02, procs=procs)
+    deck = deck.replace("pbTensileStrengthSD peratomtypepair 1 0",
+                        f"pbTensileStrengthSD peratomtypepair 1 {strength_sd*SC}")
+    return deck + f"""
+{atoms}
+set atom * diameter {2*R} density {DENSITY}
+region bot block INF INF INF INF INF {zb + 0.5*L} units box
+region top block INF INF INF INF {zt - 0.5*L} INF units box
+group bot region bot
+group top region top
+group free subtract all bot
+"""
+
+
+def block_dynamics(load_frac):
+    return f"""fix nve free nve/sphere
+fix visc free viscous {GAMMA}
+fix load top addforce 0 0 {load_frac * SC * A}
+compute pgl all pair/gran/local id history
+"""
+
+
+def restart_head(procs=""):
+    """Opening lines of a deck that continues from rst.restart (model lines redefined after it)."""
+    return f"atom_style sphere\natom_modify map array\nboundary f f f\n{procs}\nread_restart rst.restart\n"
+
+
+def model_lines(deck):
+    """The fix property/global, pair and timestep lines of a header (redefined after read_restart)."""
+    keep = ("fix m", "fix p", "pair_", "timestep", "neighbor", "neigh_modify", "newton", "communicate",
+            "group ", "region bot", "region top")
+    return "\n".join(ln for ln in deck.splitlines() if ln.startswith(keep)) + "\n"
+
+
+# ---------------------------------------------------------------- (a) PSC / ageing bond state
+# compute pair/gran/local id history of `hertz tangential history cohesion parallel/bond`:
+# id1 id2 periodic-flag, then 15 bond values and 3 tangential values (measured: c_pgl[22] is
+# "accessed out-of-range")
+BOND_PAIR_COLS = 3 + 15 + 3
+N_A, M_A = 1500, 1500
+CREEP_DT = {"psc": 20.0, "ageing": 0.5}     # s of creep time per step (constant increment)
+LOAD_A = 0.3                                 # top-layer pull / (sigma_c A)
+PB_THERMO = "step f_pb[1] f_pb[2] f_pb[3] f_pb[4] f_pb[5] f_pb[6]"
+
+
+def bond_deck(degradation, runs, restart=False, resume=False):
+    """runs: the `run` lengths of this process; restart: write rst.restart after them."""
+    setup = block_setup(degradation)
+    pb = (f"fix pb all parallel/bond seed 11 gap 1e-5 file cracks.txt creep_dt {CREEP_DT[degradation]}"
+          " creep_fraction 0.01\n")
+    thermo = f"thermo_style custom {PB_THERMO}\nthermo_modify format float %.17g\nthermo 500\n"
+    if resume:
+        deck = restart_head() + model_lines(setup) + pb.replace("gap 1e-5", "gap 1e-5 create_at none")
+    else:
+        deck = setup + pb
+    deck += block_dynamics(LOAD_A) + thermo
+    deck += "".join(f"run {n}\n" for n in runs)
+    if restart:
+        deck += "write_restart rst.restart\n"
+    return deck + state_dump(BOND_PAIR_COLS)
+
+
+# ---------------------------------------------------------------- (b) creep/clock mid-stage
+CC_COLS = "step " + " ".join(f"f_cc[{k}]" for k in range(1, 11)) + " " + \
+    " ".join(f"f_pb[{k}]" for k in range(1, 7))
+CHUNK = 500
+STAGE_H = 168.0
+CLOCK = f"fix cc free creep/clock bond pb duration {STAGE_H} hours tol 1e-3 every 10 max_steps 2000"
+BLOCK_BETA1 = 1e-10     # [m/s]: a few bonds of the block fail within the 168 h stage (as in test_creep_clock)
+LOAD_CC = 0.45
+N_LOAD = 4000
+
+
+def clock_props():
+    return psc_props(0.3 * SC, BLOCK_BETA1, 4.0)
+
+
+def clock_deck(chunks_first=0, restart=False, resume=False, procs="", restart_every=None):
+    """A 168 h PSC creep-clock stage of the bonded block, in chunks of CHUNK steps.
+
+    chunks_first: number of chunks run before write_restart (restart=True) or before the loop to
+    the end of the stage (0: straight to the end). resume: continue from rst.restart."""
+    setup = block_setup("psc", procs=procs).replace(block_props("psc"), clock_props())
+    pb = "fix pb all parallel/bond seed 11 gap 1e-5 file cracks.txt creep_fraction 0.01\n"
+    thermo = (f"thermo_style custom {CC_COLS}\nthermo_modify format float %.17g\nthermo {CHUNK}\n"
+              "variable done equal f_cc\n")
+    if resume:
+        deck = restart_head(procs) + model_lines(setup) + pb.replace("gap 1e-5", "gap 1e-5 create_at none")
+        deck += block_dynamics(LOAD_CC) + CLOCK + "\n" + thermo + "run 0\n"
+    else:
+        deck = setup + pb + block_dynamics(LOAD_CC) + f"thermo_style custom step f_pb[3]\nrun {N_LOAD}\n"
+        deck += CLOCK + "\n" + thermo + "run 0\n"
+        if restart_every:
+            deck += f"restart {restart_every} rst.*.restart\n"
+        deck += f"run {CHUNK} pre no post no\n" * chunks_first
+        if restart:
+            return deck + "write_restart rst.restart\n"
+        if chunks_first:
+            deck += "run 0\n"              # the run boundary the resumed deck has (its `run 0`)
+    deck += f"""label stage
+run {CHUNK} pre no post no
+if "${{done}} < 1" then "jump SELF stage"
+""" + state_dump(BOND_PAIR_COLS)
+    return deck
+
+
+# ================================================================= tests
+def _last(res, ncols):
+    return thermo_rows(res, ncols)[-1]
+
+
+@pytest.mark.parametrize("degradation", ["psc", "ageing"])
+def test_bond_degradation_state_survives_restart(run_deck, tmp_path, degradation):
+    """(a) N + M steps in one process vs N steps, write_restart, read_restart in a new process,
+    M steps: every atom value and every bond history value (bond radius of PSC, strength and
+    integral G of ageing, forces, moments) bit-identical; the same breaks after the restart.
+    The straight run is `run N` + `run M` (one process): a new `run` re-evaluates the forces in
+    its setup with full-step velocities (fix viscous, damping) where the step used half-step ones,
+    so `run N+M` differs from `run N; run M` by round-off (measured 1e-17 m in x, 1e-13 relative
+    in f) whether or not a restart is involved; the restart is compared with the same run boundary."""
+    straight = run_deck(bond_deck(degradation, [N_A, M_A]), subdir="straight")
+    part = run_deck(bond_deck(degradation, [N_A], restart=True), subdir="part")
+    (tmp_path / "resumed").mkdir()
+    (tmp_path / "resumed" / "rst.restart").write_bytes((part.workdir / "rst.restart").read_bytes())
+    resumed = run_deck(bond_deck(degradation, [M_A], resume=True), subdir="resumed")
+    assert_identical(read_atoms(straight.workdir), read_atoms(resumed.workdir), "atoms")
+    ps, pr = read_pairs(straight.workdir), read_pairs(resumed.workdir)
+    assert_identical(ps, pr, "pair histories")
+    ncol = len(PB_THERMO.split())
+    assert _last(straight, ncol) == _last(resumed, ncol)          # breaks, bonds, creep time, dt_safe
+    after = [r for r in crack_rows(straight.workdir) if r[0] > N_A]
+    assert after == crack_rows(resumed.workdir)
+    # the state the restart carried was evolving: degradation went on and bonds broke after it
+    assert len(after) >= 3
+    assert _last(resumed, ncol)[4] == pytest.approx((N_A + M_A) * CREEP_DT[degradation], rel=1e-12)
+    bonded = ps[ps[:, 3] == 1]
+    if degradation == "psc":
+        assert bonded[:, 4].min() < 0.999 * R                     # bond radius shrank
+    else:
+        assert bonded[:, 9].max() > 0 and np.all(bonded[:, 5] <= bonded[:, 7])   # G > 0, sigma_c <= sigma_c0
+    print(f"{degradation}: {len(ps)} pairs, {len(after)} breaks after the restart, "
+          f"min bond radius {bonded[:, 4].min():.9g} m, max G {bonded[:, 9].max():.6g}: bit-identical")
+
+
+CC_NCOL = len(CC_COLS.split())
+CC_RESTART_CHUNKS = 3      # restart at step N_LOAD + 3*CHUNK = 5500, before the break cascade
+
+
+def test_creep_clock_state_survives_restart(run_deck, tmp_path):
+    """(b) a 168 h PSC creep-clock stage restarted in its middle (stage time 23.5 h of 168, 14 of
+    its 24 increments, one break behind it and 16 ahead): the stage ends at the same step with
+    every clock counter (time, increments, steps since the last one, breaks, steps at the cap)
+    and every atom and bond value bit-identical, and the same breaks."""
+    straight = run_deck(clock_deck(CC_RESTART_CHUNKS), subdir="straight")
+    part = run_deck(clock_deck(CC_RESTART_CHUNKS, restart=True), subdir="part")
+    (tmp_path / "resumed").mkdir()
+    (tmp_path / "resumed" / "rst.restart").write_bytes((part.workdir / "rst.restart").read_bytes())
+    resumed = run_deck(clock_deck(resume=True), subdir="resumed")
+    at_restart = _last(part, CC_NCOL)
+    s_end, r_end = _last(straight, CC_NCOL), _last(resumed, CC_NCOL)
+    assert s_end == r_end
+    assert_identical(read_atoms(straight.workdir), read_atoms(resumed.workdir), "atoms")
+    assert_identical(read_pairs(straight.workdir), read_pairs(resumed.workdir), "pair histories")
+    brk = N_LOAD + CC_RESTART_CHUNKS * CHUNK
+    assert [r for r in crack_rows(straight.workdir) if r[0] > brk] == crack_rows(resumed.workdir)
+    # the restart fell inside the stage, with increments and breaks on both sides
+    assert 0 < at_restart[1] < STAGE_H * 3600 and at_restart[4] >= 1 and at_restart[6] == 0
+    assert r_end[6] == 1 and r_end[1] == pytest.approx(STAGE_H * 3600, rel=1e-12)
+    assert r_end[4] > at_restart[4] and len(crack_rows(resumed.workdir)) >= 3
+    print(f"creep clock: restart at {at_restart[2]:.4g} h ({at_restart[4]:.0f} increments, "
+          f"{at_restart[8]:.0f} breaks), end {r_end[2]:.4g} h at step {r_end[0]:.0f} "
+          f"({r_end[4]:.0f} increments, {r_end[8]:.0f} breaks): bit-identical")
+
+
+def test_creep_clock_stage_one_vs_two_ranks(run_deck):
+    """(e) The creep-clock stage on 1 and on 2 ranks (the block is cut across its bonds): the same
+    bonds break at the same steps in the same mode, the stage ends at the same step after the same
+    number of increments and creep time. Not bit-identical: on 2 ranks the six bond forces of an
+    atom are summed in another order and R (the unbalanced-force ratio) is an MPI sum, so the
+    doubles differ by round-off; measured max |diff| / column scale 1.4e-13 over the atom values
+    (positions 1 ulp), 1.6e-13 over the bond histories, 2e-15 in the clock's R and dt_safe. The
+    bound 1e-12 of the column scale is that round-off with a margin of 6; a lost or doubled
+    ghost-bond contribution changes values at the 1e-3 level and moves the breaks."""
+    one = run_deck(clock_deck(), np=1, subdir="np1")
+    two = run_deck(clock_deck(procs="processors 2 1 1"), np=2, subdir="np2")
+    key = lambda rows: sorted((int(r[0]), int(r[5]), int(r[6]), int(r[7])) for r in rows)
+    c1, c2 = crack_rows(one.workdir), crack_rows(two.workdir)
+    assert len(c1) >= 5 and key(c1) == key(c2)
+    np.testing.assert_allclose(sorted(r[1] for r in c1), sorted(r[1] for r in c2), rtol=1e-12)
+    e1, e2 = _last(one, CC_NCOL), _last(two, CC_NCOL)
+    exact = [0, 1, 2, 4, 6, 7, 8, 9, 10, 11, 12, 13, 14, 16]      # step, time, counts, done, bonds
+    assert [e1[i] for i in exact] == [e2[i] for i in exact]
+    assert e2[5] == pytest.approx(e1[5], rel=1e-12) and e2[15] == pytest.approx(e1[15], rel=1e-12)
+    worst = {}
+    for what, a, b, nid in (("atoms", read_atoms(one.workdir), read_atoms(two.workdir), 1),
+                            ("pairs", read_pairs(one.workdir, BOND_FLIP), read_pairs(two.workdir, BOND_FLIP), 2)):
+        assert a.shape == b.shape
+        assert np.array_equal(a[:, :nid], b[:, :nid])              # same atoms / same bonded pairs
+        scale = np.maximum(np.abs(a).max(axis=0), 1e-300)
+        rel = (np.abs(a - b) / scale).max()
+        worst[what] = rel
+        assert rel < 1e-12, f"{what}: max |diff|/scale {rel:.3g}"
+    print(f"1 vs 2 ranks: {len(c1)} breaks identical, max |diff|/scale atoms {worst['atoms']:.3g}, "
+          f"pairs {worst['pairs']:.3g}")
