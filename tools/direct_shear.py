@@ -476,7 +476,7 @@ def calibrate_psc_joint(base: dict, beta2s=(10.0, 30.0), sigma_a_ratios=(0.0, 0.
 STAGE_HELD_FRACTION = 0.95   # a creep stage "holds" when its median creep-phase stress >= this x target
 
 
-def predict_stages(run_dir, calibration: dict, out=None) -> dict:
+def predict_stages(run_dir, calibration: dict, out=None, provenance: dict | None = None) -> dict:
     """Per-stage predictions of a five-stage creep run (Chen's superposition), for all stages:
     creep strain after decelerating creep, its duration, creep share, creep strain at the stage
     end, and whether the stage stress was held (median creep-phase shear stress >=
@@ -510,6 +510,7 @@ def predict_stages(run_dir, calibration: dict, out=None) -> dict:
            "calibration": calibration, "predictions": rows,
            "note": "300 and 400 kPa are withheld in the data (blind); 500 kPa has no printed value. "
                    "Nothing was tuned to the 300-500 kPa stages."}
+    doc.update(provenance or {})
     if out:
         Path(out).write_text(json.dumps(doc, indent=1, default=float))
     return doc
@@ -607,6 +608,95 @@ def plot_creep(run_dir, out=None):
     return o
 
 
+# ------------------------------------------------------------------ calibration file
+CALIBRATION = ROOT / "validation" / "results" / "seed000_calibration.json"
+CALIBRATION_COMMAND = "python -m tools.direct_shear calibration"
+QUICK_LOG = ROOT / "validation" / "results" / "seed000_quick_calibration_rolling.json"
+PSC_LOGS = (ROOT / "validation" / "results" / "seed000_psc_joint_rolling.json",
+            ROOT / "validation" / "results" / "seed000_psc_joint_rolling_sa005.json")
+CALIBRATION_DIGITS = 4      # significant digits kept of a calibrated value
+
+
+def _rel(p) -> str:
+    p = Path(p).resolve()
+    return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(p)
+
+
+def file_sha1(path) -> str:
+    import hashlib
+    return hashlib.sha1(Path(path).read_bytes()).hexdigest()
+
+
+def _value(v):
+    """A logged deck value as the deck gets it: a number where it parses, else the string."""
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return v
+
+
+def _round(v: float) -> float:
+    return float(f"{float(v):.{CALIBRATION_DIGITS}g}")
+
+
+def calibration_file(quick_log=QUICK_LOG, psc_logs=PSC_LOGS, out=CALIBRATION, command=None) -> dict:
+    """seed000_calibration.json from the calibration logs (its only writer).
+
+    Quick shear: the best evaluation of a ``calibrate-quick-stiff`` log (smallest |scaled
+    residual|^2, the rule of :func:`calibrate_quick_stiff`): G, c and its strength unknown, the
+    log's fixed ``base`` values (switches and parameters). Stress corrosion: the best evaluation
+    (smallest |r|^2) over the ``calibrate-psc-joint`` logs, whose base must be the quick
+    calibration's result. Values are kept to CALIBRATION_DIGITS significant digits. The file
+    carries the command line and the sha1 of every log it was made from.
+    """
+    q = json.loads(Path(quick_log).read_text())
+    best_q = min(range(len(q["evaluations"])),
+                 key=lambda i: float(np.sum(np.square(q["evaluations"][i]["residual_scaled"]))))
+    eq = q["evaluations"][best_q]
+    third = next(k for k in STRENGTH_UNKNOWNS if k in eq)
+    base = {k: _value(v) for k, v in q.get("base", {}).items()}
+    switches = {"bond_model": "psc"}
+    switches.update({k: v for k, v in base.items() if isinstance(v, str)})
+    params = {"G": _round(eq["G"]), "c": _round(eq["c"])}
+    params.update({k: v for k, v in base.items() if not isinstance(v, str) and k != third})
+    params[third] = _round(eq[third])
+    evals = []
+    for lp in psc_logs:
+        d = json.loads(Path(lp).read_text())
+        pb = {k: _value(v) for k, v in d.get("base", {}).items()}
+        for k in ("G", "c", third):
+            if k in pb and not math.isclose(pb[k], params[k], rel_tol=1e-9):
+                raise ValueError(f"calibration: {_rel(lp)} ran with {k} = {pb[k]:g}, the quick "
+                                 f"calibration gives {params[k]:g} (its upstream)")
+        evals += [(e, lp) for e in d["evaluations"]]
+    best_p, best_log = min(evals, key=lambda el: el[0]["sum_sq"])
+    for k in ("psc_beta1", "psc_beta2", "psc_sigma_a_ratio"):
+        params[k] = _round(best_p[k])
+    inputs = [Path(quick_log), *map(Path, psc_logs)]
+    doc = {"switches": switches, "params": params, "scale": "ci",
+           "procedure": {
+               "quick_shear": f"calibrate-quick-stiff --third {third}: best of {len(q['evaluations'])} "
+                              f"evaluations (evaluation {best_q + 1}, smallest |scaled residual|^2) in "
+                              f"{_rel(quick_log)}; targets {q.get('target')}",
+               "psc": f"calibrate-psc-joint: best of {len(evals)} evaluations (smallest |r|^2 = "
+                      f"{best_p['sum_sq']:.3g}) in {', '.join(_rel(p) for p in psc_logs)}; "
+                      f"calibration stages 100/200 kPa only"},
+           "written_by": CALIBRATION_COMMAND,
+           "command": command or CALIBRATION_COMMAND,
+           "inputs": {_rel(p): file_sha1(p) for p in inputs}}
+    Path(out).write_text(json.dumps(doc, indent=1) + "\n")
+    return doc
+
+
+def read_calibration(path=CALIBRATION) -> dict:
+    """A calibration file written by :func:`calibration_file` (a hand-kept file is refused)."""
+    cal = json.loads(Path(path).read_text())
+    if cal.get("written_by") != CALIBRATION_COMMAND:
+        raise ValueError(f"{_rel(path)}: not written by `{CALIBRATION_COMMAND}` (no 'written_by'); "
+                         f"run that command to make it")
+    return cal
+
+
 # ------------------------------------------------------------------ CLI
 def _kv(items):
     out = {}
@@ -658,8 +748,13 @@ def main(argv=None):
                         "(RUN_DIR, or the run of the calibration file's parameters: run cached by deck hash)")
     pp.add_argument("run_dir", nargs="?", default=None)
     pp.add_argument("--scale", default=None, help="default: the calibration's scale")
-    pp.add_argument("--calibration", default=str(ROOT / "validation" / "results" / "seed000_calibration.json"))
+    pp.add_argument("--calibration", default=str(CALIBRATION),
+                    help=f"written by `{CALIBRATION_COMMAND}` (its declared output)")
     pp.add_argument("--out", default=str(ROOT / "validation" / "results" / "seed000_creep_predictions.json"))
+    cf = sub.add_parser("calibration", help="seed000_calibration.json from the calibration logs")
+    cf.add_argument("--quick-log", default=str(QUICK_LOG))
+    cf.add_argument("--psc-log", action="append", default=None)
+    cf.add_argument("--out", default=str(CALIBRATION))
     fq = sub.add_parser("final-quick")
     fq.add_argument("--c", type=float, required=True)
     fq.add_argument("--mu", type=float, required=True)
@@ -695,14 +790,26 @@ def main(argv=None):
         best, log = calibrate_psc_joint(_kv(a.set), tuple(a.beta2 or (10.0, 30.0)), tuple(a.sa or (0.0, 0.3)),
                                         a.beta1, a.secant, log_path=a.log)
         print(json.dumps(best, indent=1, default=float))
+    elif a.cmd == "calibration":
+        import shlex
+        cmd = "python -m tools.direct_shear " + " ".join(map(shlex.quote, argv if argv is not None
+                                                              else __import__("sys").argv[1:]))
+        doc = calibration_file(a.quick_log, a.psc_log or PSC_LOGS, a.out, command=cmd)
+        print(json.dumps({k: doc[k] for k in ("switches", "params")}, indent=1))
     elif a.cmd == "predict":
-        cal = json.loads(Path(a.calibration).read_text())
+        import shlex
+        cal = read_calibration(a.calibration)
         if a.run_dir:
             rd = Path(a.run_dir)
         else:                      # the five-stage test with the calibrated parameters
             ov = {**cal.get("switches", {}), **cal["params"]}
             rd = run_case("mudstone_shear_creep", a.scale or cal.get("scale", "ci"), ov)
-        doc = predict_stages(rd, cal, out=a.out)
+        cmd = "python -m tools.direct_shear " + " ".join(map(shlex.quote, argv if argv is not None
+                                                              else __import__("sys").argv[1:]))
+        provenance = {"command": cmd, "inputs": {_rel(a.calibration): file_sha1(a.calibration),
+                                                 _rel(rd / "in.mudstone_shear_creep"):
+                                                     file_sha1(rd / "in.mudstone_shear_creep")}}
+        doc = predict_stages(rd, cal, out=a.out, provenance=provenance)
         for r in doc["predictions"]:
             print(r)
     elif a.cmd == "final-quick":

@@ -165,9 +165,9 @@ def deck_declarations(template: str, simulator: str):
     switches = {k: (list(v.choices) if v.choices else None) for k, v in ps.params.items()
                 if v.type in ("str", "bool")}
     names = set(ps.params)
-    # the DEM adaptor's translation of catalogue names to this template's (tools/validation/dem.py)
-    from .dem import TEMPLATE_ALIASES
-    al = TEMPLATE_ALIASES.get(template)
+    # an adaptor's registered translation of catalogue names to this template's (adaptors/)
+    from .adaptors import template_aliases
+    al = template_aliases(template)
     if al:
         switches.update({k: list(v) for k, v in al["switches"].items()})
         names |= set(al["params"])
