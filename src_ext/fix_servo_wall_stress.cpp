@@ -63,6 +63,7 @@
 #include "variable.h"
 #include "vector_liggghts.h"
 
+#include "ext_parse.h"
 #include "servo_kernel.h"
 
 using namespace LAMMPS_NS;
@@ -102,8 +103,8 @@ FixServoWallStress::FixServoWallStress(LAMMPS *lmp, int narg, char **arg) :
     if (strcmp(arg[iarg], "wall") == 0) {
       parse_wall(iarg, narg, arg);
     } else if (strcmp(arg[iarg], "alpha") == 0) {
-      if (iarg + 2 > narg) die("alpha", "expecting a value after 'alpha'");
-      alpha_ = force->numeric(FLERR, arg[iarg + 1]);
+      if (iarg + 2 > narg) die("alpha", "expects a number, got nothing");
+      alpha_ = parse_number("alpha", arg[iarg + 1]);
       if (!servo_kernel::alpha_valid(alpha_)) {
         std::ostringstream s;
         s << "relaxation factor must satisfy 0 < alpha <= 1, got " << arg[iarg + 1];
@@ -111,11 +112,11 @@ FixServoWallStress::FixServoWallStress(LAMMPS *lmp, int narg, char **arg) :
       }
       iarg += 2;
     } else if (strcmp(arg[iarg], "vmax") == 0) {
-      if (iarg + 2 > narg) die("vmax", "expecting a value after 'vmax'");
+      if (iarg + 2 > narg) die("vmax", "expects a velocity > 0, got nothing");
       vmax_ = parse_positive("vmax", arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "kn") == 0) {
-      if (iarg + 2 > narg) die("kn", "expecting 'hertz' or a stiffness after 'kn'");
+      if (iarg + 2 > narg) die("kn", "expects 'hertz' or a stiffness > 0, got nothing");
       if (strcmp(arg[iarg + 1], "hertz") == 0) {
         kn_hertz_ = true;
       } else {
@@ -124,7 +125,7 @@ FixServoWallStress::FixServoWallStress(LAMMPS *lmp, int narg, char **arg) :
       }
       iarg += 2;
     } else if (strcmp(arg[iarg], "damping") == 0) {
-      if (iarg + 2 > narg) die("damping", "expecting 'hertz', 'off' or a dashpot coefficient after 'damping'");
+      if (iarg + 2 > narg) die("damping", "expects 'hertz', 'off' or a dashpot coefficient > 0, got nothing");
       damping_given_ = true;
       if (strcmp(arg[iarg + 1], "hertz") == 0) damping_style_ = DAMP_HERTZ;
       else if (strcmp(arg[iarg + 1], "off") == 0) damping_style_ = DAMP_OFF;
@@ -134,13 +135,13 @@ FixServoWallStress::FixServoWallStress(LAMMPS *lmp, int narg, char **arg) :
       }
       iarg += 2;
     } else if (strcmp(arg[iarg], "feedforward") == 0) {
-      if (iarg + 2 > narg) die("feedforward", "expecting 'off' or 'contacts' after 'feedforward'");
+      if (iarg + 2 > narg) die("feedforward", "expects 'off' or 'contacts', got nothing");
       if (strcmp(arg[iarg + 1], "off") == 0) feedforward_ = false;
       else if (strcmp(arg[iarg + 1], "contacts") == 0) feedforward_ = true;
       else die("feedforward", std::string("expecting 'off' or 'contacts', got '") + arg[iarg + 1] + "'");
       iarg += 2;
     } else if (strcmp(arg[iarg], "integral") == 0) {
-      if (iarg + 2 > narg) die("integral", "expecting 'off' or an integral time after 'integral'");
+      if (iarg + 2 > narg) die("integral", "expects 'off' or an integral time > 0, got nothing");
       if (strcmp(arg[iarg + 1], "off") == 0) tau_i_ = 0.0;
       else tau_i_ = parse_positive("integral", arg[iarg + 1]);
       iarg += 2;
@@ -186,13 +187,20 @@ void FixServoWallStress::die(const char *kw, const std::string &msg)
   error->fix_error(FLERR, this, s.c_str());
 }
 
+// a finite number over the whole token (strtod with end-pointer, range and finiteness checks:
+// geomech::parse::to_double); "abc", "12abc", "nan", "inf", "1e400", "0x10" are refused
+double FixServoWallStress::parse_number(const char *kw, const char *str)
+{
+  double v = 0.0;
+  if (!geomech::parse::to_double(str, v))
+    die(kw, std::string("expects a finite number, got '") + str + "'");
+  return v;
+}
+
 double FixServoWallStress::parse_positive(const char *kw, const char *str)
 {
-  char *end = NULL;
-  const double v = strtod(str, &end);
-  if (end == str || *end != '\0')
-    die(kw, std::string("expecting a number, got '") + str + "'");
-  if (!(v > 0.0) || !std::isfinite(v))
+  const double v = parse_number(kw, str);
+  if (!(v > 0.0))
     die(kw, std::string("value must be > 0, got ") + str);
   return v;
 }
@@ -203,7 +211,7 @@ double FixServoWallStress::parse_positive(const char *kw, const char *str)
 
 void FixServoWallStress::parse_wall(int &iarg, int narg, char **arg)
 {
-  if (iarg + 2 > narg) die("wall", "expecting a fix mesh/surface ID after 'wall'");
+  if (iarg + 2 > narg) die("wall", "expects a fix mesh/surface/stress ID, got nothing");
   Wall w;
   w.mesh_id = arg[iarg + 1];
   w.fix_mesh = NULL;
@@ -234,30 +242,28 @@ void FixServoWallStress::parse_wall(int &iarg, int narg, char **arg)
   bool have_axis = false;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "axis") == 0) {
-      if (iarg + 4 > narg) die("axis", "expecting three components after 'axis'");
-      for (int k = 0; k < 3; ++k) w.n[k] = force->numeric(FLERR, arg[iarg + 1 + k]);
+      if (iarg + 4 > narg) die("axis", "expects three components ax ay az, got fewer");
+      for (int k = 0; k < 3; ++k) w.n[k] = parse_number("axis", arg[iarg + 1 + k]);
       const double len = vectorMag3D(w.n);
       if (!(len > AXIS_MIN_NORM)) die("axis", "the inward axis of wall '" + w.mesh_id + "' has zero length");
       vectorScalarDiv3D(w.n, len);
       have_axis = true;
       iarg += 4;
     } else if (strcmp(arg[iarg], "target") == 0) {
-      if (iarg + 2 > narg) die("target", "expecting a stress or v_name after 'target'");
+      if (iarg + 2 > narg) die("target", "expects a stress > 0 or v_name, got nothing");
       if (strncmp(arg[iarg + 1], "v_", 2) == 0) {
         w.target_style = EQUAL_VAR;
         w.target_var = &arg[iarg + 1][2];
       } else {
-        char *end = NULL;
-        w.target_const = strtod(arg[iarg + 1], &end);
-        if (end == arg[iarg + 1] || *end != '\0')
-          die("target", std::string("expecting a number or v_name, got '") + arg[iarg + 1] + "'");
+        if (!geomech::parse::to_double(arg[iarg + 1], w.target_const))
+          die("target", std::string("expects a finite number or v_name, got '") + arg[iarg + 1] + "'");
         if (!(w.target_const > 0.0))
           die("target", "target stress of wall '" + w.mesh_id + "' must be > 0 (compression positive), got " + arg[iarg + 1]);
         w.target_style = CONSTANT;
       }
       iarg += 2;
     } else if (strcmp(arg[iarg], "area") == 0) {
-      if (iarg + 2 > narg) die("area", "expecting a value, v_name or 'mesh' after 'area'");
+      if (iarg + 2 > narg) die("area", "expects an area > 0, v_name or 'mesh', got nothing");
       if (strcmp(arg[iarg + 1], "mesh") == 0) {
         w.area_style = MESH_AREA;
       } else if (strncmp(arg[iarg + 1], "v_", 2) == 0) {
@@ -435,9 +441,9 @@ void FixServoWallStress::setup(int)
     Wall &w = walls_[iw];
     w.pos = centroid_along(w, w.e_pos);
     w.sigma_target = eval_value(w.target_style, w.target_const, w.target_ivar, w.target_var, "target");
-    if (!(w.sigma_target > 0.0)) {
+    if (!(w.sigma_target > 0.0) || !std::isfinite(w.sigma_target)) {
       std::ostringstream s;
-      s << "target stress of wall '" << w.mesh_id << "' must be > 0 (compression positive), got " << w.sigma_target;
+      s << "target stress of wall '" << w.mesh_id << "' must be finite and > 0 (compression positive), got " << w.sigma_target;
       die("target", s.str());
     }
     set_mesh_velocity(w);
@@ -588,9 +594,9 @@ void FixServoWallStress::end_of_step()
     Wall &w = walls_[iw];
 
     w.sigma_target = eval_value(w.target_style, w.target_const, w.target_ivar, w.target_var, "target");
-    if (!(w.sigma_target > 0.0)) {
+    if (!(w.sigma_target > 0.0) || !std::isfinite(w.sigma_target)) {
       std::ostringstream s;
-      s << "target stress of wall '" << w.mesh_id << "' must be > 0 (compression positive), got "
+      s << "target stress of wall '" << w.mesh_id << "' must be finite and > 0 (compression positive), got "
         << w.sigma_target << " at step " << update->ntimestep;
       die("target", s.str());
     }

@@ -89,6 +89,7 @@ class FixServoWallStress : public Fix {
   bool restarted_;
 
   void parse_wall(int &iarg, int narg, char **arg);
+  double parse_number(const char *kw, const char *str);
   double parse_positive(const char *kw, const char *str);
   void lookup_wall(Wall &w, bool in_constructor);
   double eval_value(int style, double cval, int ivar, const std::string &name, const char *kw);

@@ -129,6 +129,21 @@ BAD = [
     ("vmax 1000", "keyword 'vmax'", "below skin/2"),
     ("feedforward yes", "keyword 'feedforward'", "expecting 'off' or 'contacts'"),
     ("integral -1e-4", "keyword 'integral'", "must be > 0"),
+    # strict numbers (issue 17): the whole token a finite number, else the keyword and the token named
+    ("alpha abc", "keyword 'alpha'", "expects a finite number, got 'abc'"),
+    ("alpha 0.5x", "keyword 'alpha'", "got '0.5x'"),
+    ("alpha", "keyword 'alpha'", "expects a number, got nothing"),
+    ("vmax nan", "keyword 'vmax'", "got 'nan'"),
+    ("vmax 1e400", "keyword 'vmax'", "got '1e400'"),
+    ("kn 12abc", "keyword 'kn'", "got '12abc'"),
+    ("kn -5", "keyword 'kn'", "must be > 0"),
+    ("damping inf", "keyword 'damping'", "got 'inf'"),
+    ("integral 0", "keyword 'integral'", "must be > 0"),
+    ("integral 0x10", "keyword 'integral'", "got '0x10'"),
+    ("wall top axis 0 0 x target 1e5 area 1e-4", "keyword 'axis'", "got 'x'"),
+    ("wall top axis 0 0 -1 target abc area 1e-4", "keyword 'target'", "expects a finite number or v_name, got 'abc'"),
+    ("wall top axis 0 0 -1 target inf area 1e-4", "keyword 'target'", "got 'inf'"),
+    ("wall top axis 0 0 -1 target 1e5 area 1e-400", "keyword 'area'", "got '1e-400'"),
 ]
 
 
