@@ -320,3 +320,107 @@ def test_creep_clock_stage_one_vs_two_ranks(run_deck):
         assert rel < 1e-12, f"{what}: max |diff|/scale {rel:.3g}"
     print(f"1 vs 2 ranks: {len(c1)} breaks identical, max |diff|/scale atoms {worst['atoms']:.3g}, "
           f"pairs {worst['pairs']:.3g}")
+
+
+# ---------------------------------------------------------------- (c) Burgers + rolling history
+# compute pair/gran/local id history of `tangential burgers rolling_friction iwashita_oda`:
+# id1 id2 periodic-flag, 8 Burgers values, 4 rolling values
+BURGERS_PAIR_COLS = 3 + 8 + 4
+
+
+def test_burgers_and_rolling_history_survive_restart(run_deck, tmp_path):
+    """(c) A settling assembly with Burgers contact creep and Iwashita-Oda rolling resistance
+    (test_contact_creep.assembly_deck: 20000 Hertz-Mindlin steps, then creep): 1000 creep steps,
+    write_restart, 1000 more, against the same deck continued from the restart file in a new
+    process. Every atom value and every contact's 12 history values (shear, Kelvin and Maxwell
+    slots, rolling moment) bit-identical."""
+    def deck(**kw):     # the compute must exist before the first run
+        return assembly_deck(n_creep=1000, **kw).replace(
+            "thermo 1000\n", "thermo 1000\ncompute pgl all pair/gran/local id history\n", 1) + \
+            state_dump(BURGERS_PAIR_COLS)
+    a = run_deck(deck(restart_out="mid.restart"), subdir="straight")
+    b = run_deck(deck(restart_in=str(a.workdir / "mid.restart")), subdir="resumed")
+    pa, pb = read_pairs(a.workdir), read_pairs(b.workdir)
+    assert len(pa) > 30
+    assert np.abs(pa[:, 6:11]).max() > 0          # Kelvin/Maxwell slots in use (creep phase)
+    assert np.abs(pa[:, 11:14]).max() > 0         # rolling moments
+    assert_identical(read_atoms(a.workdir), read_atoms(b.workdir), "atoms")
+    assert_identical(pa, pb, "contact histories")
+    print(f"burgers + rolling: {len(pa)} contacts, bit-identical after the restart")
+
+
+# ---------------------------------------------------------------- (d) servo integral term
+SERVO_N, SERVO_M = 14000, 4000
+SERVO_TARGET = 1.0e5
+SERVO_INTEGRAL = "integral 1e-4"          # integral time T [s]: the PI law of the doc page
+SERVO_PAIR_COLS = 3 + 3                    # id1 id2 periodic, tangential shear history
+SERVO_THERMO = ("thermo_style custom step " + " ".join(f"f_sv[{k}]" for k in range(1, 9)) +
+                "\nthermo_modify format float %.17g\n")
+
+
+def _servo_decks(servo_line_extra, mover=None):
+    """(straight, resumed) decks of the platen on a 500-sphere bed: the straight one runs SERVO_N
+    steps, writes servo.restart and runs SERVO_M more; the resumed one continues the restart
+    file for SERVO_M steps. mover: replace the servo by this mesh-moving fix (control)."""
+    pgl = "fix integr all nve/sphere\ncompute pgl all pair/gran/local id history\n"
+    straight = sd.platen_bed_deck("own", SERVO_TARGET, SERVO_N, extra=servo_line_extra)
+    straight = straight.replace("fix integr all nve/sphere\n", pgl, 1)
+    resumed = sd.restart_deck(SERVO_TARGET, SERVO_M).replace("fix integr all nve/sphere\n", pgl, 1)
+    assert f"vmax {sd.VMAX}\n" in resumed
+    resumed = resumed.replace(f"vmax {sd.VMAX}\n", f"vmax {sd.VMAX} {servo_line_extra}\n")
+    thermo = SERVO_THERMO
+    if mover:
+        cut = straight.index("fix sv all servo")
+        straight = straight[:cut] + mover + "\nthermo_style custom step atoms ke\n" + f"run {SERVO_N}\n"
+        cut = resumed.index("variable sig equal")
+        resumed = resumed[:cut] + mover + "\nthermo 1000\n" + f"run {SERVO_M}\n"
+        thermo = "thermo_style custom step atoms ke\nthermo_modify format float %.17g\n"
+    straight += "write_restart servo.restart\n" + thermo + f"run {SERVO_M}\n" + state_dump(SERVO_PAIR_COLS)
+    resumed = resumed.replace(f"run {SERVO_M}\n", thermo + f"run {SERVO_M}\n") + state_dump(SERVO_PAIR_COLS)
+    return straight, resumed
+
+
+def _servo_pair(run_deck, tmp_path, extra, mover=None):
+    straight_deck, resumed_deck = _servo_decks(extra, mover)
+    for sub in ("straight", "resumed"):
+        sd.write_platen(tmp_path / sub)
+    a = run_deck(straight_deck, subdir="straight")
+    (tmp_path / "resumed" / "servo.restart").write_bytes((a.workdir / "servo.restart").read_bytes())
+    b = run_deck(resumed_deck, subdir="resumed")
+    return a, b
+
+
+def test_mesh_moved_by_core_fix_survives_restart(run_deck, tmp_path):
+    """Control of the servo test: the same bed, platen mesh and restart decks with the platen
+    moved by LIGGGHTS's own fix move/mesh (pushing in at 5 mm/s): bit-identical after the
+    restart, so the deck pair and the mesh, wall and contact restart carry everything."""
+    a, b = _servo_pair(run_deck, tmp_path, "", mover="fix mv all move/mesh mesh top linear 0. 0. -0.005")
+    pa = read_pairs(a.workdir)
+    assert len(pa) > 500
+    assert_identical(read_atoms(a.workdir), read_atoms(b.workdir), "atoms")
+    assert_identical(pa, read_pairs(b.workdir), "contact histories")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "fix servo/wall/stress loses state across read_restart (src_ext C++, not fixed here): with "
+    "the wall velocity and the error integral restored, the first print 50 steps after the "
+    "restart already differs (wall velocity -3.14837e-5 vs -3.14924e-5 m/s straight, "
+    "sigma 100001.1078 vs 100001.1065 Pa; in the approach at vmax, sigma 187.93 vs 187.58 Pa: "
+    "0.19 %), and at the end of 4000 steps sigma 99999.969001 vs 99999.969004 Pa, atom velocities "
+    "1e-5 of their scale apart; with or without 'integral'. The control with fix move/mesh is "
+    "bit-identical (test_mesh_moved_by_core_fix_survives_restart)."))
+def test_servo_integral_survives_restart(run_deck, tmp_path):
+    """(d) fix servo/wall/stress with an integral term holding a platen at 100 kPa on a
+    500-sphere bed: SERVO_N servo steps (the wall has reached the target and holds it), write_restart,
+    SERVO_M more, against SERVO_M steps continued from the restart file in a new process (the fix
+    redefined with the same ID): the wall's stress, velocity, position and every atom and contact
+    value bit-identical. The error integral is not an output; a lost or re-zeroed integral
+    changes the wall velocity of the first step after the restart and with it everything after."""
+    a, b = _servo_pair(run_deck, tmp_path, SERVO_INTEGRAL)
+    ra, rb = _last(a, 9), _last(b, 9)
+    assert ra[4] > 10 and abs(ra[1] / SERVO_TARGET - 1) < 0.05     # contacts; wall holds the target
+    print(f"servo with integral: straight sigma {ra[1]!r} Pa, v {ra[3]!r}; resumed {rb[1]!r} Pa, v {rb[3]!r}")
+    assert ra[0] == rb[0]
+    assert ra == rb                                         # sigma, target, v, Nc, position, kn, area, cn
+    assert_identical(read_atoms(a.workdir), read_atoms(b.workdir), "atoms")
+    assert_identical(read_pairs(a.workdir), read_pairs(b.workdir), "contact histories")
