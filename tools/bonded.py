@@ -998,108 +998,6 @@ def group_runs(runs, key):
     return out
 
 
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
-def plot_creep_curves(runs, path, key, label, scale_key=1e-3, unit="kPa", ykey="creep_disp_m",
-                      ylabel="creep displacement (mm)"):
-    """Mean displacement-time curves per shape and load level (thin lines: single specimens)."""
-    plt = _plt()
-    groups = group_runs(runs, key)
-    levels = sorted({k[1] for k in groups})
-    cmap = plt.get_cmap("viridis")
-    fig, axs = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
-    for ax, shape in zip(axs, ("angular", "rounded")):
-        for i, lv in enumerate(levels):
-            g = groups.get((shape, lv), [])
-            if not g:
-                continue
-            c = cmap(i / max(len(levels) - 1, 1))
-            for r in g:
-                ax.plot(r["creep_time_s"], np.asarray(r[ykey]) * 1e3, color=c, lw=0.5, alpha=0.4)
-            t, m, _ = mean_curve(g, key_d=ykey)
-            ax.plot(t, m * 1e3, color=c, lw=2, label=f"{label} {lv * scale_key:g} {unit} (n={len(g)})")
-        ax.set_title(shape)
-        ax.set_xlabel("creep time (s)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    axs[0].set_ylabel(ylabel)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
-
-
-def plot_end_vs_level(runs, path, key, xlabel, scale_key=1e-3, ykeys=(("creep_disp_end_m", "creep displacement at 10,000 s (mm)"),)):
-    plt = _plt()
-    groups = group_runs(runs, key)
-    fig, axs = plt.subplots(1, len(ykeys) + 1, figsize=(5 * (len(ykeys) + 1), 4))
-    for shape, c in (("angular", "tab:red"), ("rounded", "tab:blue")):
-        levels = sorted(k[1] for k in groups if k[0] == shape)
-        for ax, (yk, yl) in zip(axs, ykeys):
-            for lv in levels:
-                v = [r[yk] * 1e3 for r in groups[(shape, lv)]]
-                ax.plot([lv * scale_key] * len(v), v, "o", color=c, alpha=0.4, ms=4)
-            ax.plot([lv * scale_key for lv in levels], [np.mean([r[yk] * 1e3 for r in groups[(shape, lv)]]) for lv in levels],
-                    "-", color=c, lw=2, label=f"{shape} (mean)")
-            ax.set_xlabel(xlabel)
-            ax.set_ylabel(yl)
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=8)
-        ax = axs[-1]
-        for lv in levels:
-            v = [r["breaks_creep"] for r in groups[(shape, lv)]]
-            ax.plot([lv * scale_key] * len(v), v, "o", color=c, alpha=0.4, ms=4)
-        ax.plot([lv * scale_key for lv in levels], [np.mean([r["breaks_creep"] for r in groups[(shape, lv)]]) for lv in levels],
-                "-", color=c, lw=2, label=f"{shape} (mean)")
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel("bond breaks during creep")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
-
-
-def plot_crack_map(run_dirs, titles, path):
-    """Micro-crack map: discs at the end of creep (grey), bond breaks of the loading (black x)
-    and of the creep stage (coloured by creep time of the break)."""
-    plt = _plt()
-    from matplotlib.collections import PatchCollection
-    from matplotlib.patches import Circle
-    fig, axs = plt.subplots(1, len(run_dirs), figsize=(5.5 * len(run_dirs), 5))
-    axs = np.atleast_1d(axs)
-    sc = None
-    for ax, wd, ti in zip(axs, run_dirs, titles):
-        wd = Path(wd)
-        fr = read_frames(wd / "dump.creep1")[-1][1]
-        # columns id type x z radius
-        ax.add_collection(PatchCollection([Circle((x, z), r) for x, z, r in fr[:, 2:5]],
-                                          facecolor="0.85", edgecolor="0.6", lw=0.2))
-        cr = read_cracks(wd)
-        if len(cr):
-            pre = cr[cr[:, 1] <= 0]
-            cre = cr[cr[:, 1] > 0]
-            ax.plot(pre[:, 2], pre[:, 4], "kx", ms=4, label=f"loading ({len(pre)})")
-            if len(cre):
-                sc = ax.scatter(cre[:, 2], cre[:, 4], c=cre[:, 1], cmap="plasma", s=14, vmin=0, vmax=1e4,
-                                label=f"creep ({len(cre)})")
-        ax.set_aspect("equal")
-        ax.autoscale_view()
-        ax.set_title(ti, fontsize=9)
-        ax.legend(fontsize=7, loc="upper right")
-    if sc is not None:
-        fig.colorbar(sc, ax=list(axs), label="creep time of the break (s)")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
-
-
 def trend_table(runs, key):
     """Per (shape, level): n, mean and SD of the end creep displacement and of the creep breaks."""
     rows = []
@@ -1128,6 +1026,7 @@ def seed004_results(oed="runs/seed004/summary.json", shear="runs/seed004_shear/s
     """Figures and the numbers JSON of the seed-004 CI matrices (1D compression, direct shear):
     mean displacement-time curves, end displacement and creep breaks vs load, crack maps, and
     the trend checks of seed 004 (1D: angular > rounded; shear: rounded > angular)."""
+    from .plots.seed004 import plot_crack_map, plot_creep_curves, plot_end_vs_level
     out = Path(out)
     res = {"provenance": "measured here, tools.bonded.seed004_sweep / seed004_shear_sweep (CI scale, "
                          "monolayer 60 mm specimens, 1 MPI rank), LIGGGHTS 3.8.0 + src_ext",
@@ -1211,23 +1110,3 @@ def postpeak_gamma(workdir, d_mean):
     return x0, z0, displacement_gradient(x0, z0, f1[:, 2] - x0, f1[:, 3] - z0, 2.5 * d_mean)
 
 
-def plot_gamma_fields(run_dirs, titles, path, d_mean, ncols=4, dpi=72):
-    """Maps of the post-peak equivalent shear gamma (normalised by its 95th percentile)."""
-    plt = _plt()
-    nrows = int(math.ceil(len(run_dirs) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(2.9 * ncols, 4.4 * nrows), squeeze=False)
-    for ax, wd, t in zip(axes.flat, run_dirs, titles):
-        x, z, g = postpeak_gamma(wd, d_mean)
-        sc = ax.scatter(x * 1e3, z * 1e3, c=g / max(np.percentile(g, 95), 1e-300), s=16, cmap="magma",
-                        vmin=0, vmax=1.2, linewidths=0)
-        ax.set_aspect("equal")
-        ax.set_title(t, fontsize=7)
-        ax.tick_params(labelsize=6)
-    for ax in list(axes.flat)[len(run_dirs):]:
-        ax.axis("off")
-    fig.colorbar(sc, ax=axes, shrink=0.6, label="post-peak gamma / 95th percentile")
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    from PIL import Image       # a matplotlib dependency: 64 colours keep the map ~0.2 MB
-    Image.open(path).convert("RGB").quantize(64).save(path, optimize=True)
-    return path

@@ -92,60 +92,9 @@ def analyse_micro(run_dir: Path, plots: bool = True) -> dict:
     else:
         sp, disp, zb, rmax = None, None, (np.abs(cr[:, 4]) < 0.01 if len(cr) else np.zeros(0, bool)), 0.0
     if plots:
-        _plots(run_dir, out, sp, disp, cr, eps_c, test, zb, L)
+        from .plots.seed000 import plot_micro
+        plot_micro(run_dir, out, sp, disp, cr, eps_c, test, zb, L)
     (run_dir / "micro.json").write_text(json.dumps(out, indent=1, default=float))
     return out
 
 
-def _plots(run_dir, out, sp, disp, cr, eps_c, test, zb, L):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    if sp is not None:
-        fig, ax = plt.subplots(figsize=(6.5, 4))
-        ax2 = ax.twinx()
-        for k, g in sp.groupby("sphere"):
-            ax.plot(100 * g["shear_strain"], g["porosity"], "-", label=f"porosity x={g['cx'].iloc[0]*1e3:.0f} mm")
-            ax2.plot(100 * g["shear_strain"], g["coordination"], "--", label=f"Z x={g['cx'].iloc[0]*1e3:.0f} mm")
-        ax.set_xlabel("shear strain (%)")
-        ax.set_ylabel("porosity (solid lines)")
-        ax2.set_ylabel("coordination number (dashed)")
-        ax.legend(fontsize=7, loc="upper left")
-        ax2.legend(fontsize=7, loc="lower right")
-        ax.set_title("measurement spheres on the shear plane")
-        fig.tight_layout()
-        fig.savefig(run_dir / "micro_spheres.png", dpi=120)
-        plt.close(fig)
-    fig, axs = plt.subplots(2, 3, figsize=(10, 6.5), sharex=True, sharey=True)
-    for ax, e in zip(axs.flat, STRAINS):
-        if len(cr):
-            m = test & (eps_c <= e) & zb
-            for mode, col, lab in ((1, "tab:green", "tensile"), (2, "tab:red", "shear")):
-                mm = m & (cr[:, 5] == mode)
-                ax.scatter(1e3 * cr[mm, 2], 1e3 * cr[mm, 3], s=6, c=col, label=f"{lab} {mm.sum()}")
-        ax.set_xlim(-0.6e3 * L, 0.6e3 * L)
-        ax.set_ylim(-0.55e3 * L, 0.55e3 * L)
-        ax.set_title(f"shear strain {100*e:.1f} %", fontsize=9)
-        ax.legend(fontsize=7, loc="upper right")
-        ax.set_aspect("equal")
-    for ax in axs[-1]:
-        ax.set_xlabel("x (mm)")
-    for ax in axs[:, 0]:
-        ax.set_ylabel("y (mm)")
-    fig.suptitle("bond breaks near the shear plane (|z| < 2 r_max), cumulative")
-    fig.tight_layout()
-    fig.savefig(run_dir / "micro_cracks.png", dpi=120)
-    plt.close(fig)
-    if disp is not None:
-        fig, ax = plt.subplots(figsize=(6, 6))
-        u = np.hypot(disp["ux"], disp["uz"])
-        q = ax.quiver(1e3 * disp["x"], 1e3 * disp["z"], disp["ux"], disp["uz"], u * 1e3, cmap="viridis")
-        fig.colorbar(q, ax=ax, label="|u| (mm)")
-        ax.axhline(0.0, color="k", lw=0.6, ls="--")
-        ax.set_xlabel("x (mm)")
-        ax.set_ylabel("z (mm)")
-        ax.set_aspect("equal")
-        ax.set_title("particle displacement, slice |y| < r_max (first to last dump)")
-        fig.tight_layout()
-        fig.savefig(run_dir / "micro_displacement.png", dpi=120)
-        plt.close(fig)

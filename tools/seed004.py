@@ -487,79 +487,12 @@ def cascade_summary(runs, key, disp_key="creep_disp_m", r_link=R_LINK, dt_link=D
     return {"r_link_m": r_link, "dt_link_s": dt_link, "ageing_lag_steps": AGEING_LAG, **per_shape}
 
 
-def plot_mean_bands(runs, key, ykey, path, ylabel, unit_scale=1e3):
-    """One panel per load level: per shape the mean creep curve with a +-1 standard-error band
-    (tools.bonded.mean_curve on the 100 s grid) and the single specimens as thin lines."""
-    plt = B._plt()
-    levels = sorted({r[key] for r in runs})
-    fig, axs = plt.subplots(1, len(levels), figsize=(3.3 * len(levels), 3.4), sharey=True)
-    axs = np.atleast_1d(axs)
-    for ax, lv in zip(axs, levels):
-        for shape, col in (("angular", "tab:red"), ("rounded", "tab:blue")):
-            g = [r for r in runs if r[key] == lv and r["shape"] == shape]
-            if not g:
-                continue
-            for r in g:
-                ax.plot(r["creep_time_s"], np.asarray(r[ykey]) * unit_scale, color=col, lw=0.4, alpha=0.35)
-            t, m, sd = B.mean_curve(g, key_d=ykey)
-            se = sd / math.sqrt(len(g))
-            ax.fill_between(t, (m - se) * unit_scale, (m + se) * unit_scale, color=col, alpha=0.2)
-            ax.plot(t, m * unit_scale, color=col, lw=2, label=f"{shape} mean (n={len(g)})")
-        ax.set_title(f"{'sigma_v' if key == 'sigma_v' else 'tau'} = {lv / 1e3:g} kPa", fontsize=9)
-        ax.set_xlabel("creep time (s)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    axs[0].set_ylabel(ylabel)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
-
-
-def plot_cascades(runs_by_kind, path, r_link=R_LINK, dt_link=DT_LINK):
-    """Cascade-size distributions (complementary cumulative, per shape and test) and cascade size
-    against creep time."""
-    plt = B._plt()
-    fig, axs = plt.subplots(1, 2, figsize=(10, 4))
-    for kind, runs in runs_by_kind.items():
-        for shape, col in (("angular", "tab:red"), ("rounded", "tab:blue")):
-            sizes, times = [], []
-            for r in runs:
-                if r["shape"] != shape:
-                    continue
-                casc, _, _ = run_cascades(r, r_link, dt_link)
-                sizes += [c["size"] for c in casc]
-                times += [c["creep_time_s"] for c in casc]
-            if not sizes:
-                continue
-            s = np.sort(sizes)
-            ccdf = 1.0 - np.arange(len(s)) / len(s)
-            ls = "-" if kind == "1d" else "--"
-            axs[0].step(s, ccdf, where="post", color=col, ls=ls, label=f"{kind} {shape} ({len(s)} cascades)")
-            axs[1].plot(times, sizes, "o" if kind == "1d" else "^", color=col, alpha=0.5, ms=4,
-                        label=f"{kind} {shape}")
-    axs[0].set_xscale("log")
-    axs[0].set_yscale("log")
-    axs[0].set_xlabel("cascade size (bond breaks)")
-    axs[0].set_ylabel("fraction of cascades with size >= s")
-    axs[1].set_xscale("log")
-    axs[1].set_xlabel("creep time of the cascade (s)")
-    axs[1].set_ylabel("cascade size")
-    for ax in axs:
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.suptitle(f"break cascades: links within {r_link * 1e3:.2f} mm in the same 100 s ageing increment", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
-
-
 def matrix_results(out="validation/results", tag="seed004_matrix", n_perm=2000, oed_root=OED_ROOT,
                    shear_root=SHEAR_ROOT, note="Table I as implemented"):
     """Numbers (JSON) and figures of the 8 + 6 specimen matrix: level tables, shape tests per
     level and pooled, growth with the load, break cascades. Runs not in equilibrium at the
     creep start are excluded (listed)."""
+    from .plots.seed004 import plot_cascade_maps, plot_cascades, plot_mean_bands
     out = Path(out)
     res = {"provenance": "measured here, tools.seed004.run_matrix (CI scale, 60 mm monolayer specimens, "
                          f"1 MPI rank, {note}), LIGGGHTS 3.8.0 + src_ext",
@@ -612,52 +545,6 @@ def matrix_results(out="validation/results", tag="seed004_matrix", n_perm=2000, 
         res["figures"].append(plot_cascade_maps(items, out / f"{tag}_cascade_maps.png"))
     (out / f"{tag}.json").write_text(json.dumps(res, indent=1))
     return res
-
-
-def plot_cascade_maps(items, path, r_link=R_LINK, dt_link=DT_LINK):
-    """Zoomed crack maps of single cascades (seed 004 Fig 9, key-particle chain reaction). items:
-    [(run, cascade index in run_cascades order), ...]. Discs at the creep start (dump.creep0)
-    shaded by aggregate, the cascade's breaks coloured by their order (step), the first break
-    (the trigger) as a star, other creep breaks of the run as grey crosses."""
-    plt = B._plt()
-    from matplotlib.collections import PatchCollection
-    from matplotlib.patches import Circle
-    fig, axs = plt.subplots(1, len(items), figsize=(4.6 * len(items), 4.4))
-    axs = np.atleast_1d(axs)
-    for ax, (run, ci) in zip(axs, items):
-        wd = Path(run["dir"])
-        casc, cr, prim = run_cascades(run, r_link, dt_link)
-        lab = _labels(cr, r_link, dt_link)
-        g = sorted(set(lab.tolist()))[ci]
-        rows = cr[lab == g]
-        rows = rows[np.argsort(rows[:, 0], kind="stable")]
-        fr = R.read_frames(wd / "dump.creep0")[-1][1]
-        asm = B.aggregate_of(run["shape"], run["seed"])
-        agg = asm.cluster[fr[:, 0].astype(int) - 1]
-        shade = 0.55 + 0.4 * ((agg * 0.618) % 1.0)
-        ax.add_collection(PatchCollection([Circle((x, z), r) for x, z, r in fr[:, 2:5]],
-                                          facecolor=plt.cm.Greys(1 - shade), edgecolor="0.5", lw=0.2))
-        other = cr[lab != g]
-        if len(other):
-            ax.plot(other[:, 2], other[:, 4], "x", color="0.4", ms=4, label=f"other creep breaks ({len(other)})")
-        sc = ax.scatter(rows[:, 2], rows[:, 4], c=np.arange(len(rows)), cmap="plasma", s=22, zorder=3,
-                        label=f"cascade ({len(rows)} breaks)")
-        ax.plot(rows[0, 2], rows[0, 4], "*", color="lime", mec="k", ms=14, zorder=4, label="first break")
-        c = casc[ci]
-        m = 2.0 * B.SEED004["d_mean"]
-        ax.set_xlim(rows[:, 2].min() - m, rows[:, 2].max() + m)
-        ax.set_ylim(rows[:, 4].min() - m, rows[:, 4].max() + m)
-        ax.set_aspect("equal")
-        key = "sigma_v" if run.get("kind") == "oedometer" else "tau"
-        ax.set_title(f"{run['shape']} seed {run['seed']}, {key} {run[key] / 1e3:g} kPa, t = {c['creep_time_s']:g} s\n"
-                     f"{c['primary']} primary + {c['secondary']} secondary, {c.get('aggregates', '?')} aggregates, "
-                     f"{c['step_span']} steps", fontsize=8)
-        ax.legend(fontsize=6, loc="lower left")
-        fig.colorbar(sc, ax=ax, label="order of the break", shrink=0.7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return str(path)
 
 
 def cascade_specimen_tests(runs, r_link=R_LINK, dt_link=DT_LINK):

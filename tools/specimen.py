@@ -91,28 +91,9 @@ def analyse(run_dir) -> dict:
         lines.append(f"| {k} | {1e3*m['center_m'][2]:.2f} | {1e3*m['radius_m']:.2f} | {m['porosity']:.4f} | "
                      f"{m['Z']:.2f} | {m['Z_mech']:.2f} |")
     (run_dir / "report.md").write_text("\n".join(lines) + "\n")
-    _plot(run_dir, summary, target)
+    from .plots.specimen import plot_consolidation
+    plot_consolidation(run_dir, summary, target)
     return result
-
-
-def _plot(run_dir: Path, summary: dict, target: float):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from .readers import read_print
-    pr = read_print(run_dir / "prep.print")
-    cols = [c for c in pr.columns if c.endswith("_Pa") and not c.startswith("sq")]
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for c in cols:
-        ax.plot(np.arange(len(pr)), pr[c] / 1e3, label=c[:-3])
-    ax.axhline(target / 1e3, color="k", ls="--", lw=0.8, label="target")
-    ax.set_xlabel("consolidation chunk")
-    ax.set_ylabel("wall stress (kPa)")
-    ax.legend(fontsize=7, ncol=2)
-    ax.set_title(f"specimen ({summary['geometry']}): consolidation")
-    fig.tight_layout()
-    fig.savefig(run_dir / "consolidation.png", dpi=120)
-    plt.close(fig)
 
 
 def run_specimen(geometry="box", scale="ci", np_=1, overrides=None, run_root=None, timeout=3600):
