@@ -146,10 +146,8 @@ FixMembraneFlexible::FixMembraneFlexible(LAMMPS *lmp, int narg, char **arg) :
         p_var_ = arg[iarg + 1] + 2;
         if (p_var_.empty()) die(kw, "expecting a variable name after v_");
       } else {
+        // any sign: a negative pressure pushes outward (an internal pressure, tests/test_membrane.py)
         p_const_ = parse_double(kw, iarg, narg, arg);
-        if (p_const_ < 0.0)
-          die(kw, std::string("the confining pressure must be >= 0 (it pushes the membrane onto the specimen), got '")
-                  + arg[iarg + 1] + "'");
       }
       have_pressure_ = true;
       iarg += 2;

@@ -49,6 +49,10 @@ FixParallelBond::FixParallelBond(LAMMPS *lmp, int narg, char **arg) :
     if (modify->fix[i] && strcmp(modify->fix[i]->style, "parallel/bond") == 0)
       args.fail_command(std::string("only one fix parallel/bond is allowed (fix ") + modify->fix[i]->id +
                         " is one already); unfix it first");
+  // the bonds need radii (bond radius, contact search), rotations and torques; checked here, at the
+  // command, before any core command (set diameter, pair gran, fix nve/sphere) meets the atom style
+  if (!atom->radius_flag || !atom->omega_flag || !atom->torque_flag)
+    args.fail_command("requires atom_style sphere (per-atom radius, omega, torque)");
   bool have_seed = false;
   int iarg = 3;
   while (iarg < narg) {
@@ -104,9 +108,19 @@ FixParallelBond::FixParallelBond(LAMMPS *lmp, int narg, char **arg) :
   }
   if (!have_seed) args.fail_command("keyword seed is required (bond strength draws)");
 
-  if (logname_ && comm->me == 0) {
-    logfp_ = fopen(logname_, "w");
-    if (!logfp_) error->one(FLERR, "fix parallel/bond: cannot open crack log file");
+  if (logname_) {
+    // rank 0 writes the log; the outcome is shared so that every rank stops with a printed ERROR
+    // (error->one on rank 0 alone aborts before the buffered message reaches the screen)
+    int opened = 1;
+    if (comm->me == 0) {
+      logfp_ = fopen(logname_, "w");
+      opened = logfp_ ? 1 : 0;
+    }
+    MPI_Bcast(&opened, 1, MPI_INT, 0, world);
+    if (!opened)
+      args.fail("file", std::string("cannot open crack log file '") + logname_ + "' for writing");
+  }
+  if (logfp_) {
     fprintf(logfp_, "# crack log of fix %s parallel/bond: mode 1 = tensile, 2 = shear; stresses in Pa, + tension\n", id);
     fprintf(logfp_, "# step creep_time x y z mode id1 id2 sigma_max tau_max sigma_c tau_c\n");
     fflush(logfp_);

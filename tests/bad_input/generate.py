@@ -1,0 +1,306 @@
+"""Writes the bad-input corpus tests/bad_input/*.in (run: python tests/bad_input/generate.py).
+
+Each case is one small deck with a header line `# expect: <substring of the ERROR line>`; the
+decks, not this script, are what tests/test_bad_input.py runs (the script only keeps the shared
+deck heads in one place). A case differs from a valid deck of its base in one argument.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+PREAMBLE = """atom_style sphere
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+region box block -0.02 0.02 -0.02 0.02 -0.02 0.02 units box
+create_box 2 box
+neighbor 0.0002 bin
+neigh_modify delay 0 every 1 check no
+fix m1 all property/global youngsModulus peratomtype 1e8 1e8
+fix m2 all property/global poissonsRatio peratomtype 0.25 0.25
+fix m3 all property/global coefficientRestitution peratomtypepair 2 0.5 0.5 0.5 0.5
+fix m4 all property/global coefficientFriction peratomtypepair 2 0.5 0.5 0.5 0.5
+"""
+
+PB_PROPS = {
+    "pbRadiusMultiplier": "1.0", "pbNormalStiffness": "1e12", "pbShearStiffness": "4e11",
+    "pbTensileStrength": "1e7", "pbTensileStrengthSD": "0", "pbShearStrength": "1.5e7",
+    "pbShearStrengthSD": "0",
+}
+TWO_ATOMS = """create_atoms 1 single 0 0 0 units box
+create_atoms 1 single 0.002001 0 0 units box
+set atom * diameter 0.002 density 2500
+"""
+RUN = "fix nve all nve/sphere\nrun 5\n"
+
+
+def pb_props(over: dict | None = None, extra: dict | None = None) -> str:
+    props = dict(PB_PROPS, **(over or {}))
+    props.update(extra or {})
+    return "".join(f"fix p_{k} all property/global {k} peratomtypepair 2 {v} {v} {v} {v}\n"
+                   for k, v in props.items())
+
+
+def bond_deck(fixpb="fix pb all parallel/bond seed 1", props=None, extra_props=None,
+              pair="pair_style gran model hertz tangential history cohesion parallel/bond", after="",
+              run=RUN) -> str:
+    return (PREAMBLE + pb_props(props, extra_props) + pair + "\npair_coeff * *\ntimestep 1e-7\n" +
+            TWO_ATOMS + fixpb + "\n" + after + run)
+
+
+# PSC bonds (time-dependent): a valid creep/clock deck differs only in the clock line
+PSC = {"pbDegradation": "1", "pbCorrosionThreshold": "5e6", "pbBeta1": "1e-3", "pbBeta2": "1e-6"}
+
+
+def clock_deck(opts: str) -> str:
+    return bond_deck(extra_props=PSC, after=f"fix cc all creep/clock {opts}\n")
+
+
+def contact_deck(pair: str, props: dict, wall="") -> str:
+    lines = "".join(f"fix q_{k} all property/global {k} peratomtypepair 2 {v} {v} {v} {v}\n"
+                    for k, v in props.items())
+    return (PREAMBLE + lines + pair + "\npair_coeff * *\ntimestep 1e-7\n" + TWO_ATOMS + wall + RUN)
+
+
+BURGERS = {"burgersViscosityMaxwell": "1e9", "burgersViscosityKelvin": "1e8"}
+ROLL = {"coefficientRollingJn": "0.8", "coefficientRotationalSliding": "0.15"}
+BURGERS_PAIR = "pair_style gran model hertz tangential burgers"
+ROLL_PAIR = "pair_style gran model hertz tangential history rolling_friction iwashita_oda"
+
+MEMBRANE_OK = "radius 0.005 zlo -0.005 zhi 0.005 nseg 16"
+
+
+def membrane_deck(opts: str, base=MEMBRANE_OK, head="") -> str:
+    return (PREAMBLE + "pair_style gran model hertz tangential history\npair_coeff * *\ntimestep 1e-7\n" +
+            head + f"fix mem all membrane/flexible {base} {opts}\n" + RUN)
+
+
+SERVO_HEAD = ("fix top all mesh/surface/stress file plate.stl type 2\n"
+              "fix wtop all wall/gran model hertz tangential history mesh n_meshes 1 meshes top\n")
+SERVO_WALL = "wall top axis 0 0 -1 target 1e5 area 1e-4"
+
+
+def servo_deck(opts: str) -> str:
+    return (PREAMBLE + "pair_style gran model hertz tangential history\npair_coeff * *\ntimestep 1e-7\n" +
+            TWO_ATOMS + SERVO_HEAD + f"fix sv all servo/wall/stress {opts}\n" + RUN)
+
+
+CASES: dict[str, tuple[str, str]] = {}
+
+
+def case(name: str, expect: str, deck: str):
+    assert name not in CASES, name
+    CASES[name] = (expect, deck)
+
+
+# ---------------------------------------------------------------- fix parallel/bond (issue 17 items)
+E = "Illegal fix parallel/bond command"
+case("pb_create_at_tomorrow", "keyword create_at expects an integer step",
+     bond_deck("fix pb all parallel/bond seed 1 create_at tomorrow"))
+case("pb_seed_trailing_chars", "keyword seed expects a positive integer, got '12abc'",
+     bond_deck("fix pb all parallel/bond seed 12abc"))
+case("pb_second_fix", "only one fix parallel/bond is allowed",
+     bond_deck("fix pb all parallel/bond seed 1\nfix pb2 all parallel/bond seed 2"))
+case("pb_seed_zero", "keyword seed must be > 0", bond_deck("fix pb all parallel/bond seed 0"))
+case("pb_seed_real", "keyword seed expects a positive integer", bond_deck("fix pb all parallel/bond seed 1e3"))
+case("pb_seed_overflow", "keyword seed expects a positive integer",
+     bond_deck("fix pb all parallel/bond seed 99999999999999999999999"))
+case("pb_seed_missing", "keyword seed is required", bond_deck("fix pb all parallel/bond gap 0"))
+case("pb_seed_no_value", "keyword seed expects a positive integer, got nothing",
+     bond_deck("fix pb all parallel/bond seed"))
+case("pb_gap_negative", "keyword gap must be >= 0", bond_deck("fix pb all parallel/bond seed 1 gap -1e-6"))
+case("pb_gap_overflow", "keyword gap expects a distance, got '1e400'",
+     bond_deck("fix pb all parallel/bond seed 1 gap 1e400"))
+case("pb_gap_word", "keyword gap expects a distance", bond_deck("fix pb all parallel/bond seed 1 gap small"))
+case("pb_create_at_negative", "keyword create_at must be >= 0",
+     bond_deck("fix pb all parallel/bond seed 1 create_at -5"))
+case("pb_create_at_real", "keyword create_at expects an integer step",
+     bond_deck("fix pb all parallel/bond seed 1 create_at 1.5"))
+case("pb_creep_dt_negative", "keyword creep_dt must be >= 0",
+     bond_deck("fix pb all parallel/bond seed 1 creep_dt -1"))
+case("pb_creep_dt_nan", "keyword creep_dt expects", bond_deck("fix pb all parallel/bond seed 1 creep_dt nan"))
+case("pb_creep_dt_empty_var", "keyword creep_dt expects a variable name",
+     bond_deck("fix pb all parallel/bond seed 1 creep_dt v_"))
+case("pb_creep_dt_unknown_var", "variable of creep_dt does not exist",
+     bond_deck("fix pb all parallel/bond seed 1 creep_dt v_nope"))
+case("pb_creep_fraction_zero", "keyword creep_fraction must be in (0,1)",
+     bond_deck("fix pb all parallel/bond seed 1 creep_fraction 0"))
+case("pb_creep_fraction_one", "keyword creep_fraction must be in (0,1)",
+     bond_deck("fix pb all parallel/bond seed 1 creep_fraction 1"))
+case("pb_creep_fraction_chars", "keyword creep_fraction expects a fraction",
+     bond_deck("fix pb all parallel/bond seed 1 creep_fraction 0.5x"))
+case("pb_local_every_zero", "keyword local_every must be > 0",
+     bond_deck("fix pb all parallel/bond seed 1 local_every 0"))
+case("pb_local_every_real", "keyword local_every expects a positive integer",
+     bond_deck("fix pb all parallel/bond seed 1 local_every 2.5"))
+case("pb_file_no_value", "keyword file expects a file name, got nothing",
+     bond_deck("fix pb all parallel/bond seed 1 file"))
+case("pb_file_unwritable", "cannot open crack log file",
+     bond_deck("fix pb all parallel/bond seed 1 file no_such_dir/cracks.txt"))
+case("pb_unknown_keyword", "unknown keyword colour", bond_deck("fix pb all parallel/bond seed 1 colour red"))
+
+# ---------------------------------------------------------------- cohesion parallel/bond parameters
+case("coh_radius_multiplier_zero", "pbRadiusMultiplier must be > 0", bond_deck(props={"pbRadiusMultiplier": "0"}))
+case("coh_normal_stiffness_negative", "pbNormalStiffness must be >= 0", bond_deck(props={"pbNormalStiffness": "-1"}))
+case("coh_shear_stiffness_negative", "pbShearStiffness must be >= 0", bond_deck(props={"pbShearStiffness": "-1"}))
+case("coh_tensile_strength_negative", "pbTensileStrength must be >= 0", bond_deck(props={"pbTensileStrength": "-5"}))
+case("coh_tensile_sd_negative", "pbTensileStrengthSD must be >= 0", bond_deck(props={"pbTensileStrengthSD": "-1"}))
+case("coh_shear_strength_negative", "pbShearStrength must be >= 0", bond_deck(props={"pbShearStrength": "-5"}))
+case("coh_shear_sd_negative", "pbShearStrengthSD must be >= 0", bond_deck(props={"pbShearStrengthSD": "-1"}))
+case("coh_bondable_two", "pbBondable must be 0 or 1", bond_deck(extra_props={"pbBondable": "2"}))
+case("coh_degradation_three", "pbDegradation must be 0 (none), 1 (psc) or 2 (ageing)",
+     bond_deck(extra_props={"pbDegradation": "3"}))
+case("coh_corrosion_above_strength", "pbCorrosionThreshold must be below pbTensileStrength",
+     bond_deck(extra_props=dict(PSC, pbCorrosionThreshold="2e7")))
+case("coh_beta1_negative", "pbBeta1 must be >= 0", bond_deck(extra_props=dict(PSC, pbBeta1="-1")))
+case("coh_no_bond_fix", "requires a fix parallel/bond", bond_deck(fixpb=""))
+case("pb_atom_style_atomic", "Illegal fix parallel/bond command: requires atom_style sphere",
+     bond_deck().replace("atom_style sphere", "atom_style atomic").replace("set atom * diameter 0.002 density 2500\n", ""))
+
+# ---------------------------------------------------------------- non-compiled model combinations
+case("combo_burgers_with_bond", "is not compiled into this build",
+     bond_deck(pair="pair_style gran model hertz tangential burgers cohesion parallel/bond"))
+case("combo_rolling_epsd", "is not compiled into this build",
+     contact_deck("pair_style gran model hertz tangential history rolling_friction epsd", {}))
+case("combo_wall_not_compiled", "Illegal fix wall/gran command: the contact model combination",
+     contact_deck("pair_style gran model hertz tangential history", {},
+                  wall="fix w all wall/gran model hooke tangential history rolling_friction iwashita_oda "
+                       "primitive type 2 zplane -0.01\n"))
+
+# ---------------------------------------------------------------- fix creep/clock
+G = "bond pb duration 1 hours"
+case("cc_duration_word", "keyword duration expects a stage length", clock_deck("bond pb duration long hours"))
+case("cc_duration_negative", "keyword duration must be > 0", clock_deck("bond pb duration -3 hours"))
+case("cc_duration_unit", "unit must be hours or seconds", clock_deck("bond pb duration 3 weeks"))
+case("cc_duration_overflow", "keyword duration expects", clock_deck("bond pb duration 1e400 hours"))
+case("cc_duration_no_unit", "keyword duration expects a unit", clock_deck("bond pb duration 1"))
+case("cc_duration_missing", "keyword duration (stage length", clock_deck("bond pb"))
+case("cc_fraction_above_one", "keyword fraction must be in (0,1)", clock_deck(G + " fraction 1.5"))
+case("cc_fraction_chars", "keyword fraction expects", clock_deck(G + " fraction 0.01x"))
+case("cc_step_negative", "keyword step must be > 0", clock_deck(G + " step -100"))
+case("cc_step_with_fraction", "keyword step (fixed increment) excludes", clock_deck(G + " step 100 fraction 0.01"))
+case("cc_dt_max_zero", "keyword dt_max must be > 0", clock_deck(G + " dt_max 0"))
+case("cc_tol_zero", "keyword tol (unbalanced-force ratio) must be in (0,1)", clock_deck(G + " tol 0"))
+case("cc_tol_chars", "keyword tol expects", clock_deck(G + " tol 1e-3abc"))
+case("cc_every_zero", "keyword every must be >= 1", clock_deck(G + " every 0"))
+case("cc_every_real", "keyword every expects", clock_deck(G + " every 1.5"))
+case("cc_max_steps_zero", "keyword max_steps must be >= 1", clock_deck(G + " max_steps 0"))
+case("cc_max_steps_below_every", "keyword max_steps must be >= every", clock_deck(G + " max_steps 5 every 10"))
+case("cc_max_steps_word", "keyword max_steps expects", clock_deck(G + " max_steps lots"))
+case("cc_stop_at_break_word", "keyword stop_at_break expects yes or no", clock_deck(G + " stop_at_break maybe"))
+case("cc_progress_negative", "keyword progress must be >= 0", clock_deck(G + " progress -1"))
+case("cc_bond_missing", "keyword bond (ID of the fix parallel/bond) is required", clock_deck("duration 1 hours"))
+case("cc_bond_unknown", "keyword bond: no fix with ID nope", clock_deck("bond nope duration 1 hours"))
+case("cc_bond_wrong_style", "keyword bond: fix nve is not of style parallel/bond",
+     bond_deck(extra_props=PSC, after="fix nve all nve/sphere\nfix cc all creep/clock bond nve duration 1 hours\n",
+               run="run 5\n"))
+case("cc_value_missing", "keyword tol expects a value, got nothing", clock_deck(G + " tol"))
+case("cc_unknown_keyword", "unknown keyword colour", clock_deck(G + " colour red"))
+case("cc_bonds_not_time_dependent", "not time-dependent",
+     bond_deck(after="fix cc all creep/clock bond pb duration 1 hours\n"))
+
+# ---------------------------------------------------------------- fix membrane/flexible
+M = "fix membrane/flexible"
+case("mem_radius_missing", f"{M} (radius): the membrane radius is required",
+     membrane_deck("", base="zlo -0.005 zhi 0.005 nseg 16"))
+case("mem_radius_zero", f"{M} (radius): must be > 0", membrane_deck("", base="radius 0 zlo -0.005 zhi 0.005"))
+case("mem_radius_word", f"{M} (radius): expects a finite number, got 'wide'",
+     membrane_deck("", base="radius wide zlo -0.005 zhi 0.005"))
+case("mem_young_zero", f"{M} (young)", membrane_deck("young 0"))
+case("mem_young_overflow", f"{M} (young): expects a finite number, got '1e400'", membrane_deck("young 1e400"))
+case("mem_poisson_half", f"{M} (poisson)", membrane_deck("poisson 0.5"))
+case("mem_poisson_minus_one", f"{M} (poisson)", membrane_deck("poisson -1.0"))
+case("mem_thickness_zero", f"{M} (thickness)", membrane_deck("thickness 0"))
+case("mem_thickness_negative", f"{M} (thickness)", membrane_deck("thickness -1e-3"))
+case("mem_density_zero", f"{M} (density): must be > 0", membrane_deck("density 0"))
+case("mem_kn_negative", f"{M} (kn): must be > 0", membrane_deck("kn -5"))
+case("mem_contact_damping_negative", f"{M} (contact_damping): must be >= 0", membrane_deck("contact_damping -0.1"))
+case("mem_damping_one", f"{M} (damping): the local damping fraction must lie in [0, 1)", membrane_deck("damping 1"))
+case("mem_nseg_two", f"{M} (nseg)", membrane_deck("nseg 2"))
+case("mem_nseg_real", f"{M} (nseg): expects an integer, got '4.5'", membrane_deck("nseg 4.5"))
+case("mem_nz_zero", f"{M} (nz): needs at least 1 element row", membrane_deck("nz 0"))
+case("mem_ends_word", f"{M} (ends): expecting 'fixed' or 'free', got 'open'", membrane_deck("ends open"))
+case("mem_wrinkling_word", f"{M} (wrinkling): expecting 'yes' or 'no'", membrane_deck("wrinkling maybe"))
+case("mem_pressure_word", f"{M} (pressure): expects a finite number, got 'high'", membrane_deck("pressure high"))
+case("mem_pressure_without_platens", f"{M} (pressure): a confining pressure needs", membrane_deck("pressure 1e5"))
+case("mem_pressure_empty_var", f"{M} (pressure): expecting a variable name", membrane_deck("pressure v_"))
+case("mem_vtk_zero", f"{M} (vtk): N must be > 0", membrane_deck("vtk 0 mem"))
+case("mem_center_word", f"{M} (center): expects a finite number, got 'middle'", membrane_deck("center 0 middle"))
+case("mem_zhi_below_zlo", f"{M} (zhi): the top end must lie above the bottom end",
+     membrane_deck("", base="radius 0.005 zlo 0.005 zhi -0.005"))
+case("mem_platens_and_zlo", f"{M} (platens): give either", membrane_deck("platens a b"))
+case("mem_platens_unknown", f"{M} (platens): no fix with ID 'a'",
+     membrane_deck("", base="radius 0.005 platens a b"))
+case("mem_unknown_keyword", f"{M} (colour): unknown keyword", membrane_deck("colour red"))
+
+# ---------------------------------------------------------------- pair_style gran: burgers, iwashita_oda
+case("burgers_maxwell_zero", "parameter burgersViscosityMaxwell must be > 0",
+     contact_deck(BURGERS_PAIR, dict(BURGERS, burgersViscosityMaxwell="0")))
+case("burgers_kelvin_negative", "parameter burgersViscosityKelvin must be > 0",
+     contact_deck(BURGERS_PAIR, dict(BURGERS, burgersViscosityKelvin="-1e8")))
+case("burgers_stiffness_factor_zero", "parameter burgersStiffnessFactorMaxwell must be > 0",
+     contact_deck(BURGERS_PAIR, dict(BURGERS, burgersStiffnessFactorMaxwell="0")))
+case("burgers_kelvin_factor_zero", "parameter burgersStiffnessFactorKelvin must be > 0",
+     contact_deck(BURGERS_PAIR, dict(BURGERS, burgersStiffnessFactorKelvin="0")))
+case("burgers_creep_two", "parameter burgersCreep must be 0 (Hertz-Mindlin) or 1 (creep)",
+     contact_deck(BURGERS_PAIR, BURGERS).replace("pair_style", "fix cr all property/global burgersCreep scalar 2\npair_style"))
+case("combo_hooke_burgers", "'model hooke tangential burgers cohesion off rolling_friction off surface default' is not compiled",
+     contact_deck("pair_style gran model hooke tangential burgers", BURGERS))
+case("roll_jn_negative", "parameter coefficientRollingJn (Jn) must be >= 0",
+     contact_deck(ROLL_PAIR, dict(ROLL, coefficientRollingJn="-0.8")))
+case("roll_jn_overflow", "parameter coefficientRollingJn (Jn) must be >= 0 and finite",
+     contact_deck(ROLL_PAIR, dict(ROLL, coefficientRollingJn="1e400")))
+case("roll_eta_negative", "parameter coefficientRotationalSliding (eta) must be >= 0",
+     contact_deck(ROLL_PAIR, dict(ROLL, coefficientRotationalSliding="-1")))
+case("roll_damping_negative", "parameter coefficientRollingDamping (beta",
+     contact_deck(ROLL_PAIR + " rollingDamping on", dict(ROLL, coefficientRollingDamping="-0.1")))
+case("roll_damping_overflow", "parameter coefficientRollingDamping (beta",
+     contact_deck(ROLL_PAIR + " rollingDamping on", dict(ROLL, coefficientRollingDamping="1e400")))
+case("roll_damping_missing_property", "coefficientRollingDamping",
+     contact_deck(ROLL_PAIR + " rollingDamping on", ROLL))
+
+# ---------------------------------------------------------------- fix servo/wall/stress
+S = "fix servo/wall/stress"
+case("servo_vmax_missing", "the velocity cap 'vmax <v>' is required", servo_deck(SERVO_WALL))
+case("servo_vmax_negative", "vmax", servo_deck(SERVO_WALL + " vmax -1"))
+case("servo_alpha_zero", "relaxation factor must satisfy 0 < alpha <= 1", servo_deck(SERVO_WALL + " vmax 0.1 alpha 0"))
+case("servo_kn_negative", "kn", servo_deck(SERVO_WALL + " vmax 0.1 kn -5"))
+case("servo_damping_negative", "damping", servo_deck(SERVO_WALL + " vmax 0.1 damping -1"))
+case("servo_damping_hertz_const_kn", "'damping hertz' needs 'kn hertz'",
+     servo_deck(SERVO_WALL + " vmax 0.1 kn 1e5 damping hertz"))
+case("servo_feedforward_word", "'off' or 'contacts', got 'maybe'",
+     servo_deck(SERVO_WALL + " vmax 0.1 feedforward maybe"))
+case("servo_integral_zero", "integral", servo_deck(SERVO_WALL + " vmax 0.1 integral 0"))
+case("servo_target_negative", "must be > 0 (compression positive)",
+     servo_deck("wall top axis 0 0 -1 target -1e5 area 1e-4 vmax 0.1"))
+case("servo_target_word", "v_name, got 'high'",
+     servo_deck("wall top axis 0 0 -1 target high area 1e-4 vmax 0.1"))
+case("servo_area_zero", "area", servo_deck("wall top axis 0 0 -1 target 1e5 area 0 vmax 0.1"))
+case("servo_axis_zero", "has zero length", servo_deck("wall top axis 0 0 0 target 1e5 area 1e-4 vmax 0.1"))
+case("servo_target_missing", "needs 'target <stress|v_name>'", servo_deck("wall top axis 0 0 -1 area 1e-4 vmax 0.1"))
+case("servo_wall_unknown", "no fix with ID 'nope'", servo_deck("wall nope axis 0 0 -1 target 1e5 area 1e-4 vmax 0.1"))
+case("servo_wall_missing", "at least one 'wall", servo_deck("vmax 0.1"))
+case("servo_unknown_keyword", "unknown keyword 'colour'", servo_deck(SERVO_WALL + " vmax 0.1 colour red"))
+case("servo_vmax_overflow", "vmax", servo_deck(SERVO_WALL + " vmax 1e400"))
+
+
+def write_all(folder: Path = HERE):
+    for old in folder.glob("*.in"):
+        old.unlink()
+    for name, (expect, deck) in sorted(CASES.items()):
+        (folder / f"{name}.in").write_text(f"# expect: {expect}\n" + deck)
+    (folder / "plate.stl").write_text(
+        "solid plate\n"
+        "facet normal 0 0 1\nouter loop\nvertex -0.01 -0.01 0.005\nvertex 0.01 -0.01 0.005\n"
+        "vertex 0.01 0.01 0.005\nendloop\nendfacet\n"
+        "facet normal 0 0 1\nouter loop\nvertex -0.01 -0.01 0.005\nvertex 0.01 0.01 0.005\n"
+        "vertex -0.01 0.01 0.005\nendloop\nendfacet\nendsolid plate\n")
+    return len(CASES)
+
+
+if __name__ == "__main__":
+    print(f"{write_all()} cases written to {HERE}")

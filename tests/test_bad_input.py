@@ -1,0 +1,80 @@
+"""The bad-input corpus (tests/bad_input/*.in): every broken deck stops with a named ERROR.
+
+Each case is one small deck whose first line is `# expect: <substring>`; the case passes when
+LIGGGHTS (1 rank, 60 s limit) stops with a non-zero exit or an ERROR line, the first ERROR line
+contains the substring (the command and keyword the deck breaks), and nothing crashed: no signal,
+no 'Segmentation', no MPI_ABORT without an ERROR line, no hang. The cases are written by
+tests/bad_input/generate.py (one per issue-17 case and per keyword of every src_ext command);
+`python -m pytest tests/test_bad_input.py -s` prints the outcome counts.
+"""
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from tools.runner import LiggghtsError, run_liggghts
+
+CORPUS = Path(__file__).resolve().parent / "bad_input"
+CASES = sorted(CORPUS.glob("*.in"))
+ASSETS = [p for p in CORPUS.iterdir() if p.is_file() and p.suffix not in (".in", ".py")]
+TIMEOUT_S = 60
+MIN_CASES = 60
+
+
+def expectation(path: Path) -> str:
+    first = path.read_text().splitlines()[0]
+    assert first.startswith("# expect: "), f"{path.name}: first line must be '# expect: <substring>'"
+    expect = first[len("# expect: "):].strip()
+    assert expect, f"{path.name}: empty expectation"
+    return expect
+
+
+def classify(res) -> str:
+    """'named' (ERROR line), 'crash' (signal / abort without ERROR), 'accepted' (ran to the end)."""
+    out = res.stdout
+    crashed = "Segmentation" in out or "exited on signal" in out or res.returncode < 0
+    if crashed or ("MPI_ABORT" in out and not res.errors):
+        return "crash"
+    if res.errors:
+        return "named"
+    return "accepted" if res.returncode == 0 else "crash"
+
+
+OUTCOMES: dict[str, list[str]] = {"named": [], "crash": [], "accepted": []}
+
+
+def test_corpus_size():
+    assert len(CASES) >= MIN_CASES, f"only {len(CASES)} bad-input cases"
+    # every case differs from the others (no copy-paste duplicates)
+    texts = {p.read_text() for p in CASES}
+    assert len(texts) == len(CASES)
+
+
+@pytest.mark.parametrize("case", CASES, ids=[p.stem for p in CASES])
+def test_bad_input(case, tmp_path):
+    expect = expectation(case)
+    for a in ASSETS:
+        shutil.copy(a, tmp_path / a.name)
+    try:
+        res = run_liggghts(case, tmp_path, np=1, timeout=TIMEOUT_S, check=False)
+    except LiggghtsError as exc:           # only raised with check=False on a timeout
+        OUTCOMES["crash"].append(case.stem)
+        pytest.fail(f"hang: {exc}")
+    kind = classify(res)
+    OUTCOMES[kind].append(case.stem)
+    assert kind == "named", f"{kind}: rc={res.returncode}\n" + "\n".join(res.stdout.splitlines()[-15:])
+    assert res.returncode != 0 or res.errors
+    assert expect in res.errors[0], f"first ERROR line lacks {expect!r}: {res.errors[0]}"
+    assert res.wall_s < TIMEOUT_S
+
+
+def test_outcome_summary():
+    """Runs last (file order): prints named / crash / accepted of the cases run in this session."""
+    n = sum(len(v) for v in OUTCOMES.values())
+    if n == 0:
+        pytest.skip("no corpus case ran in this session")
+    print(f"\nbad-input corpus: {n} cases run: {len(OUTCOMES['named'])} named error, "
+          f"{len(OUTCOMES['crash'])} crash, {len(OUTCOMES['accepted'])} accepted")
+    assert not OUTCOMES["crash"] and not OUTCOMES["accepted"], OUTCOMES
