@@ -23,8 +23,12 @@
    Parameters (fix property/global ... peratomtypepair n ...):
      coefficientRollingJn           Jn  >= 0   required
      coefficientRotationalSliding   eta >= 0   required
-   Model keyword: torsionTorque on|off (default on = the paper's three directions; off drops the
-   twisting part).
+     coefficientRollingDamping      beta >= 0  only with rollingDamping on: damping ratio of the
+                                               optional rolling dashpot (rolling_kernel.h)
+   Model keywords: torsionTorque on|off (default on = the paper's three directions; off drops the
+   twisting part); rollingDamping on|off (default off: no dashpot, the results of seed 003's model
+   bit for bit; on: the viscous rolling damper of Iwashita & Oda 1998, M_d = -c*W below the cap,
+   c = 2*beta*sqrt(2*Jn*N*J), J = 1/(R1/I1 + R2/I2)).
 
    History slots (per contact): rolling_Mx rolling_My rolling_Mz (moment on particle i, in the contact
    plane), rolling_Mtwist (moment on particle i along the normal e_n = (x_i - x_j)/r).
@@ -57,6 +61,10 @@ namespace ContactModels
     {
       return MODEL_PARAMS::createPerTypePairProperty(registry, "coefficientRotationalSliding", caller);
     }
+    static MatrixProperty * createBeta(PropertyRegistry & registry, const char * caller, bool sanity_checks)
+    {
+      return MODEL_PARAMS::createPerTypePairProperty(registry, "coefficientRollingDamping", caller);
+    }
   }
 
   template<>
@@ -64,7 +72,7 @@ namespace ContactModels
   {
   public:
     RollingModel(class LAMMPS * lmp, IContactHistorySetup * hsetup, class ContactModelBase * c) :
-        RollingModelBase(lmp, hsetup, c), Jn_(NULL), eta_(NULL), torsion_(true)
+        RollingModelBase(lmp, hsetup, c), Jn_(NULL), eta_(NULL), beta_(NULL), torsion_(true), damping_(false)
     {
       history_offset = hsetup->add_history_value("rolling_Mx", "1");
       hsetup->add_history_value("rolling_My", "1");
@@ -77,6 +85,7 @@ namespace ContactModels
     void registerSettings(Settings& settings)
     {
       settings.registerOnOff("torsionTorque", torsion_, true);
+      settings.registerOnOff("rollingDamping", damping_, false);
     }
 
     inline void postSettings(IContactHistorySetup *, ContactModelBase *) {}
@@ -87,14 +96,22 @@ namespace ContactModels
       registry.registerProperty("coefficientRotationalSliding", &IwashitaOdaProps::createEta);
       registry.connect("coefficientRollingJn", Jn_, "rolling_friction iwashita_oda");
       registry.connect("coefficientRotationalSliding", eta_, "rolling_friction iwashita_oda");
+      if (damping_)
+      {
+        registry.registerProperty("coefficientRollingDamping", &IwashitaOdaProps::createBeta);
+        registry.connect("coefficientRollingDamping", beta_, "rolling_friction iwashita_oda rollingDamping on");
+      }
+      // fix property/global reads its values with atof (1e400 -> inf): finiteness is checked here
       const int n = registry.max_type();
       for (int i = 1; i <= n; i++)
         for (int j = 1; j <= n; j++)
         {
-          if (Jn_[i][j] < 0.0)
-            error->all(FLERR, "rolling_friction iwashita_oda: parameter coefficientRollingJn (Jn) must be >= 0");
-          if (eta_[i][j] < 0.0)
-            error->all(FLERR, "rolling_friction iwashita_oda: parameter coefficientRotationalSliding (eta) must be >= 0");
+          if (!(Jn_[i][j] >= 0.0) || !std::isfinite(Jn_[i][j]))
+            error->all(FLERR, "rolling_friction iwashita_oda: parameter coefficientRollingJn (Jn) must be >= 0 and finite");
+          if (!(eta_[i][j] >= 0.0) || !std::isfinite(eta_[i][j]))
+            error->all(FLERR, "rolling_friction iwashita_oda: parameter coefficientRotationalSliding (eta) must be >= 0 and finite");
+          if (damping_ && (!(beta_[i][j] >= 0.0) || !std::isfinite(beta_[i][j])))
+            error->all(FLERR, "rolling_friction iwashita_oda: parameter coefficientRollingDamping (beta, damping ratio of rollingDamping on) must be >= 0 and finite");
         }
       if (force->cg_active())
         error->cg(FLERR, "rolling_friction iwashita_oda");
@@ -127,8 +144,16 @@ namespace ContactModels
       st.Mt[0] = hist[0]; st.Mt[1] = hist[1]; st.Mt[2] = hist[2];
       st.Mtw = hist[3];
       double M[3];
-      pair_step(st, p, sidata.en, sidata.omega_i, sidata.omega_j, dv, sidata.radi, sidata.radj, sidata.rinv,
-                N, update->dt, torsion_, M);
+      const bool sliding = pair_step(st, p, sidata.en, sidata.omega_i, sidata.omega_j, dv, sidata.radi,
+                                     sidata.radj, sidata.rinv, N, update->dt, torsion_, M);
+      if (damping_)
+      {
+        double W[3];
+        pair_step_rolling_velocity(sidata.en, sidata.omega_i, sidata.omega_j, dv, sidata.radi, sidata.radj,
+                                   sidata.rinv, torsion_, W);
+        const double J = pair_inertia_per_length(sidata.mi, sidata.radi, sidata.mj, sidata.radj);
+        add_dashpot(sliding, dashpot_coefficient(p, beta_[sidata.itype][sidata.jtype], N, J), W, M);
+      }
       hist[0] = st.Mt[0]; hist[1] = st.Mt[1]; hist[2] = st.Mt[2];
       hist[3] = st.Mtw;
       for (int k = 0; k < 3; k++)
@@ -173,6 +198,13 @@ namespace ContactModels
         }
         StepResult r = step(st, p, n12, W, N, R1, R2, update->dt);
         for (int k = 0; k < 3; k++) M[k] = r.M[k];
+        if (damping_)
+        {
+          // the dashpot acts in passes that update the history (as the spring increment)
+          const double J = sidata.is_wall ? wall_inertia_per_length(sidata.mi, R1)
+                                          : pair_inertia_per_length(sidata.mi, R1, sidata.mj, R2);
+          add_dashpot(r.sliding, dashpot_coefficient(p, beta_[sidata.itype][sidata.jtype], N, J), W, M);
+        }
         hist[0] = st.Mt[0]; hist[1] = st.Mt[1]; hist[2] = st.Mt[2];
         hist[3] = -st.Mtw;
       }
@@ -208,8 +240,10 @@ namespace ContactModels
   private:
     double ** Jn_;
     double ** eta_;
+    double ** beta_;
     int history_offset;
     bool torsion_;
+    bool damping_;
   };
 }
 }

@@ -202,6 +202,62 @@ inline void moment(const State& s, const Params& p, const double n[3], double N,
   for (int k = 0; k < 3; ++k) M[k] = (mt[k] + s.Mtw*n[k])*scale;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Optional rolling dashpot (Iwashita & Oda 1998 put a viscous damper in parallel with the rolling
+// spring; seed 003 has none). Off by default: the moment is then the spring/slider of Eq 9-12 alone,
+// an undamped spring below the cap (a step load rings at the rolling period).
+//
+//   M_d = -c*W   while the spring is below the cap (no rolling slip this step); M_d = 0 while the
+//                slider acts (the moment stays <= eta*min(R1,R2)*N: the dashpot does not add to a
+//                fully mobilised moment, as Ai et al. 2011's model C with f = 0)
+//   c   = 2*beta*sqrt(k_r*J)           [force*time]   (moment per rolling velocity, W in length/time)
+//   k_r = 2*Jn*N                       rolling stiffness per rolling displacement (Eq 10)
+//   J   = 1/(R1/I1 + R2/I2)            effective inertia per length [mass*length], I = 0.4*m*R^2
+//                                      (solid spheres); wall (R2 -> inf, I2 -> inf): J = I1/R1
+// beta is the damping ratio of the rolling mode with both centres held still: the rolling
+// displacement u (du/dt = W, M = -k_r*u - c*du/dt on particle 1, -M on particle 2) obeys
+//   J*u'' = -k_r*u - c*u'   (u'' = R1*w1' - R2*w2' = (R1/I1 + R2/I2)*M),
+// a damped oscillator of natural frequency w0 = sqrt(k_r/J) and damping ratio beta. Per radian of
+// relative rotation (equal radii R, I): C_r = c*R^2 = 2*beta*sqrt(I_r*k_theta) with
+// k_theta = k_r*R (= 2*Jn*N*R, Eq 9) and I_r = I/2, the critical-ratio form of Iwashita & Oda.
+// The same c acts on the twisting rate (W.n) when the twist is on.
+
+// J = 1/(R1/I1 + R2/I2) of two solid spheres of masses m1, m2 and radii R1, R2
+inline double pair_inertia_per_length(double m1, double R1, double m2, double R2) {
+  static const double SPHERE_INERTIA = 0.4;   // I = 0.4*m*R^2 (fix nve/sphere's INERTIA)
+  return SPHERE_INERTIA/(1.0/(m1*R1) + 1.0/(m2*R2));
+}
+// wall limit: J = I1/R1 = 0.4*m1*R1
+inline double wall_inertia_per_length(double m1, double R1) {
+  static const double SPHERE_INERTIA = 0.4;
+  return SPHERE_INERTIA*m1*R1;
+}
+// c = 2*beta*sqrt(k_r*J), k_r = 2*Jn*N
+inline double dashpot_coefficient(const Params& p, double beta, double N, double J) {
+  const double kr = stiffness(p, N);
+  return 2.0*beta*std::sqrt(kr*J);
+}
+// adds the dashpot moment -c*W to the moment M on particle 1 unless the slider acts
+inline void add_dashpot(bool sliding, double c, const double W[3], double M[3]) {
+  if (sliding) return;
+  for (int k = 0; k < 3; ++k) M[k] -= c*W[k];
+}
+// the rolling velocity W of a pair as pair_step uses it: tangential part of R1*w1' - R2*w2' plus,
+// when twist_on, the twisting rate along n (as pair_rolling_velocity). W is unchanged by
+// (n, dv) -> (-n, -dv), so the caller may use pair_step's reversed orientation.
+inline void pair_step_rolling_velocity(const double n[3], const double w1[3], const double w2[3],
+                                       const double dv[3], double R1, double R2, double inv_d,
+                                       bool twist_on, double W[3]) {
+  const double line = (R2 - R1)*inv_d;
+  double c[3];
+  cross3(n, dv, c);
+  for (int k = 0; k < 3; ++k) W[k] = R1*w1[k] - R2*w2[k] + line*c[k];
+  const double Wn = dot3(W, n);
+  const double dw[3] = {w1[0] - w2[0], w1[1] - w2[1], w1[2] - w2[2]};
+  const double twist = twist_on ? 2.0*R1*R2/(R1 + R2)*dot3(dw, n) : 0.0;
+  for (int k = 0; k < 3; ++k) W[k] += (twist - Wn)*n[k];
+}
+
 }  // namespace rolling
 }  // namespace geomech
 
