@@ -193,31 +193,36 @@ def clock_props():
     return psc_props(0.3 * SC, BLOCK_BETA1, 4.0)
 
 
-def clock_deck(chunks_first=0, restart=False, resume=False, procs="", restart_every=None):
+def clock_deck(chunks_first=0, restart=False, resume=False, procs="", save_chunks=False,
+               pause=None, restart_file="rst.restart", chunk_run="pre no post no"):
     """A 168 h PSC creep-clock stage of the bonded block, in chunks of CHUNK steps.
 
     chunks_first: number of chunks run before write_restart (restart=True) or before the loop to
-    the end of the stage (0: straight to the end). resume: continue from rst.restart."""
+    the end of the stage (0: straight to the end). resume: continue from `restart_file`.
+    save_chunks: write_restart rst.<step>.restart after every chunk (a resumable schedule).
+    pause: after the chunks_first chunks, print PAUSED and sleep (a process to kill)."""
     setup = block_setup("psc", procs=procs).replace(block_props("psc"), clock_props())
     pb = "fix pb all parallel/bond seed 11 gap 1e-5 file cracks.txt creep_fraction 0.01\n"
     thermo = (f"thermo_style custom {CC_COLS}\nthermo_modify format float %.17g\nthermo {CHUNK}\n"
               "variable done equal f_cc\n")
     if resume:
-        deck = restart_head(procs) + model_lines(setup) + pb.replace("gap 1e-5", "gap 1e-5 create_at none")
-        deck += block_dynamics(LOAD_CC) + CLOCK + "\n" + thermo + "run 0\n"
+        deck = restart_head(procs).replace("rst.restart", restart_file) + model_lines(setup)
+        deck += pb.replace("gap 1e-5", "gap 1e-5 create_at none")
+        deck += block_dynamics(LOAD_CC) + CLOCK + "\n" + thermo + "run 0\nvariable s equal step\n"
     else:
         deck = setup + pb + block_dynamics(LOAD_CC) + f"thermo_style custom step f_pb[3]\nrun {N_LOAD}\n"
         deck += CLOCK + "\n" + thermo + "run 0\n"
-        if restart_every:
-            deck += f"restart {restart_every} rst.*.restart\n"
-        deck += f"run {CHUNK} pre no post no\n" * chunks_first
+        deck += "variable s equal step\n"
+    chunk = f"run {CHUNK} {chunk_run}\n" + ("write_restart rst.${s}.restart\n" if save_chunks else "")
+    if not resume:
+        deck += chunk * chunks_first
         if restart:
             return deck + "write_restart rst.restart\n"
-        if chunks_first:
+        if pause:                           # a process to kill: it waits here, mid-stage
+            deck += f'print "PAUSED"\nshell sleep {pause}\n'
+        elif chunks_first:
             deck += "run 0\n"              # the run boundary the resumed deck has (its `run 0`)
-    deck += f"""label stage
-run {CHUNK} pre no post no
-if "${{done}} < 1" then "jump SELF stage"
+    deck += "label stage\n" + chunk + """if "${done} < 1" then "jump SELF stage"
 """ + state_dump(BOND_PAIR_COLS)
     return deck
 
@@ -424,3 +429,66 @@ def test_servo_integral_survives_restart(run_deck, tmp_path):
     assert ra == rb                                         # sigma, target, v, Nc, position, kn, area, cn
     assert_identical(read_atoms(a.workdir), read_atoms(b.workdir), "atoms")
     assert_identical(read_pairs(a.workdir), read_pairs(b.workdir), "contact histories")
+
+
+# ---------------------------------------------------------------- (f) kill and resume
+KILL_AFTER_CHUNKS = 4       # the process is killed at step N_LOAD + 4*CHUNK = 6000, mid-cascade
+FULL_CHUNK = "post no"      # chunks that are full runs: a resume adds no other setup
+
+
+def test_creep_stage_killed_and_resumed_from_last_restart(run_deck, liggghts_bin, tmp_path):
+    """(f) The creep-clock stage writes a restart file after every chunk of CHUNK steps
+    (`write_restart rst.${s}.restart` in the chunk loop); the process is killed (SIGKILL) in the middle of the stage, in the middle of
+    its break cascade; the stage is resumed from the newest restart file in a new process. Nothing
+    is lost: the breaks before the restart step (killed run's crack log) plus those of the resumed
+    run are exactly the breaks of the uninterrupted stage, and the final clock counters, atom
+    and bond values are bit-identical to it.
+
+    The chunks are full runs (`run C post no`). With the doc page's `run C pre no post no`
+    chunks the resumed stage is NOT the uninterrupted one: the first run after read_restart must
+    be a full run, whose setup evaluates fix viscous (any velocity-dependent force) with the
+    full-step velocities where the uninterrupted step used half-step ones (LIGGGHTS core
+    behaviour, not a lost state: measured on a loaded, damped bond 5e-4 relative in v one step
+    after a `run 0`, nothing without fix viscous, nothing after `run 0 pre no`); in this cascade
+    that moved a break from step 6216 to 6218.
+    The restart files are written by write_restart between the chunks, not by the `restart N`
+    command: a file that `restart N` writes in the middle of a run carries pair contact
+    histories that do not belong to its positions (LIGGGHTS core, pristine models too: a
+    Hertz-Mindlin assembly resumed from such a file is 2.5e-10 m / 1e-3 in v off after 1000
+    steps, from a write_restart file bit-identical); the bond forces of the block differed by
+    1e-2 of their scale right after such a resume."""
+    straight = run_deck(clock_deck(chunk_run=FULL_CHUNK), subdir="straight")
+    work = tmp_path / "killed"
+    work.mkdir()
+    (work / "in.deck").write_text(clock_deck(KILL_AFTER_CHUNKS, save_chunks=True, pause=600,
+                                                   chunk_run=FULL_CHUNK))
+    proc = subprocess.Popen(["mpirun", "-np", "1", str(liggghts_bin), "-in", "in.deck", "-echo", "screen"],
+                            cwd=work, env=mpi_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, start_new_session=True)
+    t0, out = time.time(), []
+    try:
+        for line in proc.stdout:                 # wait until the stage is paused mid-way
+            out.append(line)
+            if line.startswith("PAUSED") or time.time() - t0 > 120:
+                break
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+    assert any(ln.startswith("PAUSED") for ln in out), "".join(out[-20:])
+    assert proc.returncode != 0                  # killed, not finished
+    files = sorted(work.glob("rst.*.restart"), key=lambda p: int(p.name.split(".")[1]))
+    last = files[-1]
+    step_last = int(last.name.split(".")[1])
+    assert step_last == N_LOAD + KILL_AFTER_CHUNKS * CHUNK and len(files) == KILL_AFTER_CHUNKS
+    before = [r for r in crack_rows(work) if r[0] <= step_last]
+    assert crack_rows(work) == before            # nothing after the restart step was logged
+    (tmp_path / "resumed").mkdir()
+    (tmp_path / "resumed" / last.name).write_bytes(last.read_bytes())
+    resumed = run_deck(clock_deck(resume=True, restart_file=last.name, chunk_run=FULL_CHUNK), subdir="resumed")
+    assert before + crack_rows(resumed.workdir) == crack_rows(straight.workdir)
+    assert len(before) >= 2 and len(crack_rows(resumed.workdir)) >= 3     # breaks on both sides
+    assert _last(straight, CC_NCOL) == _last(resumed, CC_NCOL)
+    assert_identical(read_atoms(straight.workdir), read_atoms(resumed.workdir), "atoms")
+    assert_identical(read_pairs(straight.workdir), read_pairs(resumed.workdir), "pair histories")
+    print(f"killed at step {step_last} after {len(before)} breaks, resumed from {last.name}: "
+          f"{len(crack_rows(resumed.workdir))} more, same {len(crack_rows(straight.workdir))} breaks, bit-identical")
