@@ -423,9 +423,12 @@ def test_missing_fix_is_an_error(liggghts_bin, tmp_path):
 
 
 def test_missing_atom_style_sphere_is_an_error(liggghts_bin, tmp_path):
+    """atom_style atomic (no radius, omega, torque) is refused by fix parallel/bond itself, at the
+    command, before a core command (here `set diameter`) can stop the deck with its own error."""
     deck = pair_deck("", 10).replace("atom_style sphere", "atom_style atomic")
+    deck = deck.replace(f"set atom * diameter {2*R} density 2500\n", "")
     errors = error_lines(liggghts_bin, deck, tmp_path / "atomic")
-    assert errors, "atom_style atomic must be refused"
+    assert errors and errors[0].startswith("ERROR: Illegal fix parallel/bond command: requires atom_style sphere"), errors
 
 
 # ---------------------------------------------------------------- creation restricted by type pair and group

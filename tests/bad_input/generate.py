@@ -260,6 +260,10 @@ case("roll_damping_negative", "parameter coefficientRollingDamping (beta",
      contact_deck(ROLL_PAIR + " rollingDamping on", dict(ROLL, coefficientRollingDamping="-0.1")))
 case("roll_damping_overflow", "parameter coefficientRollingDamping (beta",
      contact_deck(ROLL_PAIR + " rollingDamping on", dict(ROLL, coefficientRollingDamping="1e400")))
+case("roll_damping_word", "while parsing 'rollingDamping' argument: unknown option or wrong keyword order: 'maybe'",
+     contact_deck(ROLL_PAIR + " rollingDamping maybe", ROLL))
+case("roll_torsion_word", "while parsing 'torsionTorque' argument",
+     contact_deck(ROLL_PAIR + " torsionTorque 2", ROLL))
 case("roll_damping_missing_property", "coefficientRollingDamping",
      contact_deck(ROLL_PAIR + " rollingDamping on", ROLL))
 
