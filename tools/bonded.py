@@ -946,6 +946,7 @@ def calibrate002(packing, targets: dict, start: dict, workdir, sigma3=5e6, max_i
     micro-parameter becomes clip(f**d, 1/F, F) (d = 1, F = None: the plain proportional update,
     which overshoots when E and UCS are coupled, e.g. when a weak start fails before its
     elastic range: measured in validation/results/seed002_calibration.md)."""
+    from .validation import calibrate as CAL
     workdir = Path(workdir)
     gap = 1e-3 * 2 * float(packing.r.mean())
     asm = C.cluster_packing(packing, cluster_size, seed=11, gap=gap)
@@ -964,9 +965,8 @@ def calibrate002(packing, targets: dict, start: dict, workdir, sigma3=5e6, max_i
         (workdir / "calibration.json").write_text(json.dumps({"targets": targets, "record": record}, indent=1))
         if all(abs(e) <= tol for e in err.values()):
             break
-        def fac(f):
-            f = f ** damping
-            return float(np.clip(f, 1 / max_factor, max_factor)) if max_factor else f
+        def fac(f):                # the engine's proportional update (damped in log space, clipped)
+            return CAL.proportional_factor(f, damping, max_factor)
         if "E_Pa" in targets:
             p["E_b"] *= fac(targets["E_Pa"] / macro["E_Pa"])
         if "ucs_Pa" in targets:

@@ -99,23 +99,15 @@ STRENGTH_UNKNOWNS = {"mu_p": (MU_FD_STEP, MAX_MU_STEP, MIN_MU),
                      "rolling_eta": (ETA_FD_STEP, MAX_ETA_STEP, MIN_ETA)}
 
 
-def _broyden_step(evaluate, J, x, r, log_dims, mu_dim, max_lin=MAX_MU_STEP, min_lin=MIN_MU):
-    """One clipped Newton step x -> x - J^-1 r and the Broyden update of J (the calibrations
-    below). log_dims: indices of log-scaled unknowns, mu_dim: the linear unknown (friction, or
-    rolling eta) with its step limit max_lin and lower bound min_lin. Returns (x, r, J) of the
-    new point, or None when J is singular."""
-    try:
-        dx = -np.linalg.solve(J, r)
-    except np.linalg.LinAlgError:
-        return None
-    ld = list(log_dims)
-    dx[ld] = np.clip(dx[ld], -MAX_LOG_STEP, MAX_LOG_STEP)
-    dx[mu_dim] = np.clip(dx[mu_dim], -max_lin, max_lin)
-    xn = x + dx
-    xn[mu_dim] = max(xn[mu_dim], min_lin)
-    rn = evaluate(xn)
-    dxa = xn - x
-    return xn, rn, J + np.outer(rn - r - J @ dxa, dxa) / float(dxa @ dxa)
+def _broyden(evaluate, x, r, J, iters, converged, check_start, log_dims, lin_dim,
+             max_lin=MAX_MU_STEP, min_lin=MIN_MU):
+    """Broyden iterations of the quick-shear calibrations (tools.validation.calibrate.broyden:
+    log-scaled unknowns ``log_dims`` step at most MAX_LOG_STEP, the linear one ``lin_dim``
+    at most max_lin and stays >= min_lin)."""
+    from .validation import calibrate as CAL
+    return CAL.broyden(evaluate, x, r, J, iters, converged=converged, check_start=check_start,
+                       log_dims=log_dims, lin_dim=lin_dim, max_log=MAX_LOG_STEP, max_lin=max_lin,
+                       min_lin=min_lin)
 
 
 def calibrate_quick(c0=3.33e4, mu0=0.5, iters=3, scale="ci", np_=1, run_root=None,
@@ -155,20 +147,12 @@ def calibrate_quick(c0=3.33e4, mu0=0.5, iters=3, scale="ci", np_=1, run_root=Non
                                                   "evaluations": log}, indent=1))
         return r
 
+    from .validation import calibrate as CAL
     x = np.array([math.log(c0), mu0])
     r = evaluate(x)
-    J = np.zeros((2, 2))
-    for j, h in enumerate((math.log(1.5), 0.15)):
-        xp = x.copy()
-        xp[j] += h
-        J[:, j] = (evaluate(xp) - r) / h
-    for _ in range(iters):
-        step = _broyden_step(evaluate, J, x, r, log_dims=(0,), mu_dim=1)
-        if step is None:
-            break
-        x, r, J = step
-        if abs(r[0]) < 0.02 * target[0] and abs(r[1]) < 0.02 * target[1]:
-            break
+    J = CAL.fd_jacobian(evaluate, x, r, {0: math.log(1.5), 1: 0.15})
+    _broyden(evaluate, x, r, J, iters, check_start=False, log_dims=(0,), lin_dim=1,
+             converged=lambda r: abs(r[0]) < 0.02 * target[0] and abs(r[1]) < 0.02 * target[1])
     best = min(log, key=lambda e: (e["residual"][0] / target[0]) ** 2 + (e["residual"][1] / target[1]) ** 2)
     return best, log
 
@@ -262,21 +246,14 @@ def calibrate_quick_stiff(g0=4.3e8, c0=1.631e5, mu0=0.5, iters=4, scale="ci", np
                                                   "base": base or {}, "evaluations": log}, indent=1))
         return r
 
+    from .validation import calibrate as CAL
     x = np.array([math.log(g0), math.log(c0), mu0])
     r = evaluate(x)
-    J = np.zeros((3, 3))
-    J[0, 0] = -1.0
-    for j, h in ((1, math.log(1.5)), (2, fd_h)):
-        xp = x.copy()
-        xp[j] += h
-        J[:, j] = (evaluate(xp) - r) / h
-    for _ in range(iters):
-        if np.all(np.abs(r / scale_r) < tol):
-            break
-        step = _broyden_step(evaluate, J, x, r, log_dims=(0, 1), mu_dim=2, max_lin=max_lin, min_lin=min_lin)
-        if step is None:
-            break
-        x, r, J = step
+    J0 = np.zeros((3, 3))
+    J0[0, 0] = -1.0
+    J = CAL.fd_jacobian(evaluate, x, r, {1: math.log(1.5), 2: fd_h}, J0)
+    _broyden(evaluate, x, r, J, iters, converged=lambda r: bool(np.all(np.abs(r / scale_r) < tol)),
+             check_start=True, log_dims=(0, 1), lin_dim=2, max_lin=max_lin, min_lin=min_lin)
     best = min(log, key=lambda e: float(np.sum(np.square(e["residual_scaled"]))))
     return best, log
 
@@ -377,19 +354,8 @@ def calibrate_psc(base: dict, beta1_0=1e-8, iters=2, scale="ci", np_=1, run_root
                                                   "evaluations": log}, indent=1, default=float))
         return r
 
-    x0 = math.log(beta1_0)
-    r0 = evaluate(x0)
-    x1 = x0 + (-1 if r0 > 0 else 1) * math.log(factor0)
-    r1 = evaluate(x1)
-    for _ in range(iters):
-        if not (np.isfinite(r0) and np.isfinite(r1)) or r1 == r0:
-            break
-        x2 = x1 - r1 * (x1 - x0) / (r1 - r0)
-        x2 = float(np.clip(x2, x1 - 2 * math.log(factor0), x1 + 2 * math.log(factor0)))
-        r2 = evaluate(x2)
-        x0, r0, x1, r1 = x1, r1, x2, r2
-        if abs(r1) < 0.1:
-            break
+    from .validation import calibrate as CAL
+    CAL.secant(evaluate, math.log(beta1_0), math.log(factor0), iters, 2 * math.log(factor0), tol=0.1)
     best = min(log, key=lambda e: abs(e["residual_mean_ln"]) if np.isfinite(e["residual_mean_ln"]) else 1e9)
     return best, log
 
@@ -453,18 +419,12 @@ def calibrate_psc_joint(base: dict, beta2s=(10.0, 30.0), sigma_a_ratios=(0.0, 0.
                                                       "evaluations": log}, indent=1, default=float))
         return float(np.mean(r_e))
 
+    from .validation import calibrate as CAL
+
     def grid_point(args):
         b2, sa = args
-        x0 = math.log(beta1_0)
-        r0 = evaluate(math.exp(x0), b2, sa)
-        x1 = x0 + (-1.0 if r0 > 0 else 1.0) * math.log(10.0)
-        r1 = evaluate(math.exp(x1), b2, sa)
-        for _ in range(secant_iters):
-            if r1 == r0:
-                break
-            x2 = float(np.clip(x1 - r1 * (x1 - x0) / (r1 - r0), x1 - 2 * math.log(10.0), x1 + 2 * math.log(10.0)))
-            r2 = evaluate(math.exp(x2), b2, sa)
-            x0, r0, x1, r1 = x1, r1, x2, r2
+        CAL.secant(lambda lb: evaluate(math.exp(lb), b2, sa), math.log(beta1_0), math.log(10.0),
+                   secant_iters, 2 * math.log(10.0), require_finite=False)
 
     grid = [(b2, sa) for b2 in beta2s for sa in sigma_a_ratios]
     with ThreadPoolExecutor(max_workers=max(1, int(jobs))) as ex:

@@ -15,13 +15,14 @@ from __future__ import annotations
 
 import math
 import threading
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy import optimize, stats
+from scipy import stats
 from scipy.stats import qmc
 
+from .. import experiment as X
+from . import calibrate as CAL
 from . import observables as OBS
 from .schema import Case
 
@@ -57,13 +58,9 @@ def measured(case: Case) -> list:
 
 
 def pmap(fn, items, workers: int = THREADS):
-    """[fn(x) for x in items] on up to ``workers`` threads (the order of the results is kept).
-    The simulator caps how many expensive runs go at once (the DEM adaptor's run slots)."""
-    items = list(items)
-    if workers <= 1 or len(items) <= 1:
-        return [fn(x) for x in items]
-    with ThreadPoolExecutor(max_workers=min(workers, len(items))) as ex:
-        return list(ex.map(fn, items))
+    """tools.experiment.pmap with the loop's default of THREADS workers (the simulator caps how
+    many expensive runs go at once: the run slots of tools.experiment)."""
+    return X.pmap(fn, items, workers)
 
 
 def predict(case, simulate, switches, params, seeds):
@@ -231,8 +228,8 @@ def calibrate(case, simulate, switches, fixed: dict, free: dict, seeds, opts, rn
     best = None
     for u in starts:
         try:
-            res = optimize.least_squares(resid, u, bounds=(0.0, 1.0), diff_step=1e-3,
-                                         max_nfev=int(opts["max_nfev"]), x_scale=1.0)
+            res = CAL.least_squares(resid, u, bounds=(0.0, 1.0), diff_step=1e-3,
+                                    max_nfev=int(opts["max_nfev"]), x_scale=1.0)
         except ValueError:
             continue
         cost = float(np.sum(res.fun ** 2))
