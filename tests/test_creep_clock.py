@@ -99,8 +99,11 @@ def test_adaptive_clock_psc_failure_time(run_deck):
     assert "stage ended at a bond break" in log
 
 
-@pytest.mark.parametrize("np_", [1, 2])
-def test_fixed_step_increments(run_deck, np_):
+def test_fixed_step_increments(run_deck):
+    """Fixed degradation step (seed 004: 100 s) on an ageing bond: ceil(T/step) increments, and
+    the same stage on 1 and on 2 ranks (the two atoms on different sub-domains) is bit-identical:
+    every thermo value of the clock and the bond fix, and every atom value (%.17g). One bond per
+    atom: no sum whose order the decomposition could change."""
     # ageing bond well below failure within the stage (seed 004 Table I parameters)
     props = """fix p8 all property/global pbDegradation peratomtypepair 1 2
 fix p10 all property/global pbBeta1 peratomtypepair 1 0.4
@@ -108,16 +111,32 @@ fix p11 all property/global pbBeta2 peratomtypepair 1 40.0
 fix p12 all property/global pbBeta3 peratomtypepair 1 5e-11"""
     duration, step = 10000.0, 100.0                  # seed 004: 100 s degradation step
     clock = clock_loop(f"fix cc a2 creep/clock bond pb duration {duration} seconds step {step} every 10")
-    deck, F = single_bond_deck(0.5, clock, props=props)
-    if np_ > 1:
-        deck = deck.replace("units si", "units si\nprocessors 2 1 1")
-    res = run_deck(deck, np=np_, subdir=f"fixed{np_}")
-    step_, ct, dtc, nincr, ratio, done, nbrk, nmech, nbreak_pb, nb, ct_pb = thermo_rows(res, NCOLS)[-1]
+    dump = ('write_dump all custom final.dump id x y z vx vy vz omegax omegay omegaz fx fy fz '
+            'modify sort id format "%d' + " %.17g" * 12 + '"\n')
+    rows, atoms = {}, {}
+    for np_ in (1, 2):
+        deck, F = single_bond_deck(0.5, clock, props=props)
+        # the pair straddles x = 0, where 2 ranks split the box: one atom on each
+        deck = deck.replace("create_atoms 1 single 0 0 0 units box",
+                            f"create_atoms 1 single {-R} 0 0 units box").replace(
+                            f"create_atoms 1 single {2*R+GAP} 0 0 units box",
+                            f"create_atoms 1 single {R+GAP} 0 0 units box")
+        deck = deck.replace("thermo_modify format float %.12g", "thermo_modify format float %.17g") + dump
+        if np_ > 1:
+            deck = deck.replace("units si", "units si\nprocessors 2 1 1", 1)
+        res = run_deck(deck, np=np_, subdir=f"fixed{np_}")
+        rows[np_] = thermo_rows(res, NCOLS)
+        lines = (res.workdir / "final.dump").read_text().splitlines()
+        k = next(i for i, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS"))
+        atoms[np_] = [[float(v) for v in ln.split()] for ln in lines[k + 1:]]
+    step_, ct, dtc, nincr, ratio, done, nbrk, nmech, nbreak_pb, nb, ct_pb = rows[1][-1]
     print(f"fixed step: {nincr:.0f} increments of {dtc:g} s, stage {ct:g} s, bond fix creep time {ct_pb:g} s")
     assert done == 1 and nb == 1 and nbrk == 0
     assert nincr == math.ceil(duration / step)
     assert dtc == step and ct == duration
     assert ct_pb == pytest.approx(duration, rel=1e-12)
+    assert rows[2] == rows[1]                        # every printed row, bit for bit
+    assert len(atoms[1]) == 2 and atoms[2] == atoms[1]
 
 
 def test_fixed_step_truncated_at_stage_end(run_deck):
