@@ -35,6 +35,16 @@
      state(0) R̄(0) σ̄c(0) τ̄c(0) σ̄c0(0) τ̄c0(0) G(0) Fn(0) Fs[3](1) Mt(0) Mb[3](1)
    R̄ is the current bond radius (PSC shrinks it), σ̄c/τ̄c the current strengths (ageing lowers
    them), σ̄c0/τ̄c0 the drawn ones, G the ageing integral ∫g dt.
+
+   Degradation parameters (peratomtypepair; bond_degradation_kernel.h has the laws):
+     psc     pbCorrosionThreshold σ̄a [Pa], pbPscRate β1 [m/s] (rate of bond-diameter loss at
+             σ̄ = 0 of dD̄/dt = −β1·exp(β2·σ̄/σ̄c)), pbPscExponent β2 [-]
+     ageing  pbAgeingThreshold β1 [-] (activation ratio σn/σ̄c0, in [0, 1)), pbAgeingExponent
+             β2 [-], pbAgeingRate β3 [1/s] (σ̄c = σ̄c0·[1 − β3·∫exp(β2·(σn/σ̄c0 − β1)) dt])
+   Deprecated (until Dec 2026 both laws shared them): pbBeta1 = pbPscRate on psc type pairs and
+   pbAgeingThreshold on ageing pairs, pbBeta2 = pbPscExponent / pbAgeingExponent, pbBeta3 =
+   pbAgeingRate. They are still read (WARNING), so old decks and restart decks run unchanged; a
+   deck giving the old and the new name of one needed quantity is an ERROR.
 ------------------------------------------------------------------------- */
 
 #ifdef COHESION_MODEL
@@ -75,6 +85,12 @@ namespace MODEL_PARAMS
   PB_MATRIX_CREATOR(createPbBondable, "pbBondable")
   PB_MATRIX_CREATOR(createPbDegradation, "pbDegradation")
   PB_MATRIX_CREATOR(createPbCorrosionThreshold, "pbCorrosionThreshold")
+  PB_MATRIX_CREATOR(createPbPscRate, "pbPscRate")
+  PB_MATRIX_CREATOR(createPbPscExponent, "pbPscExponent")
+  PB_MATRIX_CREATOR(createPbAgeingThreshold, "pbAgeingThreshold")
+  PB_MATRIX_CREATOR(createPbAgeingExponent, "pbAgeingExponent")
+  PB_MATRIX_CREATOR(createPbAgeingRate, "pbAgeingRate")
+  // deprecated names (read with a warning, see connect_renamed)
   PB_MATRIX_CREATOR(createPbBeta1, "pbBeta1")
   PB_MATRIX_CREATOR(createPbBeta2, "pbBeta2")
   PB_MATRIX_CREATOR(createPbBeta3, "pbBeta3")
@@ -99,7 +115,8 @@ namespace ContactModels {
       CohesionModelBase(lmp, hsetup, cmb),
       errbuf_(), is_wall_(cmb->is_wall()), any_degradation_(false), history_offset(-1), fix_(NULL),
       lambda(NULL), kn(NULL), ks(NULL), sc_mean(NULL), sc_sd(NULL), tc_mean(NULL), tc_sd(NULL),
-      bondable(NULL), degradation(NULL), sigma_a(NULL), beta1(NULL), beta2(NULL), beta3(NULL)
+      bondable(NULL), degradation(NULL), sigma_a(NULL), psc_rate(NULL), psc_exponent(NULL),
+      ageing_threshold(NULL), ageing_exponent(NULL), ageing_rate(NULL), warned_deprecated_(false)
     {
       if (is_wall_) return;   // walls: the bond model does nothing (no history slots)
       const char *names[H_N] = {"pbState","pbRadius","pbSigmaC","pbTauC","pbSigmaC0","pbTauC0",
@@ -159,25 +176,39 @@ namespace ContactModels {
           }
         }
       any_degradation_ = any_psc || any_ageing;
-      if (any_psc || any_ageing) {
-        connect(registry, "pbBeta1", &MODEL_PARAMS::createPbBeta1, beta1, caller);
-        connect(registry, "pbBeta2", &MODEL_PARAMS::createPbBeta2, beta2, caller);
+      // per-law parameters; the deprecated pbBeta1/2/3 stand for the quantity of the law of the
+      // type pair (connect_renamed: WARNING for an old name, ERROR for old and new together)
+      bool deprecated = false;
+      if (any_psc) {
+        connect(registry, "pbCorrosionThreshold", &MODEL_PARAMS::createPbCorrosionThreshold, sigma_a, caller);
+        name_psc_rate_ = connect_renamed(registry, "pbPscRate", &MODEL_PARAMS::createPbPscRate, "pbBeta1",
+            &MODEL_PARAMS::createPbBeta1, psc_rate, "PSC rate of bond-diameter loss [m/s]", caller, deprecated);
+        name_psc_exponent_ = connect_renamed(registry, "pbPscExponent", &MODEL_PARAMS::createPbPscExponent, "pbBeta2",
+            &MODEL_PARAMS::createPbBeta2, psc_exponent, "PSC stress exponent [-]", caller, deprecated);
       }
-      if (any_psc) connect(registry, "pbCorrosionThreshold", &MODEL_PARAMS::createPbCorrosionThreshold, sigma_a, caller);
-      if (any_ageing) connect(registry, "pbBeta3", &MODEL_PARAMS::createPbBeta3, beta3, caller);
+      if (any_ageing) {
+        name_ageing_threshold_ = connect_renamed(registry, "pbAgeingThreshold", &MODEL_PARAMS::createPbAgeingThreshold,
+            "pbBeta1", &MODEL_PARAMS::createPbBeta1, ageing_threshold, "ageing activation ratio [-]", caller, deprecated);
+        name_ageing_exponent_ = connect_renamed(registry, "pbAgeingExponent", &MODEL_PARAMS::createPbAgeingExponent,
+            "pbBeta2", &MODEL_PARAMS::createPbBeta2, ageing_exponent, "ageing exponent [-]", caller, deprecated);
+        name_ageing_rate_ = connect_renamed(registry, "pbAgeingRate", &MODEL_PARAMS::createPbAgeingRate,
+            "pbBeta3", &MODEL_PARAMS::createPbBeta3, ageing_rate, "ageing rate of strength loss [1/s]", caller, deprecated);
+      }
+      if (deprecated) warned_deprecated_ = true;   // one set of warnings per run of the deck, not per run command
       for (int a = 1; a <= nt; ++a)
         for (int b = 1; b <= nt; ++b) {
           const int d = has_degr ? (int) degradation[a][b] : 0;
-          if (d == bdeg::DEGRADE_NONE) continue;
-          if (!(beta1[a][b] >= 0.0)) param_error("pbBeta1", "must be >= 0", a, b);
-          if (!(beta2[a][b] >= 0.0)) param_error("pbBeta2", "must be >= 0", a, b);
           if (d == bdeg::DEGRADE_PSC) {
             if (!(sigma_a[a][b] >= 0.0)) param_error("pbCorrosionThreshold", "must be >= 0", a, b);
             if (!(sigma_a[a][b] < sc_mean[a][b]))
               param_error("pbCorrosionThreshold", "must be below pbTensileStrength (sigma_a < sigma_c)", a, b);
-          } else {
-            if (!(beta3[a][b] >= 0.0)) param_error("pbBeta3", "must be >= 0", a, b);
-            if (!(beta1[a][b] < 1.0)) param_error("pbBeta1", "(ageing activation ratio) must be < 1", a, b);
+            if (!(psc_rate[a][b] >= 0.0)) param_error(name_psc_rate_.c_str(), "must be >= 0", a, b);
+            if (!(psc_exponent[a][b] >= 0.0)) param_error(name_psc_exponent_.c_str(), "must be >= 0", a, b);
+          } else if (d == bdeg::DEGRADE_AGEING) {
+            if (!(ageing_threshold[a][b] >= 0.0 && ageing_threshold[a][b] < 1.0))
+              param_error(name_ageing_threshold_.c_str(), "(ageing activation ratio) must be >= 0 and < 1", a, b);
+            if (!(ageing_exponent[a][b] >= 0.0)) param_error(name_ageing_exponent_.c_str(), "must be >= 0", a, b);
+            if (!(ageing_rate[a][b] >= 0.0)) param_error(name_ageing_rate_.c_str(), "must be >= 0", a, b);
           }
         }
 
@@ -219,6 +250,46 @@ namespace ContactModels {
       connect(registry, name, c, var, caller);
       return true;
     }
+    bool has_property(const char *name, const char *caller)
+    {
+      return modify->find_fix_property(name, "property/global", "peratomtypepair", 0, 0, caller, false) != NULL;
+    }
+
+    // A renamed parameter: connect `name`, or its deprecated `old_name` (WARNING, once per model
+    // instance). Both given: ERROR. Neither: ERROR naming the new name. Returns the name read (for
+    // the range-check messages).
+    template<typename C1, typename C2>
+    std::string connect_renamed(PropertyRegistry & registry, const char *name, C1 c_new, const char *old_name,
+                                C2 c_old, double ** & var, const char *meaning, const char *caller, bool &deprecated)
+    {
+      char msg[512];
+      const bool has_new = has_property(name, caller), has_old = has_property(old_name, caller);
+      if (has_new && has_old) {
+        snprintf(msg, sizeof(msg), "cohesion model parallel/bond: both %s and its deprecated name %s are given "
+                 "(%s); give %s only", name, old_name, meaning, name);
+        errbuf_ = msg;
+        error->all(FLERR, errbuf_.c_str());
+      }
+      if (!has_new && !has_old) {
+        snprintf(msg, sizeof(msg), "cohesion model parallel/bond: pbDegradation needs %s (%s): fix property/global "
+                 "%s peratomtypepair N ...", name, meaning, name);
+        errbuf_ = msg;
+        error->all(FLERR, errbuf_.c_str());
+      }
+      if (has_new) {
+        connect(registry, name, c_new, var, caller);
+        return name;
+      }
+      if (!warned_deprecated_ && comm->me == 0) {
+        snprintf(msg, sizeof(msg), "cohesion model parallel/bond: %s is deprecated; read as %s (%s) on the type "
+                 "pairs of this law; rename it to %s", old_name, name, meaning, name);
+        error->warning(FLERR, msg);
+      }
+      deprecated = true;
+      connect(registry, old_name, c_old, var, caller);
+      return std::string(old_name) + " (read as " + name + ")";
+    }
+
     void param_error(const char *name, const char *what, int a, int b)
     {
       char msg[320];
@@ -302,7 +373,7 @@ namespace ContactModels {
         const int mode_d = (int) degradation[itype][jtype];
         const double cdt = fix_->creep_dt_now();
         if (mode_d == bdeg::DEGRADE_PSC) {
-          const bdeg::PscParams p = {sigma_a[itype][jtype], beta1[itype][jtype], beta2[itype][jtype]};
+          const bdeg::PscParams p = {sigma_a[itype][jtype], psc_rate[itype][jtype], psc_exponent[itype][jtype]};
           if (cdt > 0.0 && st.sigma < h[H_SC]) {
             const double D = bdeg::psc_advance(2.0 * h[H_R], st.sigma, h[H_SC], p, cdt);
             h[H_R] = 0.5 * D;
@@ -311,7 +382,8 @@ namespace ContactModels {
           }
           max_cdt = bdeg::psc_max_dt(2.0 * h[H_R], st.sigma, h[H_SC], p, fix_->creep_fraction());
         } else if (mode_d == bdeg::DEGRADE_AGEING) {
-          const bdeg::AgeingParams p = {beta1[itype][jtype], beta2[itype][jtype], beta3[itype][jtype]};
+          const bdeg::AgeingParams p = {ageing_threshold[itype][jtype], ageing_exponent[itype][jtype],
+                                        ageing_rate[itype][jtype]};
           if (cdt > 0.0 && st.sigma < h[H_SC]) {
             h[H_G] = bdeg::ageing_advance(h[H_G], st.sigma, h[H_SC0], p, cdt);
             const double f = bdeg::ageing_factor(h[H_G], p);
@@ -377,7 +449,12 @@ namespace ContactModels {
     int history_offset;
     LAMMPS_NS::FixParallelBond *fix_;
     double **lambda, **kn, **ks, **sc_mean, **sc_sd, **tc_mean, **tc_sd;
-    double **bondable, **degradation, **sigma_a, **beta1, **beta2, **beta3;
+    double **bondable, **degradation, **sigma_a;
+    double **psc_rate, **psc_exponent;                           // psc: β1 [m/s], β2 [-]
+    double **ageing_threshold, **ageing_exponent, **ageing_rate; // ageing: β1 [-], β2 [-], β3 [1/s]
+    std::string name_psc_rate_, name_psc_exponent_;              // the deck's names (old or new)
+    std::string name_ageing_threshold_, name_ageing_exponent_, name_ageing_rate_;
+    bool warned_deprecated_;
   };
 
 }

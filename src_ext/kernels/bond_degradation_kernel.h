@@ -9,14 +9,19 @@
 //              = −β1·exp(β2·σ̄/σ̄c)              σ̄a ≤ σ̄ < σ̄c
 //              = −∞  (the bond breaks)          σ̄ ≥ σ̄c
 //    σ̄ = σ̄max, the bond's maximum tensile stress (parallel_bond_kernel.h), σ̄a the corrosion
-//    (activation) threshold, σ̄c the bond's tensile strength, β1 [m/s], β2 [-].
+//    (activation) threshold, σ̄c the bond's tensile strength, β1 [m/s] the rate (deck parameter
+//    pbPscRate), β2 [-] the stress exponent (pbPscExponent); σ̄a is pbCorrosionThreshold [Pa].
 //    Integration: explicit step with σ̄ frozen over dt_c, D̄ ← max(0, D̄ + (dD̄/dt)·dt_c).
 //    Stress rises as D̄ shrinks (A, I, J follow D̄ = 2R̄); the caller recomputes σ̄ each step.
 //
 // 2. Bond ageing (Tran et al. 2009, as used by seed 004 Eq 1). The bond STRENGTHS decay:
 //        σ̄b(t) = σ̄b0·[1 − β3·∫ g dt],  τ̄b(t) = τ̄b0·[1 − β3·∫ g dt]   while β1σ̄b0 ≤ σn ≤ σ̄b0
 //        g = exp(β2·(σn/σ̄b0 − β1))       (the reading chosen here, see below)
-//    and nothing changes while σn < β1·σ̄b0; σn > σ̄b0 breaks the bond. σn = σ̄max, β3 [1/s].
+//    and nothing changes while σn < β1·σ̄b0; σn > σ̄b0 breaks the bond. σn = σ̄max.
+//    β1 [-] the activation (threshold) ratio (deck parameter pbAgeingThreshold), β2 [-] the
+//    exponent (pbAgeingExponent), β3 [1/s] the rate of strength loss (pbAgeingRate).
+//    (Until Dec 2026 both laws read their β's from pbBeta1/2/3, so pbBeta1 was a rate in m/s for
+//    PSC and a stress ratio for ageing; the old names are still read, with a deprecation warning.)
 //
 //    WHICH READING OF THE GARBLED EXPONENT. The extracted seed 004 text reads
 //    "exp(β2·σn/σb0 − β1)", which is either (a) exp(β2·σn/σ̄b0 − β1) or (b) exp(β2·(σn/σ̄b0 − β1)).
@@ -54,16 +59,16 @@ enum Mode { DEGRADE_NONE = 0, DEGRADE_PSC = 1, DEGRADE_AGEING = 2 };
 inline double unlimited() { return std::numeric_limits<double>::infinity(); }
 
 struct PscParams {
-  double sigma_a;  // corrosion threshold σ̄a [Pa]
-  double beta1;    // rate prefactor [m/s]
-  double beta2;    // exponent [-]
+  double sigma_a;   // corrosion threshold σ̄a [Pa]                     (pbCorrosionThreshold)
+  double rate;      // β1, rate prefactor of the diameter loss [m/s]   (pbPscRate)
+  double exponent;  // β2, stress exponent [-]                         (pbPscExponent)
 };
 
 // dD̄/dt for a bond of tensile strength sigma_c under maximum tensile stress sigma (< sigma_c)
 inline double psc_rate(double sigma, double sigma_c, const PscParams &p) {
   if (sigma < p.sigma_a || sigma_c <= 0.0) return 0.0;
   if (sigma >= sigma_c) return -unlimited();
-  return -p.beta1 * std::exp(p.beta2 * sigma / sigma_c);
+  return -p.rate * std::exp(p.exponent * sigma / sigma_c);
 }
 
 inline double psc_advance(double D, double sigma, double sigma_c, const PscParams &p, double dt) {
@@ -80,17 +85,17 @@ inline double psc_max_dt(double D, double sigma, double sigma_c, const PscParams
 }
 
 struct AgeingParams {
-  double beta1;  // activation ratio [-]
-  double beta2;  // exponent [-]
-  double beta3;  // rate [1/s]
+  double threshold;  // β1, activation ratio σn/σ̄b0 [-], in [0, 1)    (pbAgeingThreshold)
+  double exponent;   // β2, exponent [-]                                (pbAgeingExponent)
+  double rate;       // β3, rate of strength loss [1/s]                 (pbAgeingRate)
 };
 
 // integrand g of the ageing integral (0 below activation)
 inline double ageing_integrand(double sigma_n, double sigma_b0, const AgeingParams &p) {
   if (sigma_b0 <= 0.0) return 0.0;
   const double s = sigma_n / sigma_b0;
-  if (s < p.beta1) return 0.0;
-  return std::exp(p.beta2 * (s - p.beta1));
+  if (s < p.threshold) return 0.0;
+  return std::exp(p.exponent * (s - p.threshold));
 }
 
 // advance the integral G = ∫ g dt over dt (stress frozen over the step)
@@ -100,14 +105,14 @@ inline double ageing_advance(double G, double sigma_n, double sigma_b0, const Ag
 
 // strength factor σ̄b(t)/σ̄b0 = τ̄b(t)/τ̄b0 = max(0, 1 − β3·G)
 inline double ageing_factor(double G, const AgeingParams &p) {
-  const double f = 1.0 - p.beta3 * G;
+  const double f = 1.0 - p.rate * G;
   return f > 0.0 ? f : 0.0;
 }
 
 inline double ageing_max_dt(double G, double sigma_n, double sigma_b0, const AgeingParams &p, double f) {
   const double g = ageing_integrand(sigma_n, sigma_b0, p);
-  if (g == 0.0 || p.beta3 <= 0.0) return unlimited();
-  return f * ageing_factor(G, p) / (p.beta3 * g);
+  if (g == 0.0 || p.rate <= 0.0) return unlimited();
+  return f * ageing_factor(G, p) / (p.rate * g);
 }
 
 }  // namespace bdeg

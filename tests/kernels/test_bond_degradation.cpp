@@ -26,7 +26,7 @@ int main() {
     const int nq = 200000;
     for (int q = 0; q < nq; ++q) {
       const double D = Dc + (q + 0.5) * (D0 - Dc) / nq;
-      T += (D0 - Dc) / nq / (p.beta1 * std::exp(p.beta2 * 4.0 * F / (kPi * D * D) / sc));
+      T += (D0 - Dc) / nq / (p.rate * std::exp(p.exponent * 4.0 * F / (kPi * D * D) / sc));
     }
     double D = D0, t = 0.0;
     const double f = 1e-4;   // frozen-stress step error ~ f*beta2*sigma/sc (constant force)
@@ -48,13 +48,13 @@ int main() {
   // constant s: failure when 1 - beta3 g t = s -> t_f = (1 - s)/(beta3 g); s = 0.73 -> ~1e4 s
   {
     const double s = 0.73, sb0 = 10e6, sn = s * sb0;
-    const double tf = (1.0 - s) / (a.beta3 * std::exp(a.beta2 * (s - a.beta1)));
+    const double tf = (1.0 - s) / (a.rate * std::exp(a.exponent * (s - a.threshold)));
     CHECK(tf > 5e3 && tf < 2e4);
     double G = 0.0, t = 0.0;
     const double dt = 1.0;
     while (sb0 * ageing_factor(G, a) > sn) { G = ageing_advance(G, sn, sb0, a, dt); t += dt; }
     CHECK_ABS(t, tf, dt);
-    CHECK_REL(ageing_max_dt(0.0, sn, sb0, a, 0.01), 0.01 / (a.beta3 * std::exp(a.beta2 * 0.33)), 1e-13);
+    CHECK_REL(ageing_max_dt(0.0, sn, sb0, a, 0.01), 0.01 / (a.rate * std::exp(a.exponent * 0.33)), 1e-13);
     CHECK(ageing_max_dt(0.0, 0.3 * sb0, sb0, a, 0.01) == unlimited());
     std::printf("ageing s=0.73: stepped %.6g s, closed form %.6g s\n", t, tf);
   }
