@@ -5,14 +5,14 @@ Seed 004 (creep of rockfill aggregates): Jinja2 templates templates/aggregate_oe
 tools.deck into the run folder with the specimen's geometry (aggregate_overrides); the data file
 (and the shear-box plates) come from tools.clusters / write_shear_box_meshes. Both decks hold an
 equilibrium criterion (stress error, unbalanced-force ratio, wall speed) before fix creep/clock
-starts. Drivers: prep_aggregates, run_oedometer, run_direct_shear, seed004_sweep,
-seed004_shear_sweep, seed004_results.
+starts. Drivers: prep_aggregates, run_oedometer, run_direct_shear (the seed 004 protocol, its
+sweeps and report: tools.seeds.seed004_creep).
 
 Seed 002 (biaxial tests): templates/rock_compaction.in.j2 (specimen preparation) and
 templates/clustered_biaxial.in.j2 (the test), rendered by tools.deck into the run folder with the
 specimen's geometry (compaction_overrides, biaxial_overrides); the data file always comes from
 tools.clusters. CI scale: 760 discs (rock_specimen); paper scale: 1000 discs, ~22 across
-(PAPER_SPECIMEN, paper_packing).
+(PAPER_SPECIMEN, tools.seeds.seed002_biaxial.paper_packing; the seed 002 protocol: that module).
 
 Pipeline, seed 002 (biaxial/"triaxial" compression of a bonded rock specimen, PFC2D stand-in):
 
@@ -502,86 +502,8 @@ def envelope_slope(results):
     return float(k), float(c)
 
 
-def seed002_sweep(out_root="runs/seed002", sigma3s=(0.0, 2.5e6, 5e6), cases=None, core="5U-4",
-                  np_=1, log=print):
-    """Runs the seed-002 CI matrix: clustered (Table 1 cluster size) and unclustered, ratio 8 and
-    1, at the confining stresses; writes out_root/summary.json."""
-    out_root = Path(out_root)
-    p = rock_specimen(out_root / "packing")
-    gap = 1e-3 * 2 * float(p.r.mean())
-    row = SEED002[core]
-    mat = Material(young=row["E_b"], pb_modulus=row["E_b"])
-    cases = cases or [("clustered", row["cluster"], 8.0), ("unclustered", 1, 8.0),
-                      ("unclustered_r1", 1, 1.0)]
-    summary = {"core": core, "packing": p.meta, "box": list(p.box), "n": p.n, "gap": gap, "cases": {}}
-    for name, size, ratio in cases:
-        asm = C.cluster_packing(p, size, seed=11, gap=gap)
-        intra, inter = strengths(row["sigma_inter"], ratio)
-        res = []
-        for s3 in sigma3s:
-            if name.endswith("_r1") and s3 > 0:
-                continue
-            wd = out_root / f"{name}_s3_{s3 / 1e6:g}MPa"
-            r = run_biaxial(asm, mat, s3, intra, inter, size > 1, wd, gap, np_=np_)
-            log(f"{name} s3={s3 / 1e6:g} MPa: peak dev {r['peak_dev_Pa'] / 1e6:.3f} MPa, E {r['E_Pa'] / 1e9:.3f} GPa, "
-                f"nu {r['nu']:.3f}, band {r.get('shear_band')}, {r['wall_s']:.1f} s")
-            res.append(r)
-        k, c = envelope_slope(res)
-        summary["cases"][name] = {"cluster_size": size, "ratio": ratio, "cluster_meta": asm.meta,
-                                  "results": res, "envelope_slope": k, "envelope_intercept_Pa": c}
-    (out_root / "summary.json").write_text(json.dumps(summary, indent=1))
-    return summary
-
-
 FINE_SPECIMEN = {"n": 4000, "rsa_aspect": 1.7, "seeds": (1,), "compaction_steps": 200000}
 # twice the paper's resolution (43 discs across, 5.71 x 11.67 cm, same disc sizes): one packing
-
-
-def seed002_fine_check(out_root="runs/seed002_fine", out_json="validation/results/seed002_localisation_fine.json",
-                       log=print):
-    """Resolution check of seed002_localisation_sweep: FINE_SPECIMEN, ratios 1 and 8, 5 MPa and
-    unconfined (~13 min of one loaded core: compaction 310 s, biaxial runs 50-200 s)."""
-    F = FINE_SPECIMEN
-    pk = lambda s: rock_specimen(Path(out_root) / f"packing_s{s}", n=F["n"], seed=s,  # noqa: E731
-                                 rsa_aspect=F["rsa_aspect"], steps=F["compaction_steps"])
-    return seed002_localisation_sweep(out_root=out_root, ratios=(1.0, 8.0), sigma3s=(5e6, 0.0), seeds=F["seeds"],
-                                      packing=pk, out_json=out_json, log=log, specimen=F,
-                                      what="seed 002 paragraph 11 at twice the paper's resolution "
-                                           "(tools.bonded.seed002_fine_check)")
-
-
-def seed002_ratio_sweep(out_root="runs/seed002_ratio", ratios=(1.0, 2.0, 4.0, 8.0), sigma3s=(0.0, 5e6),
-                        core="5U-4", packing_dir="runs/seed002/packing", np_=1, log=print):
-    """Seed 002 paragraph 11: failure mode vs the inter-cluster shear/normal bond-strength ratio.
-    Clustered specimen (Table 1 cluster size of `core`), the same packing and micro-parameters,
-    only tau_c/sigma_c of the inter-cluster bonds changes. Per run the localisation measure of
-    the post-peak displacement increment (localization) and the break modes; summary.json."""
-    out_root = Path(out_root)
-    p = rock_specimen(packing_dir)
-    gap = 1e-3 * 2 * float(p.r.mean())
-    row = SEED002[core]
-    mat = Material(young=row["E_b"], pb_modulus=row["E_b"])
-    asm = C.cluster_packing(p, row["cluster"], seed=11, gap=gap)
-    summary = {"core": core, "n": p.n, "cluster_size": row["cluster"], "runs": []}
-    for ratio in ratios:
-        intra, inter = strengths(row["sigma_inter"], ratio)
-        for s3 in sigma3s:
-            wd = out_root / f"ratio{ratio:g}_s3_{s3 / 1e6:g}MPa"
-            if (wd / "result.json").exists():
-                r = json.loads((wd / "result.json").read_text())
-            else:
-                r = run_biaxial(asm, mat, s3, intra, inter, True, wd, gap, np_=np_)
-            r["ratio"] = ratio
-            L = r.get("loc_postpeak", {})
-            r["shear_plane"] = bool(r.get("shear_band") and PLANE_ANGLE_DEG[0] <= L["band_angle_deg"] <= PLANE_ANGLE_DEG[1])
-            log(f"ratio {ratio:g} s3 {s3 / 1e6:g} MPa: peak {r['sigma1_peak_Pa'] / 1e6:.2f} MPa, breaks t/s "
-                f"{r['n_tensile']}/{r['n_shear']}, share {L.get('share_top15', float('nan')):.2f}, aspect "
-                f"{L.get('band_aspect', float('nan')):.2f}, angle {L.get('band_angle_deg', float('nan')):.0f}, "
-                f"band {r.get('shear_band')}, {r['wall_s']:.0f} s")
-            summary["runs"].append(r)
-            out_root.mkdir(parents=True, exist_ok=True)
-            (out_root / "summary.json").write_text(json.dumps(summary, indent=1))
-    return summary
 
 
 PAPER_SPECIMEN = {   # seed 002 paragraph 7: ~1000 particles of 1-1.66 mm, ~22 along the shortest side
@@ -589,119 +511,6 @@ PAPER_SPECIMEN = {   # seed 002 paragraph 7: ~1000 particles of 1-1.66 mm, ~22 a
 # 1000 discs of 1-1.66 mm (mean 1.33) cannot fill 2.54 x 5.08 cm: dense, they cover ~1.7e-3 m^2
 # (2.85 x 5.88 cm here, 21.5 discs across). Count, sizes and particles across the width follow the
 # paper; the box is 12-16 % larger. rsa_aspect 1.7 (measured): the compacted aspect is 2.05-2.06.
-
-
-def paper_packing(seed, root="runs/seed002_paper"):
-    """Paper-resolution packing of seed 002 (PAPER_SPECIMEN), cached in root/packing_s<seed>."""
-    return rock_specimen(Path(root) / f"packing_s{seed}", n=PAPER_SPECIMEN["n"], seed=seed,
-                         rsa_aspect=PAPER_SPECIMEN["rsa_aspect"])
-
-
-def seed002_localisation_sweep(out_root="runs/seed002_paper", ratios=(1.0, 2.0, 4.0, 8.0),
-                               sigma3s=(5e6, 0.0), seeds=PAPER_SPECIMEN["seeds"], core="5U-4", np_=1,
-                               log=print, reanalyse=False, packing=None, out_json=None, what=None,
-                               specimen=None):
-    """Seed 002 paragraph 11 at the paper's resolution: per packing seed (paper_packing) and
-    shear/normal ratio of the inter-cluster bonds, one biaxial test per confining stress; the
-    localisation measure of the post-peak increment (localization). Finished runs
-    (result.json) are reused. Writes out_root/localisation.json with the per-ratio mean and SD
-    over the packings."""
-    out_root = Path(out_root)
-    row = SEED002[core]
-    mat = Material(young=row["E_b"], pb_modulus=row["E_b"])
-    runs = []
-    for s3 in sigma3s:
-        for seed in seeds:
-            p = packing(seed) if packing else paper_packing(seed, out_root)
-            gap = 1e-3 * 2 * float(p.r.mean())
-            asm = C.cluster_packing(p, row["cluster"], seed=11, gap=gap)
-            for ratio in ratios:
-                intra, inter = strengths(row["sigma_inter"], ratio)
-                wd = out_root / f"s{seed}_ratio{ratio:g}_s3_{s3 / 1e6:g}MPa"
-                if (wd / "result.json").exists():
-                    r = json.loads((wd / "result.json").read_text())
-                    if reanalyse:       # the measures of the current code on the stored run
-                        r.update(analyse_biaxial(wd, asm))
-                        (wd / "result.json").write_text(json.dumps(r, indent=1))
-                else:
-                    r = run_biaxial(asm, mat, s3, intra, inter, True, wd, gap, np_=np_)
-                L = r.get("loc_postpeak", {})
-                r.update(ratio=ratio, packing_seed=seed, box=list(p.box), n=p.n,
-                         shear_plane=bool(r.get("shear_band") and
-                                          PLANE_ANGLE_DEG[0] <= L.get("band_angle_deg", 0) <= PLANE_ANGLE_DEG[1]))
-                log(f"seed {seed} ratio {ratio:g} s3 {s3 / 1e6:g} MPa: peak {r['sigma1_peak_Pa'] / 1e6:.2f} MPa, "
-                    f"breaks t/s {r['n_tensile']}/{r['n_shear']}, share {L.get('share_top15', float('nan')):.3f}, "
-                    f"strip excess {L.get('strip_excess', float('nan')):.3f} (null "
-                    f"{L.get('strip_excess_null', float('nan')):.3f}) at {L.get('strip_angle_deg', float('nan')):.0f} deg, "
-                    f"aspect {L.get('band_aspect', float('nan')):.2f}, angle {L.get('band_angle_deg', float('nan')):.0f}, "
-                    f"plane {r['shear_plane']}, {r['wall_s']:.0f} s")
-                runs.append(r)
-    table = []
-    loc_keys = ("share_top15", "band_aspect", "band_angle_deg", "strip_excess", "strip_excess_null",
-                "strip_angle_deg", "strip_excess_inclined", "strip_excess_null_inclined",
-                "strip_angle_deg_inclined")
-    for s3 in sigma3s:
-        for ratio in ratios:
-            rs = [r for r in runs if r["sigma3"] == s3 and r["ratio"] == ratio]
-            soft = [r for r in rs if r.get("softened", True)]     # post-peak branch exists
-
-            def ms(rr, f):
-                v = np.array([f(r) for r in rr], float)
-                if len(v) == 0:
-                    return [float("nan"), float("nan")]
-                return [float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else 0.0]
-            row = {"sigma3_Pa": s3, "ratio": ratio, "n_packings": len(rs), "n_softened": len(soft),
-                   "sigma1_peak_Pa": ms(rs, lambda r: r["sigma1_peak_Pa"]),
-                   "sigma1_peak_softened_Pa": ms(soft, lambda r: r["sigma1_peak_Pa"]),
-                   "shear_break_fraction": ms(rs, lambda r: r["n_shear"] / max(r["n_tensile"] + r["n_shear"], 1)),
-                   "n_shear_plane": int(sum(r["shear_plane"] for r in soft))}
-            for k in loc_keys:
-                row[k] = ms(soft, lambda r, k=k: r["loc_postpeak"].get(k, float("nan")))
-            table.append(row)
-    out = {"what": what or "seed 002 paragraph 11 at the paper's resolution (tools.bonded.seed002_localisation_sweep)",
-           "specimen": specimen or PAPER_SPECIMEN, "core": core, "measured": "12 Dec 2026, 1 MPI rank, load average 5-7", "units": {"sigma1_peak_Pa": "Pa", "band_angle_deg": "deg"},
-           "summary": table, "runs": [_slim002(r) for r in runs]}
-    out_root.mkdir(parents=True, exist_ok=True)
-    (Path(out_json) if out_json else out_root / "localisation.json").write_text(json.dumps(out, indent=1))
-    return out
-
-
-def _slim002(r):
-    keep = ("packing_seed", "ratio", "sigma3", "n", "box", "sigma1_peak_Pa", "E_Pa", "nu", "eps_a_peak",
-            "n_tensile", "n_shear", "n_intra_breaks", "loc_postpeak", "loc_total", "shear_band",
-            "shear_plane", "softened", "wall_s", "dt")
-    return {k: r[k] for k in keep if k in r}
-
-
-def seed002_calibration(out_root="runs/seed002_calib", packing_dir="runs/seed002/packing",
-                        reference="runs/seed002/summary.json", start=None, max_iter=5, tol=0.05,
-                        out_json="validation/results/seed002_calibration.json", log=print,
-                        damping=1.0, max_factor=None):
-    """Recovery calibration: the targets are the macro-properties measured with the Table 1 5U-4
-    micro-parameters on this packing (reference summary: clustered E and UCS unconfined, nu and
-    the envelope slope from the 0 / 5 MPa pair); calibrate002 starts from perturbed
-    micro-parameters and must find micro-parameters that reproduce them. Seed 002 prints no E or
-    nu per core, and its UCS (137-220 MPa) is out of reach of this 3D-bond/slab mapping (see
-    seed002.md), so a recovery test is what can be checked here. Writes out_json."""
-    ref = json.loads(Path(reference).read_text())["cases"]["clustered"]["results"]
-    r0 = next(r for r in ref if r["sigma3"] == 0.0)
-    r5 = next(r for r in ref if r["sigma3"] == 5e6)
-    targets = {"E_Pa": r0["E_Pa"], "nu": r5["nu"], "ucs_Pa": r0["sigma1_peak_Pa"],
-               "slope": envelope_slope([r0, r5])[0]}
-    truth = {"E_b": SEED002["5U-4"]["E_b"], "sigma": SEED002["5U-4"]["sigma_inter"], "kratio": 0.4, "mu": 0.5}
-    start = start or {"E_b": 35e9, "sigma": 7.0e6, "kratio": 0.6, "mu": 0.3}
-    p = rock_specimen(packing_dir)
-    rec = calibrate002(p, targets, start, Path(out_root), sigma3=5e6, max_iter=max_iter, tol=tol, log=log,
-                       damping=damping, max_factor=max_factor)
-    out = {"what": "seed 002 calibration (recovery test), tools.bonded.calibrate002", "targets": targets,
-           "target_source": f"{reference} (Table 1 5U-4 micro-parameters, clustered, same packing)",
-           "truth_micro": truth, "start_micro": start, "tol": tol, "max_iter": max_iter,
-           "damping": damping, "max_factor": max_factor,
-           "converged": bool(all(abs(e) <= tol for e in rec[-1]["rel_error"].values())),
-           "record": rec, "units": {"E_Pa": "Pa", "ucs_Pa": "Pa", "E_b": "Pa", "sigma": "Pa",
-                                     "nu": "-", "slope": "-", "kratio": "-", "mu": "-"}}
-    Path(out_json).write_text(json.dumps(out, indent=1))
-    return out
 
 
 # ----------------------------------------------------------------------------- seed 004 creep
@@ -862,122 +671,7 @@ def aggregate_of(shape, seed, side=0.06, d_sub=1.6e-3):
                                 porosity=P["porosity"])
 
 
-def seed004_sweep(out_root="runs/seed004", stresses=(4e5, 6e5, 8e5, 1.0e6, 1.14e6), seeds=(101, 202, 303),
-                  shapes=("angular", "rounded"), side=0.06, d_sub=1.6e-3, np_=1, log=print, overrides=None,
-                  prep_root=None):
-    """CI matrix of seed 004 1D compression creep: per shape and seed one compaction (the seed
-    also seeds the bond strengths), then one creep test per stress from its restart. Finished
-    runs (result.json) are reused; summary.json collects them. overrides apply to the tests (not
-    to the compaction, which prep_root's folders may share between sweeps)."""
-    out_root = Path(out_root)
-    out_root.mkdir(parents=True, exist_ok=True)
-    summary = {"side_m": side, "d_sub_m": d_sub, "runs": []}
-    for shape in shapes:
-        for sd in seeds:
-            asm = aggregate_of(shape, sd, side, d_sub)
-            ov = {"seed_bonds": sd, **(overrides or {})}
-            prep_dir = Path(prep_root or out_root) / f"{shape}_seed{sd}_prep"
-            prep = prep_aggregates(asm, prep_dir, overrides={"seed_bonds": sd}, np_=np_)
-            log(f"{shape} seed {sd}: prep converged {prep['converged']:.0f} in {prep['chunks']:.0f} chunks, "
-                f"porosity {prep['porosity_discs']:.3f}, R {prep['R']:.2e}")
-            for s in stresses:
-                wd = out_root / f"{shape}_seed{sd}_{s / 1e3:g}kPa"
-                if (wd / "result.json").exists():
-                    r = json.loads((wd / "result.json").read_text())
-                else:
-                    r = run_oedometer(asm, s, wd, prep_dir, np_=np_, overrides=ov)
-                    r.update(shape=shape, seed=sd)
-                    (wd / "result.json").write_text(json.dumps(r, indent=1))
-                log(f"{shape} seed {sd} {s / 1e3:g} kPa: creep disp {r['creep_disp_end_m'] * 1e3:.4f} mm, "
-                    f"breaks in creep {r['breaks_creep']} (loading {r['breaks_before_creep']}), "
-                    f"equilibrium {r['equilibrium_ok']}, {r['wall_s']:.0f} s")
-                summary["runs"].append(r)
-                (out_root / "summary.json").write_text(json.dumps(summary, indent=1))
-    return summary
-
-
-def seed004_shear_sweep(out_root="runs/seed004_shear", taus=(2e5, 3e5, 4e5, 5e5, 6e5), seeds=(101, 202, 303),
-                        shapes=("angular", "rounded"), side=0.06, d_sub=1.6e-3, np_=1, log=print,
-                        overrides=None, prep_root="runs/seed004"):
-    """CI matrix of seed 004 direct-shear creep (sigma_n 1.14 MPa): per shape and seed the
-    compacted specimen of prep_root (shared with the 1D sweep), one test per shear stress."""
-    out_root = Path(out_root)
-    out_root.mkdir(parents=True, exist_ok=True)
-    summary = {"side_m": side, "d_sub_m": d_sub, "runs": []}
-    for shape in shapes:
-        for sd in seeds:
-            asm = aggregate_of(shape, sd, side, d_sub)
-            prep_dir = Path(prep_root) / f"{shape}_seed{sd}_prep"
-            prep_aggregates(asm, prep_dir, overrides={"seed_bonds": sd}, np_=np_)
-            ov = {"seed_bonds": sd, **(overrides or {})}
-            for tau in taus:
-                wd = out_root / f"{shape}_seed{sd}_tau{tau / 1e3:g}kPa"
-                if (wd / "result.json").exists():
-                    r = json.loads((wd / "result.json").read_text())
-                else:
-                    r = run_direct_shear(asm, tau, wd, prep_dir, np_=np_, overrides=ov)
-                    r.update(shape=shape, seed=sd, tau=tau)
-                    (wd / "result.json").write_text(json.dumps(r, indent=1))
-                log(f"{shape} seed {sd} tau {tau / 1e3:g} kPa: creep shear {r['creep_shear_disp_end_m'] * 1e3:.4f} mm, "
-                    f"normal {r['creep_disp_end_m'] * 1e3:.4f} mm, breaks in creep {r['breaks_creep']} "
-                    f"(loading {r['breaks_before_creep']}), equilibrium {r['equilibrium_ok']}, failed {r['failed']}, "
-                    f"{r['wall_s']:.0f} s")
-                summary["runs"].append(r)
-                (out_root / "summary.json").write_text(json.dumps(summary, indent=1))
-    return summary
-
-
 # ----------------------------------------------------------------------------- calibration
-def calibrate002(packing, targets: dict, start: dict, workdir, sigma3=5e6, max_iter=5, tol=0.05,
-                 cluster_size=3, np_=1, log=print, damping=1.0, max_factor=None):
-    """Iterate micro-parameters to macro targets (any of E_Pa, nu, ucs_Pa, slope).
-
-    Algorithm (documented in validation/results/seed002.md): each iteration runs an unconfined
-    test (UCS, E) and one confined test at sigma3 (nu from the lateral servo walls, envelope
-    slope from the two peaks), then updates, in log space, the micro-parameter that controls each
-    macro-property nearly proportionally (seed 002 Figure 1 / paragraph 10):
-      E_b   <- E_b * (E_t / E)                  (bond + contact modulus, one value)
-      sigma <- sigma * (UCS_t / UCS)            (inter-cluster normal strength; shear = ratio x)
-      kratio<- kratio * (nu / nu_t)             (bond ks/kn; nu falls as ks/kn rises)
-      mu    <- mu * (slope_t - 1)/(slope - 1)   (particle friction, clipped to [0.05, 1.5])
-    Converged when every targeted property is within tol (relative). The record (every
-    iteration's micro- and macro-parameters) goes to workdir/calibration.json.
-    damping d (0 < d <= 1) and max_factor F damp each update in log space: the factor f of a
-    micro-parameter becomes clip(f**d, 1/F, F) (d = 1, F = None: the plain proportional update,
-    which overshoots when E and UCS are coupled, e.g. when a weak start fails before its
-    elastic range: measured in validation/results/seed002_calibration.md)."""
-    from .validation import calibrate as CAL
-    workdir = Path(workdir)
-    gap = 1e-3 * 2 * float(packing.r.mean())
-    asm = C.cluster_packing(packing, cluster_size, seed=11, gap=gap)
-    p = dict(start)
-    record = []
-    for it in range(max_iter):
-        mat = Material(young=p["E_b"], pb_modulus=p["E_b"], pb_kratio=p["kratio"], friction=p["mu"])
-        intra, inter = strengths(p["sigma"], p.get("ratio", SHEAR_NORMAL_RATIO))
-        r0 = run_biaxial(asm, mat, 0.0, intra, inter, cluster_size > 1, workdir / f"it{it}_ucs", gap, np_=np_)
-        r1 = run_biaxial(asm, mat, sigma3, intra, inter, cluster_size > 1, workdir / f"it{it}_s3", gap, np_=np_)
-        macro = {"E_Pa": r0["E_Pa"], "nu": r1["nu"], "ucs_Pa": r0["sigma1_peak_Pa"],
-                 "slope": envelope_slope([r0, r1])[0]}
-        err = {k: macro[k] / targets[k] - 1 for k in targets}
-        record.append({"iteration": it, "micro": dict(p), "macro": macro, "rel_error": err})
-        log(f"calibrate it {it}: micro {p} macro {macro} err {err}")
-        (workdir / "calibration.json").write_text(json.dumps({"targets": targets, "record": record}, indent=1))
-        if all(abs(e) <= tol for e in err.values()):
-            break
-        def fac(f):                # the engine's proportional update (damped in log space, clipped)
-            return CAL.proportional_factor(f, damping, max_factor)
-        if "E_Pa" in targets:
-            p["E_b"] *= fac(targets["E_Pa"] / macro["E_Pa"])
-        if "ucs_Pa" in targets:
-            p["sigma"] *= fac(targets["ucs_Pa"] / macro["ucs_Pa"])
-        if "nu" in targets and macro["nu"] > 0:
-            p["kratio"] *= fac(macro["nu"] / targets["nu"])
-        if "slope" in targets and macro["slope"] > 1:
-            p["mu"] = float(np.clip(p["mu"] * fac((targets["slope"] - 1) / (macro["slope"] - 1)), 0.05, 1.5))
-    return record
-
-
 # ----------------------------------------------------------------------------- seed 004 report
 def mean_curve(runs, key_t="creep_time_s", key_d="creep_disp_m", t_end=1e4, dt=100.0):
     """Mean (and SD) of creep curves on a common creep-time grid (linear interpolation; a
@@ -998,100 +692,6 @@ def group_runs(runs, key):
     return out
 
 
-def trend_table(runs, key):
-    """Per (shape, level): n, mean and SD of the end creep displacement and of the creep breaks."""
-    rows = []
-    for (shape, lv), g in sorted(group_runs(runs, key).items(), key=lambda kv: (kv[0][1], kv[0][0])):
-        d = np.array([r["creep_disp_end_m"] for r in g])
-        b = np.array([r["breaks_creep"] for r in g])
-        row = {"shape": shape, key: lv, "n": len(g), "disp_mean_m": float(d.mean()),
-               "disp_sd_m": float(d.std(ddof=1)) if len(d) > 1 else 0.0,
-               "breaks_mean": float(b.mean()), "equilibrium_all": all(r["equilibrium_ok"] for r in g)}
-        if "creep_shear_disp_end_m" in g[0]:
-            s = np.array([r["creep_shear_disp_end_m"] for r in g])
-            row.update(shear_disp_mean_m=float(s.mean()), shear_disp_sd_m=float(s.std(ddof=1)) if len(s) > 1 else 0.0,
-                       failed=int(sum(r.get("failed", False) for r in g)))
-        rows.append(row)
-    return rows
-
-
-def _slim(r):
-    """A run record without the long per-increment lists (for the results JSON)."""
-    drop = {"creep_time_s", "creep_disp_m", "sigma_meas_Pa", "breaks", "creep_shear_disp_m", "tau_meas_Pa", "params"}
-    return {k: v for k, v in r.items() if k not in drop}
-
-
-def seed004_results(oed="runs/seed004/summary.json", shear="runs/seed004_shear/summary.json",
-                    out="validation/results", tag="seed004", crack_level=None, note=""):
-    """Figures and the numbers JSON of the seed-004 CI matrices (1D compression, direct shear):
-    mean displacement-time curves, end displacement and creep breaks vs load, crack maps, and
-    the trend checks of seed 004 (1D: angular > rounded; shear: rounded > angular)."""
-    from .plots.seed004 import plot_crack_map, plot_creep_curves, plot_end_vs_level
-    out = Path(out)
-    res = {"provenance": "measured here, tools.bonded.seed004_sweep / seed004_shear_sweep (CI scale, "
-                         "monolayer 60 mm specimens, 1 MPI rank), LIGGGHTS 3.8.0 + src_ext",
-           "units": {"disp": "m", "stress": "Pa", "time": "s"}, "note": note}
-    figs = []
-    for key, path, lvl, xl in (("sigma_v", oed, "sigma_v", "sigma_v (kPa)"), ("tau", shear, "tau", "tau (kPa)")):
-        if not Path(path).exists():
-            continue
-        runs = json.loads(Path(path).read_text())["runs"]
-        for r in runs:
-            r.setdefault("sigma_v", r.get("params", {}).get("sigma_v"))
-            if r["creep_time_s"][0] > 0:          # records written before analyse_creep added the origin
-                for k in ("creep_time_s", "creep_disp_m", "creep_shear_disp_m"):
-                    if k in r:
-                        r[k] = [0.0] + r[k]
-                for k in ("sigma_meas_Pa", "breaks", "tau_meas_Pa"):
-                    if k in r:
-                        r[k] = r[k][:1] + r[k]
-        excluded = [{"shape": r["shape"], "seed": r["seed"], key: r[key], "prep": r["prep"].get("converged"),
-                     "load": r["load"].get("converged"), "shear": (r.get("shear") or {}).get("converged")}
-                    for r in runs if not r["equilibrium_ok"]]
-        all_runs = runs
-        runs = [r for r in runs if r["equilibrium_ok"]]      # means and figures: equilibrium runs only
-        if key == "tau":
-            figs.append(plot_creep_curves(runs, out / f"{tag}_shear_curves.png", "tau", "tau",
-                                          ykey="creep_shear_disp_m", ylabel="shear creep displacement (mm)"))
-            figs.append(plot_creep_curves(runs, out / f"{tag}_shear_normal_curves.png", "tau", "tau",
-                                          ykey="creep_disp_m", ylabel="normal creep displacement (mm, + = compression)"))
-            figs.append(plot_end_vs_level(runs, out / f"{tag}_shear_end.png", "tau", xl,
-                                          ykeys=(("creep_shear_disp_end_m", "shear creep displacement at 10,000 s (mm)"),
-                                                 ("creep_disp_end_m", "normal creep displacement at 10,000 s (mm)"))))
-        else:
-            figs.append(plot_creep_curves(runs, out / f"{tag}_1d_curves.png", "sigma_v", "sigma_v"))
-            figs.append(plot_end_vs_level(runs, out / f"{tag}_1d_end.png", "sigma_v", xl))
-        table = trend_table(runs, key)
-        ykey = "shear_disp_mean_m" if key == "tau" else "disp_mean_m"
-        levels = sorted({row[key] for row in table})
-        cmp = []
-        for lv in levels:
-            a = next((row for row in table if row[key] == lv and row["shape"] == "angular"), None)
-            b = next((row for row in table if row[key] == lv and row["shape"] == "rounded"), None)
-            if a and b:
-                cmp.append({key: lv, "angular": a[ykey], "rounded": b[ykey],
-                            "angular_breaks": a["breaks_mean"], "rounded_breaks": b["breaks_mean"]})
-        res[key] = {"table": table, "angular_vs_rounded": cmp, "runs": [_slim(r) for r in all_runs],
-                    "excluded_not_in_equilibrium": excluded}
-        # crack maps: the first seed of each shape at the chosen level (default: the highest)
-        lv = crack_level.get(key) if crack_level else levels[-1]
-        dirs, titles = [], []
-        for shape in ("angular", "rounded"):
-            g = [r for r in runs if r["shape"] == shape and r[key] == lv]
-            if g:
-                root = Path(path).parent
-                name = (f"{shape}_seed{g[0]['seed']}_{lv / 1e3:g}kPa" if key == "sigma_v"
-                        else f"{shape}_seed{g[0]['seed']}_tau{lv / 1e3:g}kPa")
-                dirs.append(root / name)
-                titles.append(f"{shape}, seed {g[0]['seed']}, {key} = {lv / 1e3:g} kPa: breaks loading/creep "
-                              f"{g[0]['breaks_before_creep']}/{g[0]['breaks_creep']}")
-        if dirs:
-            figs.append(plot_crack_map(dirs, titles, out / f"{tag}_{'1d' if key == 'sigma_v' else 'shear'}_cracks.png"))
-    res["figures"] = [str(f) for f in figs]
-    (out / f"{tag}_creep.json").write_text(json.dumps(res, indent=1))
-    return res
-
-
 # ----------------------------------------------------------------------------- seed 002 figure
 def postpeak_gamma(workdir, d_mean):
     """(x0, z0, gamma) of the post-peak displacement increment of a biaxial run folder (the
@@ -1110,3 +710,16 @@ def postpeak_gamma(workdir, d_mean):
     return x0, z0, displacement_gradient(x0, z0, f1[:, 2] - x0, f1[:, 3] - z0, 2.5 * d_mean)
 
 
+# the seed protocols moved to tools/seeds/ (old names kept: `tools.bonded.seed002_sweep()` etc.)
+_MOVED = {**{n: "seed002_biaxial" for n in ("seed002_sweep", "seed002_fine_check", "seed002_ratio_sweep",
+                                            "paper_packing", "seed002_localisation_sweep",
+                                            "seed002_calibration", "calibrate002")},
+          **{n: "seed004_creep" for n in ("seed004_sweep", "seed004_shear_sweep", "seed004_results",
+                                          "trend_table")}}
+
+
+def __getattr__(name):
+    if name in _MOVED:
+        import importlib
+        return getattr(importlib.import_module(f"{__package__}.seeds.{_MOVED[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
