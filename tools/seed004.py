@@ -113,7 +113,15 @@ def _normalise(r, key):
     """A result.json record with its level key and the creep origin (records written before
     tools.bonded.analyse_creep added the t = 0 row get it here, as in seed004_results)."""
     r.setdefault(key, r.get("params", {}).get("sigma_v" if key == "sigma_v" else "tau_target"))
-    if r["creep_time_s"] and r["creep_time_s"][0] > 0:
+    if r["creep_time_s"]:
+        prepend_origin(r)
+    return r
+
+
+def prepend_origin(r):
+    """Give a record written before tools.bonded.analyse_creep added the t = 0 row that row
+    (time and displacements 0, the first measured stress and break count repeated)."""
+    if r["creep_time_s"][0] > 0:
         for k in ("creep_time_s", "creep_disp_m", "creep_shear_disp_m"):
             if k in r:
                 r[k] = [0.0] + r[k]

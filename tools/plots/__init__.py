@@ -37,6 +37,14 @@ def _save(fig, path) -> Path:
     return path
 
 
+def _finish(fig, path, dpi: int = 120):
+    """tight_layout, save to ``path`` at ``dpi``, close; returns ``path``."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    _plt().close(fig)
+    return path
+
+
 def plot_triaxial(result, path, title: str | None = None, labels=None) -> Path:
     """q (kPa) and eps_v (%) vs eps_a (%) of a :class:`TriaxialResult` (or a list of them),
     with the states found marked and labelled A-E.  eps_v is drawn contraction positive.

@@ -10,13 +10,12 @@ import numpy as np
 from .. import ROOT
 from ..direct_shear import creep_records, quick_record, table1
 from ..direct_shear_micro import STRAINS
+from . import _finish, _plt
 
 
 def plot_quick(final_json=None, out=None):
     """tau-strain curves of the five quick shears and tau_peak vs sigma_n with Table 1."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _plt()
     d = json.loads(Path(final_json or ROOT / "validation" / "results" / "seed000_quick_final.json").read_text())
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     for s, rd in zip(d["sigma_n_Pa"], d["runs"]):
@@ -34,18 +33,14 @@ def plot_quick(final_json=None, out=None):
     a2.set_xlabel("normal stress (MPa)")
     a2.set_ylabel("peak shear stress (MPa)")
     a2.legend(fontsize=7)
-    fig.tight_layout()
     o = Path(out or ROOT / "validation" / "results" / "seed000_quick_shear.png")
-    fig.savefig(o, dpi=120)
-    plt.close(fig)
+    _finish(fig, o, 120)
     return o
 
 
 def plot_creep(run_dir, out=None):
     """Stepwise creep curve and the single-level curves of Chen's superposition."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _plt()
     recs, raw = creep_records(run_dir)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     a1.plot(raw["t"] / 3600.0, 100 * raw["strain"], "k-")
@@ -59,17 +54,13 @@ def plot_creep(run_dir, out=None):
     a2.set_ylabel("shear strain (%)")
     a2.set_title("Chen's superposition")
     a2.legend(fontsize=7)
-    fig.tight_layout()
     o = Path(out or ROOT / "validation" / "results" / "seed000_creep.png")
-    fig.savefig(o, dpi=120)
-    plt.close(fig)
+    _finish(fig, o, 120)
     return o
 
 
 def plot_micro(run_dir, out, sp, disp, cr, eps_c, test, zb, L):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _plt()
     if sp is not None:
         fig, ax = plt.subplots(figsize=(6.5, 4))
         ax2 = ax.twinx()
@@ -82,9 +73,7 @@ def plot_micro(run_dir, out, sp, disp, cr, eps_c, test, zb, L):
         ax.legend(fontsize=7, loc="upper left")
         ax2.legend(fontsize=7, loc="lower right")
         ax.set_title("measurement spheres on the shear plane")
-        fig.tight_layout()
-        fig.savefig(run_dir / "micro_spheres.png", dpi=120)
-        plt.close(fig)
+        _finish(fig, run_dir / "micro_spheres.png", 120)
     fig, axs = plt.subplots(2, 3, figsize=(10, 6.5), sharex=True, sharey=True)
     for ax, e in zip(axs.flat, STRAINS):
         if len(cr):
@@ -102,9 +91,7 @@ def plot_micro(run_dir, out, sp, disp, cr, eps_c, test, zb, L):
     for ax in axs[:, 0]:
         ax.set_ylabel("y (mm)")
     fig.suptitle("bond breaks near the shear plane (|z| < 2 r_max), cumulative")
-    fig.tight_layout()
-    fig.savefig(run_dir / "micro_cracks.png", dpi=120)
-    plt.close(fig)
+    _finish(fig, run_dir / "micro_cracks.png", 120)
     if disp is not None:
         fig, ax = plt.subplots(figsize=(6, 6))
         u = np.hypot(disp["ux"], disp["uz"])
@@ -115,6 +102,4 @@ def plot_micro(run_dir, out, sp, disp, cr, eps_c, test, zb, L):
         ax.set_ylabel("z (mm)")
         ax.set_aspect("equal")
         ax.set_title("particle displacement, slice |y| < r_max (first to last dump)")
-        fig.tight_layout()
-        fig.savefig(run_dir / "micro_displacement.png", dpi=120)
-        plt.close(fig)
+        _finish(fig, run_dir / "micro_displacement.png", 120)

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..seed003_report import shear_result
 from ..triaxial_run import creep_curve, read_record
-from . import _plt
+from . import _finish, _plt
 
 
 def plot_creep_strain(camp: Path, out: Path) -> Path:
@@ -24,9 +24,7 @@ def plot_creep_strain(camp: Path, out: Path) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title("seed 003 CI: axial strain at constant q")
-    fig.tight_layout()
-    fig.savefig(out / "seed003_creep_strain.png", dpi=120)
-    plt.close(fig)
+    _finish(fig, out / "seed003_creep_strain.png", 120)
     return out / "seed003_creep_strain.png"
 
 
@@ -49,9 +47,7 @@ def plot_creep_paths(camp: Path, out: Path):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
         ax.set_title("seed 003 CI: creep paths and the complete curve (dense)")
-        fig.tight_layout()
-        fig.savefig(out / "seed003_creep_paths.png", dpi=120)
-        plt.close(fig)
+        _finish(fig, out / "seed003_creep_paths.png", 120)
 
 
 def plot_threshold(res: dict, curves: dict, comp: dict, full_name: str, out: Path):
@@ -75,9 +71,7 @@ def plot_threshold(res: dict, curves: dict, comp: dict, full_name: str, out: Pat
         ax.grid(alpha=0.3, which="both")
     axs[0].legend(fontsize=7)
     axs[0].set_title("log-binned rate (triangle: minimum = onset of tertiary creep)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out / "seed003_threshold_rate.png", dpi=120)
-    plt.close(fig)
+    _finish(fig, out / "seed003_threshold_rate.png", 120)
     fig, ax = plt.subplots(figsize=(6, 4.2))
     ax.plot(100 * comp["eps_a"], comp["q"] / 1e3, color="k", lw=1.2, label=f"complete curve ({full.name})")
     for k in dense:
@@ -89,9 +83,7 @@ def plot_threshold(res: dict, curves: dict, comp: dict, full_name: str, out: Pat
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     ax.set_title("seed 003 CI: long creep paths and the complete curve (dense)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out / "seed003_threshold_paths.png", dpi=120)
-    plt.close(fig)
+    _finish(fig, out / "seed003_threshold_paths.png", 120)
     fig, ax = plt.subplots(figsize=(6, 4.2))
     qk = np.array([res[k]["q_creep_Pa"] / 1e3 for k in dense])
     for key, mk, lab in (("eps_a_max_dilatancy_path", "o", "max dilatancy (path)"),
@@ -107,6 +99,4 @@ def plot_threshold(res: dict, curves: dict, comp: dict, full_name: str, out: Pat
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     ax.set_title("seed 003 CI: strains at the creep stages (cf. seed 003 Fig 9)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out / "seed003_threshold_strains.png", dpi=120)
-    plt.close(fig)
+    _finish(fig, out / "seed003_threshold_strains.png", 120)

@@ -12,7 +12,7 @@ from .. import readers as R
 from ..bonded import group_runs, mean_curve
 from ..readers import read_cracks, read_frames
 from ..seed004 import DT_LINK, R_LINK, _labels, run_cascades
-from . import _plt
+from . import _finish, _plt
 
 
 def plot_creep_curves(runs, path, key, label, scale_key=1e-3, unit="kPa", ykey="creep_disp_m",
@@ -38,9 +38,7 @@ def plot_creep_curves(runs, path, key, label, scale_key=1e-3, unit="kPa", ykey="
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     axs[0].set_ylabel(ylabel)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _finish(fig, path, 120)
     return path
 
 
@@ -70,9 +68,7 @@ def plot_end_vs_level(runs, path, key, xlabel, scale_key=1e-3, ykeys=(("creep_di
         ax.set_ylabel("bond breaks during creep")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _finish(fig, path, 120)
     return path
 
 
@@ -133,9 +129,7 @@ def plot_mean_bands(runs, key, ykey, path, ylabel, unit_scale=1e3):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     axs[0].set_ylabel(ylabel)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path, 110)
     return str(path)
 
 
@@ -172,9 +166,7 @@ def plot_cascades(runs_by_kind, path, r_link=R_LINK, dt_link=DT_LINK):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.suptitle(f"break cascades: links within {r_link * 1e3:.2f} mm in the same 100 s ageing increment", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path, 110)
     return str(path)
 
 
@@ -218,7 +210,5 @@ def plot_cascade_maps(items, path, r_link=R_LINK, dt_link=DT_LINK):
                      f"{c['step_span']} steps", fontsize=8)
         ax.legend(fontsize=6, loc="lower left")
         fig.colorbar(sc, ax=ax, label="order of the break", shrink=0.7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _finish(fig, path, 120)
     return str(path)

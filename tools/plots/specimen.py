@@ -5,11 +5,11 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _finish, _plt
+
 
 def plot_consolidation(run_dir: Path, summary: dict, target: float):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _plt()
     from ..readers import read_print
     pr = read_print(run_dir / "prep.print")
     cols = [c for c in pr.columns if c.endswith("_Pa") and not c.startswith("sq")]
@@ -21,6 +21,4 @@ def plot_consolidation(run_dir: Path, summary: dict, target: float):
     ax.set_ylabel("wall stress (kPa)")
     ax.legend(fontsize=7, ncol=2)
     ax.set_title(f"specimen ({summary['geometry']}): consolidation")
-    fig.tight_layout()
-    fig.savefig(run_dir / "consolidation.png", dpi=120)
-    plt.close(fig)
+    _finish(fig, run_dir / "consolidation.png", 120)

@@ -105,6 +105,7 @@ def seed004_results(oed="runs/seed004/summary.json", shear="runs/seed004_shear/s
     """Figures and the numbers JSON of the seed-004 CI matrices (1D compression, direct shear):
     mean displacement-time curves, end displacement and creep breaks vs load, crack maps, and
     the trend checks of seed 004 (1D: angular > rounded; shear: rounded > angular)."""
+    from ..seed004 import prepend_origin
     from ..plots.seed004 import plot_crack_map, plot_creep_curves, plot_end_vs_level
     out = Path(out)
     res = {"provenance": "measured here, tools.bonded.seed004_sweep / seed004_shear_sweep (CI scale, "
@@ -117,13 +118,7 @@ def seed004_results(oed="runs/seed004/summary.json", shear="runs/seed004_shear/s
         runs = json.loads(Path(path).read_text())["runs"]
         for r in runs:
             r.setdefault("sigma_v", r.get("params", {}).get("sigma_v"))
-            if r["creep_time_s"][0] > 0:          # records written before analyse_creep added the origin
-                for k in ("creep_time_s", "creep_disp_m", "creep_shear_disp_m"):
-                    if k in r:
-                        r[k] = [0.0] + r[k]
-                for k in ("sigma_meas_Pa", "breaks", "tau_meas_Pa"):
-                    if k in r:
-                        r[k] = r[k][:1] + r[k]
+            prepend_origin(r)        # records written before analyse_creep added the origin
         excluded = [{"shape": r["shape"], "seed": r["seed"], key: r[key], "prep": r["prep"].get("converged"),
                      "load": r["load"].get("converged"), "shear": (r.get("shear") or {}).get("converged")}
                     for r in runs if not r["equilibrium_ok"]]
