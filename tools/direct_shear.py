@@ -14,7 +14,15 @@ Command line (``python -m tools.direct_shear ...``)::
     quick  [--sigma 0.2e6 ...] [--set k=v ...]      peak tau per sigma_n, Mohr-Coulomb fit
     creep  [--set k=v ...]                          stepwise creep, Chen's method, stage metrics
     calibrate-quick [--iters 3]                     secant iterations of (c, mu_p) on Table 1
+    calibrate-quick-stiff / calibrate-psc / calibrate-psc-joint   (logs in validation/results/)
+    calibration [--quick-log F] [--psc-log F ...]   seed000_calibration.json from those logs
+    predict [RUN_DIR]                               blind stage predictions of that calibration
     micro RUN_DIR                                   porosity/coordination, cracks, displacement
+
+The calibrations use the engine of tools.validation.calibrate (Broyden, secant). Results only
+flow out: seed000_calibration.json is written by ``calibration`` alone (command line and the
+logs' sha1 inside) and read only by ``predict``, whose output carries its command line and the
+sha1 of the calibration file and of the deck it ran.
 """
 from __future__ import annotations
 
