@@ -294,7 +294,7 @@ def write_set(set_name, curves, infos, outdir):
         "columns": {
             "sigma3_kPa": {"unit": "kPa", "description": "nominal confining stress (servo target; the condition of a curve)"},
             "eps_a_pct": {"unit": "pct", "description": "axial strain 1 - Lz/Lz0 (compression positive)"},
-            "q_kPa": {"unit": "kPa", "description": "deviator stress sigma_zz - (sigma_xx + sigma_yy)/2 from the contact virial"},
+            "q_kPa": {"unit": "kPa", "signed": True, "description": "deviator stress sigma_zz - (sigma_xx + sigma_yy)/2 from the contact virial (signed: ~0 at the consolidated state)"},
             "vol_strain_pct": {"unit": "pct", "description": "volumetric strain 1 - V/V0, contraction positive"},
             "sigma3_meas_kPa": {"unit": "kPa", "description": "measured lateral stress (sigma_xx + sigma_yy)/2, mean over the output interval"},
             "p_kPa": {"unit": "kPa", "description": "mean stress (sigma1 + 2 sigma3)/3"},
