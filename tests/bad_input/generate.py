@@ -199,6 +199,9 @@ case("cc_bond_wrong_style", "keyword bond: fix nve is not of style parallel/bond
      bond_deck(extra_props=PSC, after="fix nve all nve/sphere\nfix cc all creep/clock bond nve duration 1 hours\n",
                run="run 5\n"))
 case("cc_value_missing", "keyword tol expects a value, got nothing", clock_deck(G + " tol"))
+case("cc_second_clock", "only one fix creep/clock may be defined at a time",
+     bond_deck(extra_props=PSC, after="fix cc all creep/clock bond pb duration 1 hours\n"
+                                      "fix cc2 all creep/clock bond pb duration 2 hours\n"))
 case("cc_unknown_keyword", "unknown keyword colour", clock_deck(G + " colour red"))
 case("cc_bonds_not_time_dependent", "not time-dependent",
      bond_deck(after="fix cc all creep/clock bond pb duration 1 hours\n"))
