@@ -156,10 +156,24 @@ case("coh_degradation_three", "pbDegradation must be 0 (none), 1 (psc) or 2 (age
      bond_deck(extra_props={"pbDegradation": "3"}))
 case("coh_corrosion_above_strength", "pbCorrosionThreshold must be below pbTensileStrength",
      bond_deck(extra_props=dict(PSC, pbCorrosionThreshold="2e7")))
-case("coh_beta1_negative", "pbBeta1 must be >= 0", bond_deck(extra_props=dict(PSC, pbBeta1="-1")))
+case("coh_beta1_negative", "cohesion model parallel/bond: pbBeta1", bond_deck(extra_props=dict(PSC, pbBeta1="-1")))
 case("coh_no_bond_fix", "requires a fix parallel/bond", bond_deck(fixpb=""))
 case("pb_atom_style_atomic", "Illegal fix parallel/bond command: requires atom_style sphere",
      bond_deck().replace("atom_style sphere", "atom_style atomic").replace("set atom * diameter 0.002 density 2500\n", ""))
+
+# property/global values (every model parameter): whole finite numbers (patch 0006)
+PG = "Illegal fix property/global command: value 1 of"
+case("prop_pb_normal_stiffness_overflow", f"{PG} pbNormalStiffness expects a finite number, got '1e400'",
+     bond_deck(props={"pbNormalStiffness": "1e400"}))
+case("prop_pb_tensile_strength_overflow", f"{PG} pbTensileStrength expects a finite number",
+     bond_deck(props={"pbTensileStrength": "1e400"}))
+case("prop_pb_radius_multiplier_trailing", f"{PG} pbRadiusMultiplier expects a finite number, got '1-2'",
+     bond_deck(props={"pbRadiusMultiplier": "1-2"}))
+case("prop_burgers_maxwell_overflow", f"{PG} burgersViscosityMaxwell expects a finite number",
+     contact_deck(BURGERS_PAIR, dict(BURGERS, burgersViscosityMaxwell="1e400")))
+case("prop_friction_overflow", f"{PG} coefficientFriction expects a finite number",
+     contact_deck(BURGERS_PAIR, BURGERS).replace("coefficientFriction peratomtypepair 2 0.5 0.5 0.5 0.5",
+                                                  "coefficientFriction peratomtypepair 2 1e400 1e400 1e400 1e400"))
 
 # ---------------------------------------------------------------- non-compiled model combinations
 case("combo_burgers_with_bond", "is not compiled into this build",
@@ -255,13 +269,13 @@ case("combo_hooke_burgers", "'model hooke tangential burgers cohesion off rollin
      contact_deck("pair_style gran model hooke tangential burgers", BURGERS))
 case("roll_jn_negative", "parameter coefficientRollingJn (Jn) must be >= 0",
      contact_deck(ROLL_PAIR, dict(ROLL, coefficientRollingJn="-0.8")))
-case("roll_jn_overflow", "parameter coefficientRollingJn (Jn) must be >= 0 and finite",
+case("roll_jn_overflow", "Illegal fix property/global command: value 1 of coefficientRollingJn expects a finite number, got '1e400'",
      contact_deck(ROLL_PAIR, dict(ROLL, coefficientRollingJn="1e400")))
 case("roll_eta_negative", "parameter coefficientRotationalSliding (eta) must be >= 0",
      contact_deck(ROLL_PAIR, dict(ROLL, coefficientRotationalSliding="-1")))
 case("roll_damping_negative", "parameter coefficientRollingDamping (beta",
      contact_deck(ROLL_PAIR + " rollingDamping on", dict(ROLL, coefficientRollingDamping="-0.1")))
-case("roll_damping_overflow", "parameter coefficientRollingDamping (beta",
+case("roll_damping_overflow", "value 1 of coefficientRollingDamping expects a finite number",
      contact_deck(ROLL_PAIR + " rollingDamping on", dict(ROLL, coefficientRollingDamping="1e400")))
 case("roll_damping_word", "while parsing 'rollingDamping' argument: unknown option or wrong keyword order: 'maybe'",
      contact_deck(ROLL_PAIR + " rollingDamping maybe", ROLL))
@@ -292,6 +306,14 @@ case("servo_target_missing", "needs 'target <stress|v_name>'", servo_deck("wall 
 case("servo_wall_unknown", "no fix with ID 'nope'", servo_deck("wall nope axis 0 0 -1 target 1e5 area 1e-4 vmax 0.1"))
 case("servo_wall_missing", "at least one 'wall", servo_deck("vmax 0.1"))
 case("servo_unknown_keyword", "unknown keyword 'colour'", servo_deck(SERVO_WALL + " vmax 0.1 colour red"))
+case("servo_alpha_word", "keyword 'alpha': expects a finite number, got 'half'", servo_deck(SERVO_WALL + " vmax 0.1 alpha half"))
+case("servo_axis_word", "keyword 'axis': expects a finite number, got 'down'",
+     servo_deck("wall top axis 0 0 down target 1e5 area 1e-4 vmax 0.1"))
+case("servo_axis_overflow", "keyword 'axis'", servo_deck("wall top axis 0 0 1e400 target 1e5 area 1e-4 vmax 0.1"))
+case("servo_target_overflow", "keyword 'target'", servo_deck("wall top axis 0 0 -1 target 1e400 area 1e-4 vmax 0.1"))
+case("servo_area_overflow", "keyword 'area'", servo_deck("wall top axis 0 0 -1 target 1e5 area 1e400 vmax 0.1"))
+case("servo_integral_overflow", "keyword 'integral'", servo_deck(SERVO_WALL + " vmax 0.1 integral 1e400"))
+case("servo_kn_chars", "keyword 'kn': expects a finite number, got '1e5x'", servo_deck(SERVO_WALL + " vmax 0.1 kn 1e5x"))
 case("servo_vmax_overflow", "vmax", servo_deck(SERVO_WALL + " vmax 1e400"))
 
 
