@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from tools import deck as D
+from tools import readers as R
 
 KN, D0, S3 = 1.0e5, 1.0e-3, 1.0e5
 NCELL = 4
@@ -27,25 +28,13 @@ def a_iso(sig, kn=KN, d=D0):
 
 
 def read_print(path):
-    lines = path.read_text().splitlines()
-    cols = lines[0].lstrip("# ").split()
-    data = np.array([[float(x) for x in ln.split()] for ln in lines[1:] if ln.strip()])
-    return {c: data[:, i] for i, c in enumerate(cols)}
-
-
-def _num(x):
-    try:
-        return float(x)
-    except ValueError:
-        return x
+    t = R.read_print(path)
+    return {c: t[c].to_numpy(float) for c in t.columns}
 
 
 def read_summary(path):
-    out = {}
-    for ln in path.read_text().splitlines():
-        k, *v = ln.split()
-        out[k] = [_num(x) for x in v]
-    return out
+    """scalars as one-element lists, so that s[k][0] and np.array(s[k]) both work"""
+    return {k: (v if isinstance(v, list) else [v]) for k, v in R.read_summary(path).items()}
 
 
 @pytest.fixture(scope="module")
@@ -112,3 +101,65 @@ def test_random_cell_ci_deck(tmp_path, liggghts_bin):
     qmax = t["q_Pa"].max()
     assert 0.5e5 < qmax < 3e5
     assert t["eps_v"][-1] < 0.0
+
+
+# ---- the external truth (validation/truth): curves load as a user case, the answer stays hidden
+
+TRUTH = D.TEMPLATES.parent / "validation" / "truth"
+
+
+@pytest.mark.parametrize("tag", ["A", "B"])
+def test_truth_files_hide_the_answer(tag):
+    """Neither the CSV nor its sidecar names the hidden term or carries its parameters."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("mtt", TRUTH / "make_triaxial_truth.py")
+    mtt = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mtt)
+    hidden = [float(v) for t in mtt.TRUTH.values() if t["rolling"] for v in t["rolling"].values() if v]
+    assert hidden, "the generator lost its hidden set"
+
+    def numbers(x):
+        if isinstance(x, dict):
+            for v in x.values():
+                yield from numbers(v)
+        elif isinstance(x, list):
+            for v in x:
+                yield from numbers(v)
+        elif isinstance(x, (int, float)) and not isinstance(x, bool):
+            yield float(x)
+    for f in (TRUTH / f"triaxial_truth_{tag}.csv", TRUTH / f"triaxial_truth_{tag}.meta.json",
+              TRUTH / "cases" / f"lammps_beads_{tag}.toml"):
+        text = f.read_text()
+        body = text if f.suffix != ".toml" else "\n".join(
+            ln for ln in text.splitlines() if not ln.startswith(("candidates", "switches")))
+        assert "rolling" not in body.lower() and "sds" not in body.lower(), f
+        if f.suffix == ".json":
+            import json
+            m = json.loads(text)
+            assert "make_triaxial_truth.py" in m["description"] and "2025.7.22" in m["description"]
+            for name in ("k_roll", "mu_roll", "gamma_roll"):
+                assert name not in text
+            assert not [v for v in numbers(m) if any(v == pytest.approx(h, rel=1e-9) for h in hidden)], f
+
+
+@pytest.mark.parametrize("tag", ["A", "B"])
+def test_truth_case_loads_and_reduces_three_curves(tag):
+    from tools.validation import load_case
+    case = load_case(TRUTH / "cases" / f"lammps_beads_{tag}.toml")
+    ds = case.datasets["tx"]
+    assert case.deck_template == "periodic_triaxial" and case.simulator == "dem"
+    assert sorted(ds.data.raw["sigma3_kPa"].tolist()) == [100, 200, 400]
+    phi_p = np.degrees(ds.data.si("phi_peak"))
+    phi_cs = np.degrees(ds.data.si("phi_cs"))
+    # frictional spheres: peak above critical state, both in the range of DEM sphere packings
+    assert np.all(phi_p > phi_cs) and np.all((phi_cs > 10) & (phi_p < 45))
+    # the bead properties the case hands to the deck are those of the sidecar
+    import json
+    meta = json.loads((TRUTH / f"triaxial_truth_{tag}.meta.json").read_text())
+    b = meta["beads"]
+    assert case.fixed["youngs_modulus"] == b["youngs_modulus"]["value"]
+    assert case.fixed["friction"] == b["friction"]["value"]
+    assert case.fixed["d_min"] == b["d_min"]["value"] and case.fixed["d_max"] == b["d_max"]["value"]
+    for k, p in meta["packing"].items():
+        assert p["consolidated"] and p["inertia_number_max"] <= 1.0e-3 * 1.01
+        assert p["sigma3_err_max"] < 0.02
