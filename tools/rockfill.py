@@ -26,7 +26,6 @@ CLI: ``python -m tools.rockfill grid [--subset corners|all] [--np 1]``, ``... ri
 from __future__ import annotations
 
 import argparse
-import json
 import re
 from pathlib import Path
 
