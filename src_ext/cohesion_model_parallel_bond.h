@@ -27,7 +27,7 @@
    * Cost per bond and step (tools/bench.py parallel_bond_cost): the update is one inlined
      function; with no degrading type pair (pbDegradation absent or all 0) the creep bookkeeping
      is compiled out (act_t<false>, chosen once per pair); the break test first runs a division-
-     and sqrt-free pre-test (pbond::may_break) whose decision equals the exact stress check.
+     and sqrt-free pre-test (geomech::pbond::may_break) whose decision equals the exact stress check.
    * With newton_pair off a pair with a ghost partner is computed on both ranks, identically;
      bookkeeping (counts, crack records) is done only by the copy with j local or tag_i<tag_j.
 
@@ -169,10 +169,10 @@ namespace ContactModels {
             param_error("pbBondable", "must be 0 or 1", a, b);
           if (has_degr) {
             const double d = degradation[a][b];
-            if (d != bdeg::DEGRADE_NONE && d != bdeg::DEGRADE_PSC && d != bdeg::DEGRADE_AGEING)
+            if (d != geomech::bdeg::DEGRADE_NONE && d != geomech::bdeg::DEGRADE_PSC && d != geomech::bdeg::DEGRADE_AGEING)
               param_error("pbDegradation", "must be 0 (none), 1 (psc) or 2 (ageing)", a, b);
-            if (d == bdeg::DEGRADE_PSC) any_psc = true;
-            if (d == bdeg::DEGRADE_AGEING) any_ageing = true;
+            if (d == geomech::bdeg::DEGRADE_PSC) any_psc = true;
+            if (d == geomech::bdeg::DEGRADE_AGEING) any_ageing = true;
           }
         }
       any_degradation_ = any_psc || any_ageing;
@@ -198,13 +198,13 @@ namespace ContactModels {
       for (int a = 1; a <= nt; ++a)
         for (int b = 1; b <= nt; ++b) {
           const int d = has_degr ? (int) degradation[a][b] : 0;
-          if (d == bdeg::DEGRADE_PSC) {
+          if (d == geomech::bdeg::DEGRADE_PSC) {
             if (!(sigma_a[a][b] >= 0.0)) param_error("pbCorrosionThreshold", "must be >= 0", a, b);
             if (!(sigma_a[a][b] < sc_mean[a][b]))
               param_error("pbCorrosionThreshold", "must be below pbTensileStrength (sigma_a < sigma_c)", a, b);
             if (!(psc_rate[a][b] >= 0.0)) param_error(name_psc_rate_.c_str(), "must be >= 0", a, b);
             if (!(psc_exponent[a][b] >= 0.0)) param_error(name_psc_exponent_.c_str(), "must be >= 0", a, b);
-          } else if (d == bdeg::DEGRADE_AGEING) {
+          } else if (d == geomech::bdeg::DEGRADE_AGEING) {
             if (!(ageing_threshold[a][b] >= 0.0 && ageing_threshold[a][b] < 1.0))
               param_error(name_ageing_threshold_.c_str(), "(ageing activation ratio) must be >= 0 and < 1", a, b);
             if (!(ageing_exponent[a][b] >= 0.0)) param_error(name_ageing_exponent_.c_str(), "must be >= 0", a, b);
@@ -349,61 +349,61 @@ namespace ContactModels {
       const double r_over_sum = q * d.rsq;
       const double di = Ri * r_over_sum, dj = Rj * r_over_sum;   // d_i = r·Ri/(Ri+Rj)
 
-      pbond::State s;
+      geomech::pbond::State s;
       s.Fn = h[H_FN]; s.Mt = h[H_MT];
       for (int c = 0; c < 3; ++c) { s.Fs[c] = h[H_FS + c]; s.Mb[c] = h[H_MB + c]; }
-      pbond::Geometry g = pbond::geometry_from_radius(h[H_R]);
+      geomech::pbond::Geometry g = geomech::pbond::geometry_from_radius(h[H_R]);
 
       if (d.shearupdate && d.computeflag) {
         double * const vi = atom->v[i], * const vj = atom->v[j];
         double * const wi = atom->omega[i], * const wj = atom->omega[j];
         const double dt = update->dt;
-        const pbond::Stiffness k = {kn[itype][jtype], ks[itype][jtype]};
+        const geomech::pbond::Stiffness k = {kn[itype][jtype], ks[itype][jtype]};
         double vrel[3];
-        pbond::rotate_with_bond_plane(s, n, wi, wj, dt);
-        pbond::contact_velocity(n, di, dj, vi, vj, wi, wj, vrel);
-        pbond::increment(s, g, k, n, vrel, wi, wj, dt);
+        geomech::pbond::rotate_with_bond_plane(s, n, wi, wj, dt);
+        geomech::pbond::contact_velocity(n, di, dj, vi, vj, wi, wj, vrel);
+        geomech::pbond::increment(s, g, k, n, vrel, wi, wj, dt);
       }
 
-      pbond::Stress st = {0.0, 0.0};
-      double max_cdt = bdeg::unlimited();
+      geomech::pbond::Stress st = {0.0, 0.0};
+      double max_cdt = geomech::bdeg::unlimited();
       if (DEGRADE) {
         // time-dependent degradation over the creep increment of this force evaluation
-        st = pbond::max_stress(s, pbond::stress_factors(g));
+        st = geomech::pbond::max_stress(s, geomech::pbond::stress_factors(g));
         const int mode_d = (int) degradation[itype][jtype];
         const double cdt = fix_->creep_dt_now();
-        if (mode_d == bdeg::DEGRADE_PSC) {
-          const bdeg::PscParams p = {sigma_a[itype][jtype], psc_rate[itype][jtype], psc_exponent[itype][jtype]};
+        if (mode_d == geomech::bdeg::DEGRADE_PSC) {
+          const geomech::bdeg::PscParams p = {sigma_a[itype][jtype], psc_rate[itype][jtype], psc_exponent[itype][jtype]};
           if (cdt > 0.0 && st.sigma < h[H_SC]) {
-            const double D = bdeg::psc_advance(2.0 * h[H_R], st.sigma, h[H_SC], p, cdt);
+            const double D = geomech::bdeg::psc_advance(2.0 * h[H_R], st.sigma, h[H_SC], p, cdt);
             h[H_R] = 0.5 * D;
-            g = pbond::geometry_from_radius(h[H_R]);
-            st = pbond::max_stress(s, pbond::stress_factors(g));
+            g = geomech::pbond::geometry_from_radius(h[H_R]);
+            st = geomech::pbond::max_stress(s, geomech::pbond::stress_factors(g));
           }
-          max_cdt = bdeg::psc_max_dt(2.0 * h[H_R], st.sigma, h[H_SC], p, fix_->creep_fraction());
-        } else if (mode_d == bdeg::DEGRADE_AGEING) {
-          const bdeg::AgeingParams p = {ageing_threshold[itype][jtype], ageing_exponent[itype][jtype],
+          max_cdt = geomech::bdeg::psc_max_dt(2.0 * h[H_R], st.sigma, h[H_SC], p, fix_->creep_fraction());
+        } else if (mode_d == geomech::bdeg::DEGRADE_AGEING) {
+          const geomech::bdeg::AgeingParams p = {ageing_threshold[itype][jtype], ageing_exponent[itype][jtype],
                                         ageing_rate[itype][jtype]};
           if (cdt > 0.0 && st.sigma < h[H_SC]) {
-            h[H_G] = bdeg::ageing_advance(h[H_G], st.sigma, h[H_SC0], p, cdt);
-            const double f = bdeg::ageing_factor(h[H_G], p);
+            h[H_G] = geomech::bdeg::ageing_advance(h[H_G], st.sigma, h[H_SC0], p, cdt);
+            const double f = geomech::bdeg::ageing_factor(h[H_G], p);
             h[H_SC] = h[H_SC0] * f;
             h[H_TC] = h[H_TC0] * f;
           }
-          max_cdt = bdeg::ageing_max_dt(h[H_G], st.sigma, h[H_SC0], p, fix_->creep_fraction());
+          max_cdt = geomech::bdeg::ageing_max_dt(h[H_G], st.sigma, h[H_SC0], p, fix_->creep_fraction());
         }
       }
 
       // break check: the exact stresses only where the division-free pre-test cannot exclude
-      // a break (pbond::may_break; the decision equals max_stress + break_mode)
-      int mode = pbond::BREAK_NONE;
-      if (DEGRADE || !(h[H_R] > 0.0) || pbond::may_break(s, g, h[H_SC], h[H_TC])) {
-        if (!DEGRADE) st = pbond::max_stress(s, pbond::stress_factors(g));
-        mode = (h[H_R] > 0.0) ? pbond::break_mode(st, h[H_SC], h[H_TC]) : pbond::BREAK_TENSILE;
+      // a break (geomech::pbond::may_break; the decision equals max_stress + break_mode)
+      int mode = geomech::pbond::BREAK_NONE;
+      if (DEGRADE || !(h[H_R] > 0.0) || geomech::pbond::may_break(s, g, h[H_SC], h[H_TC])) {
+        if (!DEGRADE) st = geomech::pbond::max_stress(s, geomech::pbond::stress_factors(g));
+        mode = (h[H_R] > 0.0) ? geomech::pbond::break_mode(st, h[H_SC], h[H_TC]) : geomech::pbond::BREAK_TENSILE;
       }
-      if (mode == pbond::BREAK_NONE && r > kSeparationBreakRatio * neighbor->contactDistanceFactor * (Ri + Rj))
-        mode = pbond::BREAK_TENSILE;
-      if (mode != pbond::BREAK_NONE) {
+      if (mode == geomech::pbond::BREAK_NONE && r > kSeparationBreakRatio * neighbor->contactDistanceFactor * (Ri + Rj))
+        mode = geomech::pbond::BREAK_TENSILE;
+      if (mode != geomech::pbond::BREAK_NONE) {
         if (counts_here) {
           double ** const x = atom->x;
           const double xc[3] = {x[i][0] - di * n[0], x[i][1] - di * n[1], x[i][2] - di * n[2]};
@@ -422,7 +422,7 @@ namespace ContactModels {
       for (int c = 0; c < 3; ++c) { h[H_FS + c] = s.Fs[c]; h[H_MB + c] = s.Mb[c]; }
 
       double Fi[3], Ti[3], Tj[3];
-      pbond::loads(s, n, di, dj, Fi, Ti, Tj);
+      geomech::pbond::loads(s, n, di, dj, Fi, Ti, Tj);
       for (int c = 0; c < 3; ++c) {
         i_forces.delta_F[c] += Fi[c];
         i_forces.delta_torque[c] += Ti[c];
@@ -436,9 +436,9 @@ namespace ContactModels {
     {
       const long seed = fix_->seed();
       h[H_STATE] = STATE_BONDED;
-      h[H_R] = pbond::bond_radius(lambda[itype][jtype], Ri, Rj);
-      h[H_SC0] = h[H_SC] = pbond::draw_strength(sc_mean[itype][jtype], sc_sd[itype][jtype], tag_i, tag_j, seed, kStreamTensile);
-      h[H_TC0] = h[H_TC] = pbond::draw_strength(tc_mean[itype][jtype], tc_sd[itype][jtype], tag_i, tag_j, seed, kStreamShear);
+      h[H_R] = geomech::pbond::bond_radius(lambda[itype][jtype], Ri, Rj);
+      h[H_SC0] = h[H_SC] = geomech::pbond::draw_strength(sc_mean[itype][jtype], sc_sd[itype][jtype], tag_i, tag_j, seed, kStreamTensile);
+      h[H_TC0] = h[H_TC] = geomech::pbond::draw_strength(tc_mean[itype][jtype], tc_sd[itype][jtype], tag_i, tag_j, seed, kStreamShear);
       h[H_G] = 0.0;
       for (int c = H_FN; c < H_N; ++c) h[c] = 0.0;
     }

@@ -105,7 +105,7 @@ FixServoWallStress::FixServoWallStress(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(arg[iarg], "alpha") == 0) {
       if (iarg + 2 > narg) die("alpha", "expects a number, got nothing");
       alpha_ = parse_number("alpha", arg[iarg + 1]);
-      if (!servo_kernel::alpha_valid(alpha_)) {
+      if (!geomech::servo::alpha_valid(alpha_)) {
         std::ostringstream s;
         s << "relaxation factor must satisfy 0 < alpha <= 1, got " << arg[iarg + 1];
         die("alpha", s.str());
@@ -424,11 +424,11 @@ void FixServoWallStress::init()
       const double Ew = Y->compute_vector(wt - 1), nuw = nu->compute_vector(wt - 1);
       w.E_star.assign(max_type, 0.0);
       for (int t = 1; t <= max_type; ++t)
-        w.E_star[t - 1] = servo_kernel::effective_modulus(Y->compute_vector(t - 1), nu->compute_vector(t - 1), Ew, nuw);
+        w.E_star[t - 1] = geomech::servo::effective_modulus(Y->compute_vector(t - 1), nu->compute_vector(t - 1), Ew, nuw);
       w.beta.assign(max_type, 0.0);
       if (cr)
         for (int t = 1; t <= max_type; ++t)
-          w.beta[t - 1] = servo_kernel::beta_from_restitution(cr->compute_array(t - 1, wt - 1));
+          w.beta[t - 1] = geomech::servo::beta_from_restitution(cr->compute_array(t - 1, wt - 1));
     }
   }
 }
@@ -531,9 +531,9 @@ void FixServoWallStress::contact_sums(Wall &w, long &n_overlap, double &k_sum, d
   for (int i = 0; i < nlocal; ++i) {
     if (overlap_max_[i] <= 0.0) continue;
     const double k = kn_hertz_ ?
-        servo_kernel::hertz_tangent_stiffness(w.E_star[type[i] - 1], radius[i], overlap_max_[i]) : kn_const_;
+        geomech::servo::hertz_tangent_stiffness(w.E_star[type[i] - 1], radius[i], overlap_max_[i]) : kn_const_;
     ks += k;
-    if (damp) cs += servo_kernel::hertz_damping(w.beta[type[i] - 1], k, rmass[i]);
+    if (damp) cs += geomech::servo::hertz_damping(w.beta[type[i] - 1], k, rmass[i]);
     if (feedforward_) kvs += k * vectorDot3D(v[i], w.n);
     ++n;
   }
@@ -650,9 +650,9 @@ void FixServoWallStress::end_of_step()
     w.v_ff = (feedforward_ && n_ov > 0.0 && all[NRED * iw + 2] > 0.0) ?
         all[NRED * iw + 4] / all[NRED * iw + 2] : 0.0;
     // the control law (Eq. 6-9 with the feed-forward and PI extensions): servo_kernel.h
-    const servo_kernel::Law law = {alpha_, vmax_, feedforward_, tau_i_};
-    const servo_kernel::Measurement m = {w.area, ksum, csum, dt, w.sigma_meas, w.sigma_target, w.v_ff, nc_all};
-    w.v_in = servo_kernel::command_velocity(law, m, w.ierr);
+    const geomech::servo::Law law = {alpha_, vmax_, feedforward_, tau_i_};
+    const geomech::servo::Measurement m = {w.area, ksum, csum, dt, w.sigma_meas, w.sigma_target, w.v_ff, nc_all};
+    w.v_in = geomech::servo::command_velocity(law, m, w.ierr);
 
     if (nc_all == 0 && !w.warned_no_contact) {
       if (comm->me == 0) {

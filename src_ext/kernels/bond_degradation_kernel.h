@@ -52,6 +52,7 @@
 #include <cmath>
 #include <limits>
 
+namespace geomech {
 namespace bdeg {
 
 enum Mode { DEGRADE_NONE = 0, DEGRADE_PSC = 1, DEGRADE_AGEING = 2 };
@@ -116,5 +117,6 @@ inline double ageing_max_dt(double G, double sigma_n, double sigma_b0, const Age
 }
 
 }  // namespace bdeg
+}  // namespace geomech
 
 #endif

@@ -52,6 +52,7 @@
 #define PBOND_INLINE inline
 #endif
 
+namespace geomech {
 namespace pbond {
 
 static const double kPi = 3.14159265358979323846;
@@ -287,5 +288,6 @@ inline double draw_strength(double mean, double sd, long tag_a, long tag_b, long
 }
 
 }  // namespace pbond
+}  // namespace geomech
 
 #endif

@@ -23,7 +23,8 @@
 #pragma once
 #include <cmath>
 
-namespace servo_kernel {
+namespace geomech {
+namespace servo {
 
 // relaxation factor alpha must lie in (0, 1] (Eq. 8: the wall may remove at most the whole error)
 inline bool alpha_valid(double alpha) { return alpha > 0.0 && alpha <= 1.0; }
@@ -165,4 +166,5 @@ inline double hertz_force(double E_star, double radius, double overlap)
   return 4.0 / 3.0 * E_star * std::sqrt(radius) * overlap * std::sqrt(overlap);
 }
 
-}  // namespace servo_kernel
+}  // namespace servo
+}  // namespace geomech

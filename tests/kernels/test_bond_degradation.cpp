@@ -3,7 +3,7 @@
 #include "bond_degradation_kernel.h"
 #include "check.h"
 
-using namespace bdeg;
+using namespace geomech::bdeg;
 
 static const double kPi = 3.14159265358979323846;
 

@@ -3,7 +3,7 @@
 #include "check.h"
 #include <vector>
 
-using namespace pbond;
+using namespace geomech::pbond;
 
 int main() {
   const double R = 2e-3, lambda = 0.8;

@@ -3,7 +3,7 @@
 #include "servo_kernel.h"
 #include <limits>
 
-using namespace servo_kernel;
+using namespace geomech::servo;
 
 // ---- the full control law (command_velocity): P, feed-forward, PI with anti-windup ----
 // Wall against a linear spring of true total stiffness K_true (quasi-static): sigma' = sigma +
