@@ -87,3 +87,63 @@ def test_parameter_errors(run_deck, pairs, message):
     err = "\n".join(res.errors)
     assert res.returncode != 0 or res.errors
     assert "cohesion model parallel/bond" in err and message in err, err or res.stdout[-2000:]
+
+
+def _restart_deck(restart, pairs, F, n, creep_fraction):
+    """Continue a creep_deck run from its restart file (bond state in the pair history, creep clock
+    in fix parallel/bond), with the degradation parameters given by `pairs`."""
+    import math
+    mass = 2500 * 4 / 3 * math.pi * tpb.R**3
+    gamma = 3 * 2 * math.sqrt(tpb.KN * tpb.A * mass)
+    hdr = tpb.header(extra_props=_props(pairs))
+    keep = "\n".join(ln for ln in hdr.splitlines()
+                     if ln.startswith("fix ") or ln.startswith("pair_") or ln.startswith("timestep"))
+    return f"""atom_modify map array
+read_restart {restart}
+newton off
+communicate single vel yes
+neighbor 0.0002 bin
+neigh_modify delay 0 every 1 check no
+{keep}
+group a2 id 2
+variable on equal 1
+fix pb all parallel/bond seed 1 gap 1e-5 create_at none file cracks.txt creep_dt v_cdt creep_fraction {creep_fraction}
+variable cdt equal v_on*f_pb[5]
+fix nve a2 nve/sphere
+fix visc a2 viscous {gamma}
+fix load a2 addforce {F} 0 0
+compute pa all property/atom fx fy
+variable f2x equal c_pa[2][1]
+thermo_style custom step v_f2x f_pb[1] f_pb[3] f_pb[4] f_pb[5]
+thermo_modify format float %.12g
+thermo 1000
+run {n}
+"""
+
+
+@pytest.mark.parametrize("law,old,new,split", [("psc", PSC_OLD, PSC_NEW, 1000), ("ageing", AGE_OLD, AGE_NEW, 100)],
+                         ids=["psc", "ageing"])
+def test_restart_of_old_name_run_continues_with_new_names(run_deck, law, old, new, split):
+    """A run with the old names, written to a restart file part-way through the creep stage (bond
+    diameter / ageing integral partly degraded), continued from it with the new names: the bond
+    breaks at the same step and creep time, and the thermo rows after the restart are those of the
+    uninterrupted run (bit for bit at the printed 12 digits)."""
+    if law == "psc":
+        n_creep, frac, load = 6000, 1e-4, 0.6
+    else:
+        n_creep, frac, load = 3000, 1e-3, 0.73
+    full_deck, F = tpb.creep_deck(load, _props(old), n_creep=n_creep, creep_fraction=frac)
+    full = run_deck(full_deck, subdir=f"{law}_full")
+    part_deck = full_deck.replace(f"run {n_creep}\n", f"run {split}\nwrite_restart pb.restart\n")
+    assert part_deck != full_deck
+    part = run_deck(part_deck, subdir=f"{law}_part")
+    cont = run_deck(_restart_deck(part.workdir / "pb.restart", new, F, n_creep - split, frac),
+                    subdir=f"{law}_cont")
+    rf, rc = tpb.cracks(full), tpb.cracks(cont)
+    assert len(rf) == 1 and rc == rf
+    by_step = {r[0]: r for r in tpb.thermo_rows(full, 6)}
+    rows = tpb.thermo_rows(cont, 6)[1:]            # after the restart run's first (setup) row
+    assert len(rows) >= 2
+    for r in rows:
+        assert r == by_step[r[0]], (r, by_step[r[0]])
+    assert "deprecated" not in cont.stdout
