@@ -76,9 +76,11 @@ namespace {
 const double ALPHA_DEFAULT = 0.5;
 // a unit axis must have a non-zero length
 const double AXIS_MIN_NORM = 1.0e-12;
-// restart record layout: header (-nwalls) + per wall (v_in, disp_in, warned, error integral)
-// (header -nwalls; files of the earlier layout carry +nwalls and 3 values per wall, no integral)
-const int RESTART_PER_WALL = 4;
+// restart record layout 3: header -(RESTART_LAYOUT3 + nwalls), per wall (v_in, disp_in, warned,
+// error integral, velocity of the last move). Earlier layouts are still read: header -nwalls with
+// 4 values per wall (no last-move velocity: taken as v_in), header +nwalls with 3 (no integral: 0).
+const int RESTART_PER_WALL = 5;
+const double RESTART_LAYOUT3 = 1048576.0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -225,6 +227,7 @@ void FixServoWallStress::parse_wall(int &iarg, int narg, char **arg)
   w.area_const = 0.0;
   w.area_ivar = -1;
   w.v_in = 0.0;
+  w.v_applied = 0.0;
   w.disp_in = 0.0;
   w.pos = 0.0;
   w.sigma_meas = 0.0;
@@ -337,7 +340,10 @@ void FixServoWallStress::post_create()
     if (!mesh->prop().getElementProperty<MultiVectorContainer<double,3,3> >("v"))
       mesh->prop().addElementProperty<MultiVectorContainer<double,3,3> >(
           "v", "comm_exchange_borders", "frame_invariant", "restart_no");
-    mesh->prop().getElementProperty<MultiVectorContainer<double,3,3> >("v")->setAll(0.);
+    // the velocity of the last move (0 for a new fix; after read_restart the one the wall had, so
+    // that the setup force evaluation of the next run sees the same wall velocity as a continued
+    // run; restart() runs before post_create())
+    set_mesh_velocity(w, w.v_applied);
   }
 }
 
@@ -547,11 +553,16 @@ void FixServoWallStress::contact_sums(Wall &w, long &n_overlap, double &k_sum, d
 
 void FixServoWallStress::set_mesh_velocity(Wall &w)
 {
+  set_mesh_velocity(w, w.v_in);
+}
+
+void FixServoWallStress::set_mesh_velocity(Wall &w, double v_inward)
+{
   TriMesh *mesh = w.fix_mesh->triMesh();
   MultiVectorContainer<double,3,3> *v = mesh->prop().getElementProperty<MultiVectorContainer<double,3,3> >("v");
   if (!v) return;
   double vel[3];
-  vectorScalarMult3D(w.n, w.v_in, vel);
+  vectorScalarMult3D(w.n, v_inward, vel);
   const int nall = mesh->size();
   const int nnodes = mesh->numNodes();
   for (int i = 0; i < nall; ++i)
@@ -572,6 +583,7 @@ void FixServoWallStress::initial_integrate(int)
     w.fix_mesh->triMesh()->move(dx);
     w.disp_in += w.v_in * dt;
     w.pos += vectorDot3D(dx, w.e_pos);
+    w.v_applied = w.v_in;
     set_mesh_velocity(w);
   }
 }
@@ -698,7 +710,9 @@ double FixServoWallStress::compute_vector(int n)
 
 /* ----------------------------------------------------------------------
    restart: the mesh geometry is restored by fix mesh/surface itself; this fix stores
-   per wall the inward velocity, the accumulated displacement and the warning flag
+   per wall the inward velocity, the accumulated displacement, the warning flag, the error
+   integral and the velocity of the last move (set on the mesh in post_create, before the
+   setup force evaluation: a resumed run continues bit for bit)
 ------------------------------------------------------------------------- */
 
 void FixServoWallStress::write_restart(FILE *fp)
@@ -706,12 +720,13 @@ void FixServoWallStress::write_restart(FILE *fp)
   const int n = 1 + RESTART_PER_WALL * static_cast<int>(walls_.size());
   std::vector<double> list(n);
   int m = 0;
-  list[m++] = -static_cast<double>(walls_.size());   // negative: current layout
+  list[m++] = -(RESTART_LAYOUT3 + static_cast<double>(walls_.size()));
   for (size_t iw = 0; iw < walls_.size(); ++iw) {
     list[m++] = walls_[iw].v_in;
     list[m++] = walls_[iw].disp_in;
     list[m++] = walls_[iw].warned_no_contact;
     list[m++] = walls_[iw].ierr;
+    list[m++] = walls_[iw].v_applied;
   }
   if (comm->me == 0) {
     const int size = n * static_cast<int>(sizeof(double));
@@ -725,8 +740,9 @@ void FixServoWallStress::restart(char *buf)
   const double *list = reinterpret_cast<const double *>(buf);
   int m = 0;
   const double head = list[m++];
-  const bool v1 = head > 0.0;        // restart written before the integral term existed
-  const int nw = static_cast<int>(fabs(head) + 0.5);
+  const bool v1 = head > 0.0;                        // written before the integral term existed
+  const bool v3 = head <= -RESTART_LAYOUT3;          // with the velocity of the last move
+  const int nw = static_cast<int>(fabs(head) - (v3 ? RESTART_LAYOUT3 : 0.0) + 0.5);
   if (nw != static_cast<int>(walls_.size())) {
     std::ostringstream s;
     s << "restart file holds " << nw << " walls, the command lists " << walls_.size();
@@ -737,6 +753,7 @@ void FixServoWallStress::restart(char *buf)
     walls_[iw].disp_in = list[m++];
     walls_[iw].warned_no_contact = static_cast<int>(list[m++]);
     walls_[iw].ierr = v1 ? 0.0 : list[m++];
+    walls_[iw].v_applied = v3 ? list[m++] : walls_[iw].v_in;
   }
   restarted_ = true;
 }

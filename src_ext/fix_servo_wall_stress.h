@@ -64,6 +64,9 @@ class FixServoWallStress : public Fix {
     std::vector<double> beta;    // per particle type, |beta| of the particle-wall restitution
     // state
     double v_in;            // inward velocity for the next step (restart)
+    double v_applied;       // velocity of the last move, held by the mesh's "v" property until the
+                            // next initial_integrate (restart: the contact law of the setup force
+                            // evaluation after read_restart sees it, as a continued run does)
     double disp_in;         // accumulated inward displacement (restart)
     double pos;             // centroid position along e_pos
     double sigma_meas, sigma_target, area, kn_mean, cn_mean;
@@ -97,6 +100,7 @@ class FixServoWallStress : public Fix {
   double centroid_along(Wall &w, const double *e);
   void contact_sums(Wall &w, long &n_overlap, double &k_sum, double &c_sum, double &kv_sum);
   void set_mesh_velocity(Wall &w);
+  void set_mesh_velocity(Wall &w, double v_inward);
   void die(const char *kw, const std::string &msg);
 };
 
