@@ -76,3 +76,11 @@ def test_dataset_functions_are_registered_per_deck_family():
     assert template_aliases("mudstone_quick_shear") is None
     with pytest.raises(ValueError, match="not supported"):
         dataset_function("direct_shear", "triaxial_shear")
+
+
+def test_each_case_template_is_simulated_by_its_registered_family():
+    from tools.validation.adaptors import family_of
+    assert family_of("mudstone_shear_creep") == family_of("mudstone_quick_shear") == "direct_shear"
+    assert family_of("sand_triaxial") == family_of("sand_triaxial_creep") == "triaxial"
+    with pytest.raises(ValueError, match="no adaptor registered for deck template 'periodic_cell'"):
+        family_of("periodic_cell")

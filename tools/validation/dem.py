@@ -28,7 +28,7 @@ import numpy as np
 
 from . import observables as OBS
 from .adaptors import common as K
-from .adaptors import dataset_function, template_aliases
+from .adaptors import dataset_function, family_of
 from .adaptors.common import SEEDS, Context  # noqa: F401  (re-exported)
 from .adaptors.direct_shear import CREEP, DEGRADATION_PREFIXES, QUICK  # noqa: F401
 from .adaptors.direct_shear import overrides as _overrides  # noqa: F401  (tests)
@@ -78,7 +78,7 @@ def _direct(ctx, case, switches, params, seed):
 
 def _evaluate(ctx, case, switches, params, seed):
     out, recs, run_dirs = {}, {}, {}
-    family = "triaxial" if template_aliases(case.deck_template) else "direct_shear"
+    family = family_of(case.deck_template)
     for ds_id, ds in case.datasets.items():
         try:
             fn = dataset_function(family, ds.test)

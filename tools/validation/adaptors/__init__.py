@@ -16,10 +16,11 @@ not depend on them (the adaptor modules register themselves when imported, and
 """
 from __future__ import annotations
 
-ADAPTOR_MODULES = ("direct_shear", "triaxial")
+ADAPTOR_MODULES = ("direct_shear", "triaxial")     # each registers itself on import
 
 _ALIASES: dict = {}          # template -> {"switches": {...}, "params": {...}}
 _TESTS: dict = {}            # (family, test) -> dataset function
+_FAMILIES: dict = {}         # case deck template -> adaptor family
 
 
 def register_aliases(templates, aliases: dict):
@@ -32,6 +33,22 @@ def register_test(family: str, test: str, fn):
     """Register ``fn(ctx, case, ds, switches, params, seed) -> records`` for datasets of ``test``
     of cases whose deck family is ``family`` ('direct_shear' or 'triaxial')."""
     _TESTS[(family, test)] = fn
+
+
+def register_templates(templates, family: str):
+    """Cases whose ``deck_template`` is one of ``templates`` are simulated by ``family``'s
+    dataset functions (a new adaptor module registers its templates, tests and aliases)."""
+    for t in templates:
+        _FAMILIES[t] = family
+
+
+def family_of(template: str) -> str:
+    load_all()
+    try:
+        return _FAMILIES[template]
+    except KeyError:
+        raise ValueError(f"DEM adaptor: no adaptor registered for deck template {template!r} "
+                         f"(registered: {sorted(_FAMILIES)}; see tools/validation/adaptors/)") from None
 
 
 def load_all():

@@ -19,7 +19,7 @@ import numpy as np
 from ... import direct_shear as DS
 from ...readers import read_summary
 from . import common as K
-from . import register_test
+from . import register_templates, register_test
 
 QUICK, CREEP = "mudstone_quick_shear", "mudstone_shear_creep"
 # parameters of the bond degradation laws: they act only through creep time, so the quick-shear
@@ -113,5 +113,6 @@ def creep(ctx, case, ds, switches, params, seed):
     return recs, rd
 
 
+register_templates((QUICK, CREEP), "direct_shear")
 register_test("direct_shear", "quick_shear", lambda *a: (quick(*a), "quick"))
 register_test("direct_shear", "creep_stage", creep)

@@ -15,7 +15,7 @@ import numpy as np
 from ... import triaxial_run as TR
 from ...readers import read_summary
 from . import common as K
-from . import register_aliases, register_test
+from . import register_aliases, register_templates, register_test
 
 TRIAX_SHEAR, TRIAX_CREEP, CYLINDER = "sand_triaxial", "sand_triaxial_creep", "specimen_cylinder"
 ALIASES = {
@@ -101,5 +101,6 @@ def triax_creep(ctx, case, ds, switches, params, seed):
 
 
 register_aliases(TEMPLATE_ALIASES, ALIASES)
+register_templates((TRIAX_SHEAR, TRIAX_CREEP), "triaxial")
 register_test("triaxial", "triaxial_shear", lambda *a: (triax_shear(*a), "triaxial"))
 register_test("triaxial", "creep_stage", lambda *a: (triax_creep(*a), "triaxial"))
