@@ -1,7 +1,9 @@
 """Specimen preparation deck at CI scale, run on the built binary, checked with tools/.
 
 Physical checks (issue 2): consolidation stress within 2 % of the target on every wall, no lost
-atoms, mean coordination number above 4, porosity plausible for the preparation friction.
+atoms, mean coordination number above 4, porosity plausible for the preparation friction; the
+stress carried by the particle contacts (Love-Weber, with the wall boundary layer) equals the
+stress the walls measure (average-stress theorem, an independent computation).
 """
 import json
 
