@@ -95,7 +95,7 @@ def test_random_cell_ci_deck(tmp_path, liggghts_bin):
     assert s["consolidated_stress_Pa"] == pytest.approx([1e5] * 3, rel=0.01)
     assert t["eps_a"][-1] == pytest.approx(0.05, rel=0.05)
     err = np.abs(t["sigma3_Pa"] / 1e5 - 1.0)
-    assert err.mean() < 0.01 and err.max() < 0.02
+    assert err.mean() < 0.005 and err.max() < 0.01      # servo_gain 300: ~0.2 % (proportional lag)
     assert t["inertia_number"].max() <= 1.0e-3 * 1.001
     # a frictional packing: q rises to a peak of the order of sigma3 and the cell dilates
     qmax = t["q_Pa"].max()
