@@ -73,8 +73,9 @@ def triax_shear(ctx, case, ds, switches, params, seed):
         rd = triax(ctx, case, TRIAX_SHEAR, ov, seed)
         tab = TR.read_record(rd)
         br = tab[(tab["creep"] == 0) & (tab["eps_a"] > 0)]
+        # eps_v = 1 - V/V0 in the template: contraction positive, as the curve observables expect
         return {"strain": br["eps_a"].to_numpy(float), "stress": br["q_Pa"].to_numpy(float),
-                "sigma3": br["sig3_Pa"].to_numpy(float)}
+                "sigma3": br["sig3_Pa"].to_numpy(float), "eps_v": br["eps_v"].to_numpy(float)}
     return K.pmap(ctx, case, one, np.asarray(ds.conditions["sigma3"], float))
 
 
