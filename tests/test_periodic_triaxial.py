@@ -163,3 +163,19 @@ def test_truth_case_loads_and_reduces_three_curves(tag):
     for k, p in meta["packing"].items():
         assert p["consolidated"] and p["inertia_number_max"] <= 1.0e-3 * 1.01
         assert p["sigma3_err_max"] < 0.02
+
+
+def test_unreachable_density_is_flagged(tmp_path, liggghts_bin):
+    """A solid fraction the preparation cannot reach: the friction is halved density_steps times
+    at held sigma3, then the summary says density_ok 0 and the log warns (the run still ends)."""
+    from tools.runner import run_liggghts
+    deck = D.render("periodic_triaxial", "ci", overrides=dict(
+        solid_fraction_target=0.72, solid_fraction_tol=0.005, density_steps=2, eps_end=0.002),
+        outdir=tmp_path / "deck")
+    run_liggghts(deck, tmp_path / "run", np=1, timeout=600, check=True, binary=liggghts_bin)
+    s = read_summary(tmp_path / "run" / "periodic_triaxial.summary")
+    assert s["density_ok"][0] == 0 and s["converged"][0] == 1
+    assert s["friction_prep_final"][0] == pytest.approx(0.05 / 4)
+    assert s["solid_fraction"][0] < 0.72 - 0.005
+    log = (tmp_path / "run" / "log.liggghts").read_text()
+    assert "WARNING solid fraction" in log and "outside 0.72" in log
