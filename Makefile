@@ -2,7 +2,8 @@
 #   make            set-up + build: apt packages, .venv, LIGGGHTS source, patches, build/bin/liggghts
 #   make test       the test suite (what CI runs)
 #   make run        the main job on its embedded default (specimen deck + porosity/coordination report)
-#   make validate   the validation loop (CI scale; SCALE=paper for the papers' sizes)
+#   make validate   the validation loop (CI scale; SCALE=paper for the papers' sizes;
+#                   CASE=path.toml your own case, CHECK=1 schema check only, OUT=dir report folder)
 #   make bench      benchmarks (ratios measured side by side in one run)
 #   make decks      re-render every deck from templates/
 # Variables: LIGGGHTS_SRC=/path/to/LIGGGHTS-PUBLIC (own checkout), NP (MPI ranks), SCALE=ci|paper.
@@ -75,9 +76,9 @@ decks: venv
 	@$(PY) -m tools deck render-all
 
 validate: all
-	@$(PY) -m tools validate --scale $(SCALE) --np $(VALIDATE_NP) $(if $(CASE),--case $(CASE),)
+	@$(PY) -m tools validate --scale $(SCALE) --np $(VALIDATE_NP) $(if $(CASE),--case $(CASE),) $(if $(CHECK),--check,) $(if $(OUT),--out $(OUT),)
 	@# seed 000 blind predictions of the calibrated CI model (validation/results/seed000_calibration.json)
-	@if [ -z "$(CASE)" ] && [ "$(SCALE)" = "ci" ]; then $(PY) -m tools.direct_shear predict; fi
+	@if [ -z "$(CASE)" ] && [ -z "$(CHECK)" ] && [ "$(SCALE)" = "ci" ]; then $(PY) -m tools.direct_shear predict; fi
 
 bench: all
 	@$(PY) -m tools bench

@@ -92,3 +92,18 @@ def test_cause_named_only_with_the_minimum_effect(f_cand, named):
     for r in lin:
         assert r["error_before"] == pytest.approx(0.5 * abs(r["measured"]), rel=1e-9)
         assert r["error_after"] == pytest.approx((f_cand - 1) * abs(r["measured"]), rel=1e-9)
+
+
+def test_a_users_case_writes_only_into_its_own_folder(tmp_path, capsys):
+    import shutil
+    from tools.validation.cli import main_validate
+    for f in (ROOT / "validation" / "cases").glob("example_user_*"):
+        shutil.copy(f, tmp_path / f.name)
+    case = tmp_path / "example_user_case.toml"
+    assert main_validate(["--case", str(case), "--check"]) == 0
+    out = capsys.readouterr().out
+    assert "reachable only if the baseline misses by chi2 >" in out
+    assert main_validate(["--case", str(case), "--simulator", "surrogate"]) == 0
+    assert (tmp_path / "report" / "example_user_case" / "index.md").exists()
+    md = (tmp_path / "report" / "example_user_case" / "example_user_case.md").read_text()
+    assert md.index("## Answer") < md.index("## Verdict")

@@ -40,12 +40,18 @@ def main_validate(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=None, help="concurrent DEM runs (default: [dem].jobs, else 1)")
     ap.add_argument("--runs", default=None, help="DEM run cache root (default: [dem].runs, else runs/)")
     ap.add_argument("--simulator", choices=("surrogate", "dem"), default=None)
-    ap.add_argument("--out", default=str(ROOT / "validation" / "report"))
+    ap.add_argument("--out", default=None,
+                    help="report folder (default: validation/report for the shipped cases; "
+                         "<case folder>/report/<case name> for a case of your own)")
     ap.add_argument("--check", action="store_true", help="validate case files only")
     args = ap.parse_args(argv)
     if not args.case:
         args.case = [str(p) for p in sorted((ROOT / "validation" / "cases").glob("*.toml"))
                      if p.name != "example_user_case.toml"]
+    shipped = (ROOT / "validation" / "cases").resolve()
+    own = [Path(c).resolve() for c in args.case if Path(c).resolve().parent != shipped]
+    if args.out is None:     # a user's case writes only into its own folder, never the project's
+        args.out = str(own[0].parent / "report" / own[0].stem) if own else str(ROOT / "validation" / "report")
     from .adaptors.common import Context
     ctx = Context(scale=args.scale, np=args.np, runs_root=Path(args.runs).resolve() if args.runs else None,
                   jobs=args.jobs, out_dir=Path(args.out))
@@ -57,16 +63,29 @@ def main_validate(argv=None) -> int:
             print(f"validate: ERROR: {exc}", file=sys.stderr)
             return 2
     if args.check:
+        from .loop import design
         for c in cases:
             print(f"validate: {c.path}: ok ({len(c.observables)} observables, "
                   f"{len(c.candidates)} candidates, simulator {c.simulator})")
+            d = design(c)
+            print(f"validate:   compared on {d['compare_on']} ({d['n']} points); a cause is named at "
+                  f"dBIC < -{d['bic_threshold']:g} and a gain >= {100 * d['min_gain']:.0f} %")
+            for n, r in d["candidates"].items():
+                print(f"validate:   {n} (k = {r['k']}): reachable only if the baseline misses by "
+                      f"chi2 > {r['required_chi2']:.3g} (RMS z > {r['required_rms_z']:.3g} per point)")
         return 0
     from .loop import run_case
     from .report import write_report
     results = []
+    import dataclasses
     for c in cases:
+        cctx = ctx
+        if args.runs is None and c.path.resolve() in own:
+            # its own run cache: [dem].runs relative to the case file, else runs/ next to it
+            r = Path(c.raw.get("dem", {}).get("runs", "runs"))
+            cctx = dataclasses.replace(ctx, runs_root=r if r.is_absolute() else c.path.resolve().parent / r)
         try:
-            sim, label = get_simulator(c.simulator, ctx)
+            sim, label = get_simulator(c.simulator, cctx)
         except RuntimeError as exc:
             print(f"validate: ERROR: {c.path}: {exc}", file=sys.stderr)
             return 3
