@@ -71,6 +71,50 @@ TRUTH = {
     "B": dict(rolling=dict(k_roll=2.0e4, gamma_roll=0.0, mu_roll=0.15)),
 }
 
+# ---- hidden-effect study (issue 14 item 5): random draws, answer recomputed, never written ----
+# n_effect draws of the sds term from ranges that do not end at the loop's calibration bounds and
+# n_control sets without it, shuffled under neutral names S01..; study_truth() recomputes the
+# answer from the seed, so a scorer imports this script after the loop has named its causes.
+STUDY = dict(n_effect=5, n_control=5, seed=20261218,
+             k_roll=(5.0e3, 5.0e4),      # N/m, log-uniform
+             mu_roll=(0.05, 0.30))       # 1, uniform
+
+
+def study_truth():
+    """{name: truth dict} of the study sets (deterministic in STUDY['seed'])."""
+    rng = np.random.default_rng(STUDY["seed"])
+    sets = []
+    for _ in range(STUDY["n_effect"]):
+        lo, hi = STUDY["k_roll"]
+        k = float(10 ** rng.uniform(math.log10(lo), math.log10(hi)))
+        mu = float(rng.uniform(*STUDY["mu_roll"]))
+        sets.append(dict(rolling=dict(k_roll=round(k, 1), gamma_roll=0.0, mu_roll=round(mu, 4))))
+    sets += [dict(rolling=None) for _ in range(STUDY["n_control"])]
+    order = rng.permutation(len(sets))
+    return {f"S{i + 1:02d}": sets[j] for i, j in enumerate(order)}
+
+
+def truth_of(name):
+    if name in TRUTH:
+        return TRUTH[name]
+    st = study_truth()
+    if name in st:
+        return st[name]
+    raise KeyError(f"make_triaxial_truth: unknown truth set {name!r} (known: {', '.join(list(TRUTH) + list(st))})")
+
+
+def write_case(set_name, outdir, n):
+    """A user case for a truth set, made from cases/lammps_beads_A.toml (name and file swapped)."""
+    src = (HERE / "cases" / "lammps_beads_A.toml").read_text()
+    rel = os.path.relpath(Path(outdir) / f"triaxial_truth_{set_name}.csv", Path(outdir) / "cases")
+    text = (src.replace("lammps_beads_A", f"lammps_beads_{set_name}")
+               .replace("set A)", f"set {set_name})")
+               .replace('"../triaxial_truth_A.csv"', f'"{rel}"')
+               .replace("n_particles = 3000", f"n_particles = {n}"))
+    (Path(outdir) / "cases").mkdir(parents=True, exist_ok=True)
+    (Path(outdir) / "cases" / f"lammps_beads_{set_name}.toml").write_text(text)
+
+
 PREP = dict(
     mu_prep=0.05,            # friction during consolidation (density knob: low -> dense)
     phi_gas=0.10,            # solid fraction of the gas the cell starts from
@@ -93,7 +137,7 @@ def rayleigh_dt(b):
 def run_one(set_name, sigma3_kpa, n, seed, logdir, quick=False, progress=print):
     from lammps import lammps
     b = BEADS
-    truth = TRUTH[set_name]
+    truth = truth_of(set_name)
     s3 = sigma3_kpa * 1e3
     d50 = 0.5 * (b["d_min_m"] + b["d_max_m"])
     d3 = (b["d_max_m"] ** 4 - b["d_min_m"] ** 4) / (4.0 * (b["d_max_m"] - b["d_min_m"]))
@@ -313,9 +357,14 @@ def main(argv=None):
     ap.add_argument("-n", type=int, default=3000, help="beads per cell (default 3000)")
     ap.add_argument("--quick", action="store_true", help="smoke test: 300 beads, eps_end 0.02, output to /tmp")
     ap.add_argument("--out", default=None, help="output folder (default validation/truth, --quick: /tmp)")
+    ap.add_argument("--study", action="store_true", help="the hidden-effect study sets S01.. (STUDY), "
+                    "each with its user case, to validation/truth/study (or --out)")
     a = ap.parse_args(argv)
     n = 300 if a.quick and a.n == 3000 else a.n
-    outdir = Path(a.out) if a.out else (Path("/tmp/truth_quick") if a.quick else HERE)
+    if a.study:
+        a.sets = ",".join(study_truth()) if a.sets == "A,B" else a.sets
+    outdir = Path(a.out) if a.out else (Path("/tmp/truth_quick") if a.quick else
+                                        (HERE / "study" if a.study else HERE))
     outdir.mkdir(parents=True, exist_ok=True)
     logdir = outdir / "logs"
     logdir.mkdir(exist_ok=True)
@@ -347,6 +396,8 @@ def main(argv=None):
                      f"{el / done * (len(runs) - done):.0f} s)")
             # write after every sigma3 so that a long run leaves usable partial output
             write_set(set_name, curves, infos, outdir)
+        if a.study:
+            write_case(set_name, outdir, n)
     logf.close()
     return 0
 
