@@ -108,14 +108,19 @@ def test_random_cell_ci_deck(tmp_path, liggghts_bin):
 TRUTH = D.TEMPLATES.parent / "validation" / "truth"
 
 
-@pytest.mark.parametrize("tag", ["A", "B"])
+def _study_tags():
+    return sorted(p.stem.split("_")[-1] for p in (TRUTH / "study").glob("triaxial_truth_S*.csv"))
+
+
+@pytest.mark.parametrize("tag", ["A", "B"] + _study_tags())
 def test_truth_files_hide_the_answer(tag):
     """Neither the CSV nor its sidecar names the hidden term or carries its parameters."""
     import importlib.util
     spec = importlib.util.spec_from_file_location("mtt", TRUTH / "make_triaxial_truth.py")
     mtt = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mtt)
-    hidden = [float(v) for t in mtt.TRUTH.values() if t["rolling"] for v in t["rolling"].values() if v]
+    sets = list(mtt.TRUTH.values()) + list(mtt.study_truth().values())
+    hidden = [float(v) for t in sets if t["rolling"] for v in t["rolling"].values() if v]
     assert hidden, "the generator lost its hidden set"
 
     def numbers(x):
@@ -127,8 +132,9 @@ def test_truth_files_hide_the_answer(tag):
                 yield from numbers(v)
         elif isinstance(x, (int, float)) and not isinstance(x, bool):
             yield float(x)
-    for f in (TRUTH / f"triaxial_truth_{tag}.csv", TRUTH / f"triaxial_truth_{tag}.meta.json",
-              TRUTH / "cases" / f"lammps_beads_{tag}.toml"):
+    base = TRUTH / "study" if tag.startswith("S") else TRUTH
+    for f in (base / f"triaxial_truth_{tag}.csv", base / f"triaxial_truth_{tag}.meta.json",
+              base / "cases" / f"lammps_beads_{tag}.toml"):
         text = f.read_text()
         body = text if f.suffix != ".toml" else "\n".join(
             ln for ln in text.splitlines() if not ln.startswith(("candidates", "switches")))

@@ -366,8 +366,9 @@ def main(argv=None):
     outdir = Path(a.out) if a.out else (Path("/tmp/truth_quick") if a.quick else
                                         (HERE / "study" if a.study else HERE))
     outdir.mkdir(parents=True, exist_ok=True)
-    logdir = outdir / "logs"
-    logdir.mkdir(exist_ok=True)
+    # LAMMPS logs outside the tree the loop and git see (build/ is ignored)
+    logdir = HERE.parent.parent / "build" / "truth_logs" / outdir.name
+    logdir.mkdir(parents=True, exist_ok=True)
     s3s = [float(s) for s in a.sigma3.split(",")]
     logf = open(outdir / "make_triaxial_truth.log", "a")
 
