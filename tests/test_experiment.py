@@ -140,3 +140,17 @@ def test_a_caller_named_folder_is_reused_only_for_its_own_key(tmp_path, fake):
     # a caller-named upstream is known by its logged key
     c = X.run(T, "ci", {"sigma_n": 2e5}, upstream=wd, runs_root=tmp_path)
     assert c.upstream == b.key
+
+
+def test_progress_line_counts_runs_and_estimates_what_is_left():
+    import io
+    from tools.experiment import Progress
+    buf = io.StringIO()
+    p = Progress("validate", expected=5, jobs=2, stream=buf)
+    p.hit()
+    p.finished("sand_triaxial ci-abc", 10.0)
+    line = p.finished("sand_triaxial ci-def", 30.0)
+    # 2 of ~5 done, mean 20 s per run, 3 left on 2 concurrent slots: 30 s
+    assert line.startswith("validate: run 2 of ~5 sand_triaxial ci-def 30.0 s")
+    assert "~0 min 30 s left" in line and "1 cached" in line
+    assert buf.getvalue().count("\n") == 2

@@ -42,7 +42,8 @@ from pathlib import Path
 from .. import LIGGGHTS_BIN, RUNS
 from ..runner import LiggghtsError, run_liggghts
 
-__all__ = ["Run", "run", "run_key", "build_id", "deck_body", "pmap", "slots", "LiggghtsError"]
+__all__ = ["Run", "run", "run_key", "build_id", "deck_body", "pmap", "slots", "Progress",
+           "LiggghtsError"]
 
 KEY_LEN = 10
 OVERRIDES_PREFIX = "# overrides:"
@@ -162,6 +163,45 @@ def _upstream_key(upstream):
     return _read_log(folder).get("key") or folder.name, folder
 
 
+class Progress:
+    """One line per finished LIGGGHTS run of a long command: n, the run, its wall time, elapsed,
+    cache hits, and -- when ``expected`` (runs planned) is known -- about how long is left
+    (mean wall time per run so far, divided by the concurrent runs ``jobs``)."""
+
+    def __init__(self, prefix: str = "experiment", expected: int | None = None, jobs: int = 1,
+                 stream=None):
+        import sys
+        import time
+        self.prefix, self.expected, self.jobs = prefix, expected, max(int(jobs), 1)
+        self.stream = stream or sys.stdout
+        self.t0, self.n, self.hits, self.busy_s = time.time(), 0, 0, 0.0
+        self._lock = threading.Lock()
+
+    def hit(self):
+        with self._lock:
+            self.hits += 1
+
+    def finished(self, name: str, wall_s: float) -> str:
+        import time
+        with self._lock:
+            self.n += 1
+            self.busy_s += float(wall_s)
+            el = time.time() - self.t0
+            of = f" of ~{self.expected}" if self.expected else ""
+            left = ""
+            if self.expected and self.expected > self.n:
+                left = f", ~{_hms((self.expected - self.n) * self.busy_s / self.n / self.jobs)} left"
+            line = (f"{self.prefix}: run {self.n}{of} {name} {wall_s:.1f} s (elapsed {_hms(el)}"
+                    f"{left}; {self.hits} cached)")
+            print(line, file=self.stream, flush=True)
+            return line
+
+
+def _hms(s: float) -> str:
+    s = int(round(s))
+    return f"{s // 3600} h {s % 3600 // 60:02d} min" if s >= 3600 else f"{s // 60} min {s % 60:02d} s"
+
+
 def _files_of(folder: Path, skip: str) -> dict:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file() and p.name != skip}
 
@@ -170,7 +210,7 @@ def run(template: str, scale: str = "ci", overrides: dict | None = None, np: int
         upstream=None, *, runs_root=None, case: str | None = None, upstream_files=(),
         inputs=None, variables: dict | None = None, timeout: float = 3600, slots=None,
         quiet: bool = True, binary=None, tag: str = "", force: bool = False,
-        cached_only: bool = False, folder=None) -> Run | None:
+        cached_only: bool = False, folder=None, progress: Progress | None = None) -> Run | None:
     """Render ``template`` at ``scale`` with ``overrides`` and run it on ``np`` ranks (cached).
 
     ``upstream``: the :class:`Run` (or run folder) this one restarts from; its key enters this
@@ -183,6 +223,7 @@ def run(template: str, scale: str = "ci", overrides: dict | None = None, np: int
     finished run of the key is there. ``cached_only``: never run; the finished run or None.
     ``folder``: a caller-named run folder instead of ``<root>/<case>/<scale>-<key>`` (drivers that
     lay out their own sweep folders); it is reused only when its log names the same key.
+    ``progress``: a :class:`Progress` told of every finished run and cache hit.
     """
     from ..deck import render
     root = Path(folder).parent if folder is not None else Path(runs_root or RUNS) / (case or template)
@@ -208,6 +249,8 @@ def run(template: str, scale: str = "ci", overrides: dict | None = None, np: int
             if folder.name != f"{scale}-{key}{tag}":          # caller-named: its log must name this key
                 same = _read_log(folder).get("key") == key
             if (folder / DONE_NAME).exists() and same and not force:
+                if progress is not None:
+                    progress.hit()
                 return Run(template, scale, key, folder, folder / deck.name, np, True,
                            upstream=up_key, log=_read_log(folder))
             if cached_only:
@@ -243,6 +286,8 @@ def run(template: str, scale: str = "ci", overrides: dict | None = None, np: int
             (folder / DONE_NAME).write_text(f"{res.wall_s:.1f}\n")     # last: the run is complete
             if not quiet:
                 print(f"experiment: {name} finished in {res.wall_s:.1f} s", flush=True)
+            if progress is not None:
+                progress.finished(f"{template} {name}", res.wall_s)
             return Run(template, scale, key, folder, folder / deck.name, np, False, res.wall_s,
                        up_key, log)
     finally:

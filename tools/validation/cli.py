@@ -53,8 +53,10 @@ def main_validate(argv=None) -> int:
     if args.out is None:     # a user's case writes only into its own folder, never the project's
         args.out = str(own[0].parent / "report" / own[0].stem) if own else str(ROOT / "validation" / "report")
     from .adaptors.common import Context
+    from ..experiment import Progress
     ctx = Context(scale=args.scale, np=args.np, runs_root=Path(args.runs).resolve() if args.runs else None,
-                  jobs=args.jobs, out_dir=Path(args.out))
+                  jobs=args.jobs, out_dir=Path(args.out),
+                  progress=Progress("validate", jobs=args.jobs or 1))
     cases = []
     for c in args.case:
         try:

@@ -29,6 +29,7 @@ class Context:
     runs_root: Path | None = None
     jobs: int | None = None
     out_dir: Path | None = None
+    progress: object | None = None      # tools.experiment.Progress: one line per finished run
 
 
 DEFAULT = Context()
@@ -68,7 +69,8 @@ def pmap(ctx, case, fn, items):
 def run(ctx, case, template, ov, upstream=None, upstream_files=()):
     """tools.experiment.run of ``template`` at the case's scale, ranks, cache root and run slots."""
     return X.run(template, scale(ctx, case), ov, ctx.np, upstream, runs_root=run_root(ctx, case),
-                 upstream_files=upstream_files, slots=X.slots(jobs(ctx, case)), timeout=3600)
+                 upstream_files=upstream_files, slots=X.slots(jobs(ctx, case)), timeout=3600,
+                 progress=ctx.progress)
 
 
 def declared(template) -> set:
