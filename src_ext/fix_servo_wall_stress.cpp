@@ -98,7 +98,12 @@ FixServoWallStress::FixServoWallStress(LAMMPS *lmp, int narg, char **arg) :
   tau_i_(0.0),
   overlap_max_(NULL),
   nmax_(0),
-  restarted_(false)
+  restarted_(false),
+  cyl_(false),
+  cyl_R0_(0.0),
+  cyl_lo_(NULL),
+  cyl_hi_(NULL),
+  n_sector_walls_(0)
 {
   int iarg = 3;
   while (iarg < narg) {
@@ -147,9 +152,20 @@ FixServoWallStress::FixServoWallStress(LAMMPS *lmp, int narg, char **arg) :
       if (strcmp(arg[iarg + 1], "off") == 0) tau_i_ = 0.0;
       else tau_i_ = parse_positive("integral", arg[iarg + 1]);
       iarg += 2;
+    } else if (strcmp(arg[iarg], "cylinder") == 0) {
+      if (iarg + 4 > narg) die("cylinder", "expects 'cylinder R0 lo-mesh-ID hi-mesh-ID', got fewer than 3 values");
+      if (cyl_) die("cylinder", "given twice");
+      cyl_R0_ = parse_positive("cylinder", arg[iarg + 1]);
+      cyl_lo_id_ = arg[iarg + 2];
+      cyl_hi_id_ = arg[iarg + 3];
+      if (cyl_lo_id_ == cyl_hi_id_) die("cylinder", "the two platen meshes must differ, got '" + cyl_lo_id_ + "' twice");
+      cyl_lo_ = stress_module_of(cyl_lo_id_, "cylinder");
+      cyl_hi_ = stress_module_of(cyl_hi_id_, "cylinder");
+      cyl_ = true;
+      iarg += 4;
     } else {
       die(arg[iarg], std::string("unknown keyword '") + arg[iarg] +
-          "' (expecting wall, alpha, vmax, kn, damping, feedforward or integral)");
+          "' (expecting wall, alpha, vmax, kn, damping, feedforward, integral or cylinder)");
     }
   }
 
@@ -159,6 +175,20 @@ FixServoWallStress::FixServoWallStress(LAMMPS *lmp, int narg, char **arg) :
   if (!kn_hertz_ && !damping_given_) damping_style_ = DAMP_OFF;
   if (!kn_hertz_ && damping_style_ == DAMP_HERTZ)
     die("damping", "'damping hertz' needs 'kn hertz' (it uses the Hertz stiffness at the overlap)");
+
+  for (size_t i = 0; i < walls_.size(); ++i)
+    if (walls_[i].area_style == SECTOR_AREA) ++n_sector_walls_;
+  if (n_sector_walls_ > 0 && !cyl_)
+    die("area", "'area sector' needs the fix keyword 'cylinder R0 lo-mesh-ID hi-mesh-ID'");
+  if (cyl_ && n_sector_walls_ < 2) {
+    std::ostringstream s;
+    s << "needs at least 2 walls with 'area sector' (the mantle sectors), got " << n_sector_walls_;
+    die("cylinder", s.str());
+  }
+  for (size_t i = 0; i < walls_.size(); ++i)
+    if (cyl_ && (walls_[i].mesh_id == cyl_lo_id_ || walls_[i].mesh_id == cyl_hi_id_) &&
+        walls_[i].area_style == SECTOR_AREA)
+      die("cylinder", "platen mesh '" + walls_[i].mesh_id + "' cannot also be a wall with 'area sector'");
 
   for (size_t i = 0; i < walls_.size(); ++i)
     for (size_t j = i + 1; j < walls_.size(); ++j)
@@ -226,6 +256,7 @@ void FixServoWallStress::parse_wall(int &iarg, int narg, char **arg)
   w.area_style = -1;
   w.area_const = 0.0;
   w.area_ivar = -1;
+  w.area_fix = NULL;
   w.v_in = 0.0;
   w.v_applied = 0.0;
   w.disp_in = 0.0;
@@ -266,9 +297,17 @@ void FixServoWallStress::parse_wall(int &iarg, int narg, char **arg)
       }
       iarg += 2;
     } else if (strcmp(arg[iarg], "area") == 0) {
-      if (iarg + 2 > narg) die("area", "expects an area > 0, v_name or 'mesh', got nothing");
+      if (iarg + 2 > narg) die("area", "expects an area > 0, v_name, 'mesh', 'sector' or 'disc <fix-ID>', got nothing");
       if (strcmp(arg[iarg + 1], "mesh") == 0) {
         w.area_style = MESH_AREA;
+      } else if (strcmp(arg[iarg + 1], "sector") == 0) {
+        w.area_style = SECTOR_AREA;
+      } else if (strcmp(arg[iarg + 1], "disc") == 0) {
+        if (iarg + 3 > narg) die("area", "'area disc' expects the ID of a fix servo/wall/stress with 'cylinder', got nothing");
+        w.area_style = DISC_AREA;
+        w.area_fix_id = arg[iarg + 2];
+        iarg += 3;
+        continue;
       } else if (strncmp(arg[iarg + 1], "v_", 2) == 0) {
         w.area_style = EQUAL_VAR;
         w.area_var = &arg[iarg + 1][2];
@@ -283,7 +322,7 @@ void FixServoWallStress::parse_wall(int &iarg, int narg, char **arg)
   }
   if (!have_axis) die("axis", "wall '" + w.mesh_id + "' needs 'axis ax ay az' (inward normal)");
   if (w.target_style < 0) die("target", "wall '" + w.mesh_id + "' needs 'target <stress|v_name>'");
-  if (w.area_style < 0) die("area", "wall '" + w.mesh_id + "' needs 'area <value|v_name|mesh>'");
+  if (w.area_style < 0) die("area", "wall '" + w.mesh_id + "' needs 'area <value|v_name|mesh|sector|disc fix-ID>'");
 
   // reported-position axis: the inward axis with its largest component made positive
   int kmax = 0;
@@ -401,6 +440,10 @@ void FixServoWallStress::init()
     if (!atom->rmass_flag) die("damping", "'damping hertz' needs per-atom masses (atom_style granular)");
   }
 
+  if (cyl_) {
+    if (stress_module_of(cyl_lo_id_, "cylinder") != cyl_lo_ || stress_module_of(cyl_hi_id_, "cylinder") != cyl_hi_)
+      die("cylinder", "platen mesh '" + cyl_lo_id_ + "' or '" + cyl_hi_id_ + "' was replaced after this fix was defined");
+  }
   for (size_t iw = 0; iw < walls_.size(); ++iw) {
     Wall &w = walls_[iw];
     FixMeshSurface *old = w.fix_mesh;
@@ -416,6 +459,14 @@ void FixServoWallStress::init()
       if (w.target_ivar < 0) die("target", "variable '" + w.target_var + "' does not exist");
       if (!input->variable->equalstyle(w.target_ivar))
         die("target", "variable '" + w.target_var + "' is not equal-style");
+    }
+    if (w.area_style == DISC_AREA) {
+      Fix *af = modify->find_fix_id(w.area_fix_id.c_str());
+      if (!af) die("area", "'area disc': no fix with ID '" + w.area_fix_id + "'");
+      FixServoWallStress *sf = dynamic_cast<FixServoWallStress *>(af);
+      if (!sf) die("area", "'area disc': fix '" + w.area_fix_id + "' is not a fix servo/wall/stress");
+      if (!sf->cyl_) die("area", "'area disc': fix '" + w.area_fix_id + "' has no 'cylinder' (and no 'area sector' walls)");
+      w.area_fix = sf;
     }
     if (w.area_style == EQUAL_VAR) {
       w.area_ivar = input->variable->find(const_cast<char *>(w.area_var.c_str()));
@@ -470,6 +521,52 @@ double FixServoWallStress::eval_value(int style, double cval, int ivar, const st
 double FixServoWallStress::mesh_area(Wall &w)
 {
   return w.fix_mesh->triMesh()->areaMeshGlobal();
+}
+
+/* ----------------------------------------------------------------------
+   cylinder geometry: the reference points of the platen meshes lie on the cylinder axis; each
+   sector's reference point starts on the axis, where the sector's arc has radius R0, and moves
+   with the sector along its inward axis n_k (geomech::servo::cylinder_radius)
+------------------------------------------------------------------------- */
+
+MeshModuleStress *FixServoWallStress::stress_module_of(const std::string &mesh_id, const char *kw)
+{
+  Fix *f = modify->find_fix_id(mesh_id.c_str());
+  if (!f) die(kw, "no fix with ID '" + mesh_id + "' (define the fix mesh/surface/stress first)");
+  FixMeshSurface *fm = dynamic_cast<FixMeshSurface *>(f);
+  if (!fm) die(kw, "fix '" + mesh_id + "' is not a fix mesh/surface");
+  MeshModuleStress *ms = static_cast<MeshModuleStress *>(fm->get_module("stress"));
+  if (!ms) die(kw, "mesh '" + mesh_id + "' needs the stress module (use fix mesh/surface/stress)");
+  return ms;
+}
+
+void FixServoWallStress::ref_point(MeshModuleStress *ms, double *p)
+{
+  for (int k = 0; k < 3; ++k) p[k] = ms->compute_vector(6 + k);   // the mesh's reference point
+}
+
+bool FixServoWallStress::cylinder_radius(double &R)
+{
+  if (!cyl_) return false;
+  double p_axis[3], p[3];
+  ref_point(cyl_lo_, p_axis);
+  double u_sum = 0.0;
+  for (size_t iw = 0; iw < walls_.size(); ++iw) {
+    if (walls_[iw].area_style != SECTOR_AREA) continue;
+    ref_point(walls_[iw].stress, p);
+    u_sum += geomech::servo::sector_outward_displacement(walls_[iw].n, p, p_axis);
+  }
+  R = geomech::servo::cylinder_radius(cyl_R0_, u_sum, n_sector_walls_);
+  return true;
+}
+
+double FixServoWallStress::cylinder_height()
+{
+  double plo[3], phi[3], d[3];
+  ref_point(cyl_lo_, plo);
+  ref_point(cyl_hi_, phi);
+  vectorSubtract3D(phi, plo, d);
+  return vectorMag3D(d);
 }
 
 /* ----------------------------------------------------------------------
@@ -602,6 +699,13 @@ void FixServoWallStress::end_of_step()
   const int NRED = 5;
   std::vector<double> loc(NRED * nw, 0.0), all(NRED * nw, 0.0);
 
+  double a_sector = 0.0;
+  if (cyl_) {
+    double R = 0.0;
+    cylinder_radius(R);
+    a_sector = geomech::servo::sector_area(R, n_sector_walls_, cylinder_height());
+  }
+
   for (int iw = 0; iw < nw; ++iw) {
     Wall &w = walls_[iw];
 
@@ -613,7 +717,12 @@ void FixServoWallStress::end_of_step()
       die("target", s.str());
     }
     if (w.area_style == MESH_AREA) w.area = mesh_area(w);
-    else w.area = eval_value(w.area_style, w.area_const, w.area_ivar, w.area_var, "area");
+    else if (w.area_style == SECTOR_AREA) w.area = a_sector;
+    else if (w.area_style == DISC_AREA) {
+      double R = 0.0;
+      w.area_fix->cylinder_radius(R);
+      w.area = geomech::servo::disc_area(R);
+    } else w.area = eval_value(w.area_style, w.area_const, w.area_ivar, w.area_var, "area");
     if (!(w.area > 0.0) || !std::isfinite(w.area)) {
       std::ostringstream s;
       s << "area of wall '" << w.mesh_id << "' must be > 0, got " << w.area << " at step " << update->ntimestep;
@@ -677,6 +786,44 @@ void FixServoWallStress::end_of_step()
       w.warned_no_contact = 1;
     }
   }
+}
+
+/* ----------------------------------------------------------------------
+   fix_modify ID target <mesh-ID|all> <stress|v_name>: a new target between runs (the fix's
+   state -- velocity, displacement, integral -- is kept, unlike a redefinition of the fix)
+------------------------------------------------------------------------- */
+
+int FixServoWallStress::modify_param(int narg, char **arg)
+{
+  if (strcmp(arg[0], "target") != 0) return 0;
+  if (narg < 3) die("target", "fix_modify expects 'target <mesh-ID|all> <stress|v_name>', got fewer than 2 values");
+  const std::string which = arg[1];
+  const char *val = arg[2];
+  int style = CONSTANT;
+  double c = 0.0;
+  std::string var;
+  if (strncmp(val, "v_", 2) == 0) {
+    style = EQUAL_VAR;
+    var = &val[2];
+    if (var.empty()) die("target", "fix_modify: empty variable name in 'v_'");
+  } else {
+    if (!geomech::parse::to_double(val, c))
+      die("target", std::string("fix_modify: expects a finite number or v_name, got '") + val + "'");
+    if (!(c > 0.0))
+      die("target", std::string("fix_modify: target stress must be > 0 (compression positive), got ") + val);
+  }
+  bool found = false;
+  for (size_t iw = 0; iw < walls_.size(); ++iw) {
+    Wall &w = walls_[iw];
+    if (which != "all" && w.mesh_id != which) continue;
+    found = true;
+    w.target_style = style;
+    w.target_const = c;
+    w.target_var = var;
+    w.target_ivar = -1;        // looked up again in init()
+  }
+  if (!found) die("target", "fix_modify: '" + which + "' is not a wall of this fix (nor 'all')");
+  return 3;
 }
 
 /* ----------------------------------------------------------------------

@@ -37,13 +37,19 @@ class FixServoWallStress : public Fix {
   double compute_vector(int);
   void write_restart(FILE *);
   void restart(char *);
+  int modify_param(int, char **);
+
+  // cylinder geometry ('cylinder R0 lo hi' + walls with 'area sector'): current mantle radius
+  // R = R0 + mean outward displacement of the sector walls, from the meshes' reference points now
+  // (false if this fix has no cylinder); used by 'area disc <this-ID>' of another servo fix
+  bool cylinder_radius(double &R);
 
   // number of global-vector entries per wall (see doc: sigma, target, v, Nc, pos, kn, area, cn);
   // with 'feedforward contacts' nwalls further entries follow (v_ff of each wall)
   static const int N_OUT_PER_WALL = 8;
 
  private:
-  enum ValueStyle { CONSTANT, EQUAL_VAR, MESH_AREA };
+  enum ValueStyle { CONSTANT, EQUAL_VAR, MESH_AREA, SECTOR_AREA, DISC_AREA };
   enum DampingStyle { DAMP_HERTZ, DAMP_OFF, DAMP_CONSTANT };
 
   struct Wall {
@@ -56,7 +62,9 @@ class FixServoWallStress : public Fix {
     double target_const;
     std::string target_var;
     int target_ivar;
-    int area_style;         // CONSTANT, EQUAL_VAR or MESH_AREA
+    int area_style;         // CONSTANT, EQUAL_VAR, MESH_AREA, SECTOR_AREA or DISC_AREA
+    std::string area_fix_id;  // DISC_AREA: servo fix whose cylinder radius gives pi R^2
+    FixServoWallStress *area_fix;
     double area_const;
     std::string area_var;
     int area_ivar;
@@ -90,6 +98,16 @@ class FixServoWallStress : public Fix {
   double *overlap_max_;     // per-atom scratch: largest overlap with the current wall
   int nmax_;
   bool restarted_;
+  // 'cylinder R0 lo-mesh hi-mesh'
+  bool cyl_;
+  double cyl_R0_;
+  std::string cyl_lo_id_, cyl_hi_id_;
+  class MeshModuleStress *cyl_lo_, *cyl_hi_;
+  int n_sector_walls_;
+
+  class MeshModuleStress *stress_module_of(const std::string &mesh_id, const char *kw);
+  void ref_point(class MeshModuleStress *ms, double *p);
+  double cylinder_height();
 
   void parse_wall(int &iarg, int narg, char **arg);
   double parse_number(const char *kw, const char *str);

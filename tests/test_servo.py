@@ -275,3 +275,110 @@ def test_feedforward_receding_sphere_closed_form(run_deck, tmp_path, feedforward
         assert r[2] == pytest.approx(FF_U, rel=1e-6)          # the wall follows the sphere
         if feedforward == "contacts":
             assert r[4] == pytest.approx(FF_U, rel=1e-12)     # v_ff = v . n of the one contact
+
+
+# ---- cylinder geometry ('cylinder R0 lo hi', 'area sector', 'area disc'), closed form ----
+CYL_R0 = 0.01            # m, sector arc radius at the start
+CYL_H0 = 0.02            # m, platen distance at the start
+CYL_N = 4                # sectors
+CYL_V = 0.05             # m/s, vmax: with no particle in contact every wall moves at vmax
+CYL_DT = sd.DT            # s (the servo decks' header sets it)
+CYL_STEPS = 400
+
+
+def _cyl_deck(lat_extra="", plat_area="disc lat", tail="") -> str:
+    import math as m
+    sectors = "\n".join(
+        f"fix s{k} all mesh/surface/stress file sector.stl type 1 scale {CYL_R0} "
+        f"rotate axis 0 0 1 angle {360.0 * k / CYL_N} reference_point 0 0 0" for k in range(CYL_N))
+    walls = " ".join(
+        f"wall s{k} axis {-m.cos(2 * m.pi * k / CYL_N):.17g} {-m.sin(2 * m.pi * k / CYL_N):.17g} 0 "
+        f"target 1e5 area sector" for k in range(CYL_N))
+    h = 0.5 * CYL_H0
+    return f"""{sd.header(((-0.03, 0.03),) * 3)}create_atoms 1 single 0.0 0.0 0.0 units box
+set atom 1 diameter 0.001 density 2500
+fix pzlo all mesh/surface/stress file plate.stl type 1 scale 0.03 move 0 0 {-h} reference_point 0 0 {-h}
+fix pzhi all mesh/surface/stress file plate.stl type 1 scale 0.03 move 0 0 {h} reference_point 0 0 {h}
+{sectors}
+fix walls all wall/gran model hertz tangential history mesh n_meshes {CYL_N + 2} meshes pzlo pzhi {" ".join(f"s{k}" for k in range(CYL_N))}
+fix lat all servo/wall/stress {walls} cylinder {CYL_R0} pzlo pzhi vmax {CYL_V} {lat_extra}
+fix plat all servo/wall/stress wall pzlo axis 0 0 1 target 1e5 area {plat_area} wall pzhi axis 0 0 -1 target 1e5 area {plat_area} vmax {CYL_V}
+thermo_style custom step f_lat[7] f_lat[15] f_plat[7] f_plat[15] f_lat[2] f_lat[10]
+thermo_modify format float %.17g
+thermo {CYL_STEPS}
+run {CYL_STEPS}
+{tail}"""
+
+
+def _write_cyl_meshes(folder):
+    from tools.meshgen import triaxial_sector, unit_plate
+    folder.mkdir(parents=True, exist_ok=True)
+    triaxial_sector(folder / "sector.stl", n_sectors=CYL_N, segments=4, overlap_deg=0.0, half_height=2.0)
+    unit_plate(folder / "plate.stl")
+
+
+def _thermo_rows(text):
+    rows = []
+    for ln in text.splitlines():
+        p = ln.split()
+        if len(p) == 7 and p[0].isdigit():
+            rows.append([float(x) for x in p])
+    return rows
+
+
+@pytest.mark.slow
+def test_cylinder_sector_and_disc_area_closed_form(run_deck, tmp_path):
+    """No particle touches a wall, so every wall moves inward at vmax from the second step on (the
+    first step moves by the velocity decided at setup, 0): after n steps each sector has moved
+    u = -(n-1) vmax dt, each platen (n-1) vmax dt. The fix's areas must be the closed forms
+    2 R sin(pi/N) H (sector: chord x height) and pi R^2 (platen, 'area disc lat'), with
+    R = R0 + u, H = H0 - 2 (n-1) vmax dt. fix_modify then sets a new target on one wall only and
+    the walls carry on from where they are (state kept)."""
+    work = tmp_path / "cyl"
+    _write_cyl_meshes(work)
+    res = run_deck(_cyl_deck(tail="fix_modify lat target s1 2.5e5\nrun 100\n"), subdir="cyl")
+    rows = _thermo_rows(res.log.read_text())
+    for n, (step, a0, a1, ap0, ap1, t0, t1) in [(CYL_STEPS, rows[1]), (CYL_STEPS + 100, rows[-1])]:
+        assert step == n
+        d = (n - 1) * CYL_V * CYL_DT
+        R, H = CYL_R0 - d, CYL_H0 - 2 * d
+        a_sec = 2 * R * math.sin(math.pi / CYL_N) * H
+        assert a0 == pytest.approx(a_sec, rel=1e-12) and a1 == pytest.approx(a_sec, rel=1e-12)
+        assert ap0 == pytest.approx(math.pi * R * R, rel=1e-12) and ap1 == ap0
+        assert a_sec / (2 * CYL_R0 * math.sin(math.pi / CYL_N) * CYL_H0) < 0.995   # the walls did move (0.992)
+    assert (rows[1][5], rows[1][6]) == (1e5, 1e5)
+    assert (rows[-1][5], rows[-1][6]) == (1e5, 2.5e5)
+
+
+CYL_BAD = [
+    # (lat extra / replaced deck pieces, keyword, message)
+    ({"lat_extra": "cylinder 0.01 pzlo pzhi"}, "keyword 'cylinder'", "given twice"),
+    ({"plat_area": "disc walls"}, "keyword 'area'", "is not a fix servo/wall/stress"),
+    ({"plat_area": "disc plat"}, "keyword 'area'", "has no 'cylinder'"),
+    ({"plat_area": "disc nofix"}, "keyword 'area'", "no fix with ID 'nofix'"),
+    ({"tail": "fix_modify lat target s1 abc\n"}, "keyword 'target'", "got 'abc'"),
+    ({"tail": "fix_modify lat target s1 -5\n"}, "keyword 'target'", "must be > 0"),
+    ({"tail": "fix_modify lat target pzlo 1e5\n"}, "keyword 'target'", "'pzlo' is not a wall of this fix"),
+    ({"tail": "fix_modify lat target s1\n"}, "keyword 'target'", "fewer than 2 values"),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("parts,kw,msg", CYL_BAD, ids=[c[2] for c in CYL_BAD])
+def test_cylinder_bad_input(run_deck, tmp_path, parts, kw, msg):
+    work = tmp_path / "cylbad"
+    _write_cyl_meshes(work)
+    res = run_deck(_cyl_deck(**parts), subdir="cylbad", check=False)
+    err = "\n".join(res.errors)
+    assert res.returncode != 0 or res.errors
+    assert "servo/wall/stress (id" in err and kw in err and msg in err, err or res.stdout[-2000:]
+
+
+@pytest.mark.slow
+def test_area_sector_needs_cylinder(run_deck, tmp_path):
+    work = tmp_path / "cylnone"
+    _write_cyl_meshes(work)
+    deck = _cyl_deck().replace(f"cylinder {CYL_R0} pzlo pzhi ", "")
+    res = run_deck(deck, subdir="cylnone", check=False)
+    err = "\n".join(res.errors)
+    assert "servo/wall/stress (id lat)" in err and "keyword 'area'" in err and "needs the fix keyword 'cylinder" in err, err

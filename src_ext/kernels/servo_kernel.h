@@ -166,5 +166,36 @@ inline double hertz_force(double E_star, double radius, double overlap)
   return 4.0 / 3.0 * E_star * std::sqrt(radius) * overlap * std::sqrt(overlap);
 }
 
+// ---- cylinder geometry of a mantle of n_s rigid sectors between two platens ----
+// (fix servo/wall/stress 'cylinder R0 lo hi' with 'area sector' / 'area disc'.) Sector k moves
+// along its inward axis n_k; its outward displacement is u_k = -n_k . (p_k - p_lo), p_k its mesh
+// reference point (on the axis at the start, where the arc radius is R0) and p_lo the lower
+// platen's reference point (on the axis). The current radius is R = R0 + mean_k u_k; the force a
+// uniform lateral stress s puts on one sector of a cylinder of radius R and height H along its
+// bisector is s 2 R sin(pi/n_s) H (the projected area: the chord times the height, exact also for a
+// facetted sector), and on a platen s pi R^2.
+inline double sector_outward_displacement(const double *n_inward, const double *p_ref, const double *p_axis)
+{
+  return -(n_inward[0] * (p_ref[0] - p_axis[0]) + n_inward[1] * (p_ref[1] - p_axis[1]) +
+           n_inward[2] * (p_ref[2] - p_axis[2]));
+}
+
+inline double cylinder_radius(double R0, double u_sum, int n_sectors)
+{
+  return R0 + u_sum / n_sectors;
+}
+
+inline double sector_area(double R, int n_sectors, double H)
+{
+  const double pi = 3.14159265358979323846;
+  return 2.0 * R * std::sin(pi / n_sectors) * H;
+}
+
+inline double disc_area(double R)
+{
+  const double pi = 3.14159265358979323846;
+  return pi * R * R;
+}
+
 }  // namespace servo
 }  // namespace geomech
