@@ -239,8 +239,9 @@ def test_bond_degradation_state_survives_restart(run_deck, tmp_path, degradation
     integral G of ageing, forces, moments) bit-identical; the same breaks after the restart.
     The straight run is `run N` + `run M` (one process): a new `run` re-evaluates the forces in
     its setup with full-step velocities (fix viscous, damping) where the step used half-step ones,
-    so `run N+M` differs from `run N; run M` by round-off (measured 1e-17 m in x, 1e-13 relative
-    in f) whether or not a restart is involved; the restart is compared with the same run boundary."""
+    so `run N+M` differs from `run N; run M` (measured on this nearly static block: 1e-17 m in x,
+    1e-13 relative in f; 5e-4 in v for a moving damped bond, see test (f)) whether or not a
+    restart is involved; the restart is compared with the same run boundary."""
     straight = run_deck(bond_deck(degradation, [N_A, M_A]), subdir="straight")
     part = run_deck(bond_deck(degradation, [N_A], restart=True), subdir="part")
     (tmp_path / "resumed").mkdir()
@@ -438,8 +439,8 @@ FULL_CHUNK = "post no"      # chunks that are full runs: a resume adds no other 
 
 def test_creep_stage_killed_and_resumed_from_last_restart(run_deck, liggghts_bin, tmp_path):
     """(f) The creep-clock stage writes a restart file after every chunk of CHUNK steps
-    (`write_restart rst.${s}.restart` in the chunk loop); the process is killed (SIGKILL) in the middle of the stage, in the middle of
-    its break cascade; the stage is resumed from the newest restart file in a new process. Nothing
+    (`write_restart rst.${s}.restart` in the chunk loop); the process is killed (SIGKILL) in the
+    middle of the stage, in the middle of its break cascade; the stage is resumed from the newest restart file in a new process. Nothing
     is lost: the breaks before the restart step (killed run's crack log) plus those of the resumed
     run are exactly the breaks of the uninterrupted stage, and the final clock counters, atom
     and bond values are bit-identical to it.
@@ -448,7 +449,7 @@ def test_creep_stage_killed_and_resumed_from_last_restart(run_deck, liggghts_bin
     chunks the resumed stage is NOT the uninterrupted one: the first run after read_restart must
     be a full run, whose setup evaluates fix viscous (any velocity-dependent force) with the
     full-step velocities where the uninterrupted step used half-step ones (LIGGGHTS core
-    behaviour, not a lost state: measured on a loaded, damped bond 5e-4 relative in v one step
+    behaviour, not a lost state: measured on a loaded, damped bond 5e-4 relative in v five steps
     after a `run 0`, nothing without fix viscous, nothing after `run 0 pre no`); in this cascade
     that moved a break from step 6216 to 6218.
     The restart files are written by write_restart between the chunks, not by the `restart N`
