@@ -19,12 +19,30 @@ Parameter file format (TOML)::
     choices = [...]                       # optional for str
     var   = true                          # emit `variable <key> index <value>` (overridable by -var)
 
+Named parameter set (values written by a program, e.g. a calibration)::
+
+    [meta.param_set]
+    name       = "seed000_Rprime"
+    file       = "../validation/results/seed000_calibration.json"   # relative to this file
+    written_by = "python -m tools.direct_shear calibration"        # the file's only writer
+    exclude    = ["bond_model"]                                    # set keys this template keeps
+    doc        = "..."
+
+The set file is JSON with ``switches`` and ``params`` tables, a ``written_by`` field that must
+equal the declared writer (a hand-kept file is refused) and the ``scale`` it was made at. Every
+set key (minus ``exclude``) must be a declared parameter that carries NO value of its own in the
+.params.toml: its default at every scale is the set's value (type- and range-checked like any
+value). The data flow one way: the writer -> the set file -> every render (``render``,
+``render_all``, the committed decks/, and the runs of tools.experiment), nothing is kept twice.
+The deck header names the set, and each variable line from it says so.
+
 Rendering is strict: an unknown ``--set`` key, a missing parameter, a wrong type, a value out of
 range, or a template that uses an undefined name is an error naming the key and the template.
 """
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 import tomllib
 from dataclasses import dataclass
@@ -109,6 +127,8 @@ class ParamSet:
         self.meta = meta
         self.template = meta["template"]
         self.case = meta["case"]
+        self.param_set = self._read_param_set(meta.get("param_set"))
+        from_set = self.param_set["values"] if self.param_set else {}
         self.params: dict[str, Param] = {}
         for key, spec in data.get("params", {}).items():
             where = f"{self.path.name} [params.{key}]"
@@ -119,7 +139,17 @@ class ParamSet:
             if "doc" not in spec:
                 raise DeckError(f"{where}: needs 'doc' (what it is and where it comes from)")
             values = {}
+            if key in from_set:
+                own = [f for f in ("value", *SCALES) if f in spec]
+                if own:
+                    raise DeckError(f"{where}: '{own[0]}' given, but parameter set "
+                                    f"'{self.param_set['name']}' ({self.param_set['file']}) sets "
+                                    f"'{key}': remove it (the set is its only source)")
+                values = {scale: from_set[key] for scale in SCALES}
+                where = f"{where} (parameter set '{self.param_set['name']}', {self.param_set['file']})"
             for scale in SCALES:
+                if scale in values:
+                    continue
                 if scale in spec:
                     values[scale] = spec[scale]
                 elif "value" in spec:
@@ -130,6 +160,54 @@ class ParamSet:
                       {s: _coerce(v, spec["type"], key, where) for s, v in values.items()},
                       spec.get("min"), spec.get("max"), spec.get("choices"), spec.get("var", True))
             self.params[key] = p
+        unknown = sorted(set(from_set) - set(self.params))
+        if unknown:
+            raise DeckError(f"{self.path.name}: parameter set '{self.param_set['name']}' "
+                            f"({self.param_set['file']}) sets '{unknown[0]}', which this file does "
+                            f"not declare (declare it, or list it in [meta.param_set].exclude)")
+
+    def _read_param_set(self, spec):
+        """[meta.param_set] -> {name, file, written_by, scale, values} (or None)."""
+        if spec is None:
+            return None
+        where = f"{self.path.name} [meta.param_set]"
+        if not isinstance(spec, dict):
+            raise DeckError(f"{where}: must be a table (name, file, written_by, exclude, doc)")
+        for field in ("name", "file", "written_by", "doc"):
+            if field not in spec:
+                raise DeckError(f"{where}: lacks '{field}'")
+        f = (self.path.parent / spec["file"]).resolve()
+        try:
+            rel = str(f.relative_to(TEMPLATES.parent.resolve()))
+        except ValueError:
+            rel = str(f)
+        if not f.exists():
+            raise DeckError(f"{where}: parameter set file {rel} not found (written by "
+                            f"`{spec['written_by']}`)")
+        try:
+            doc = json.loads(f.read_text())
+        except json.JSONDecodeError as exc:
+            raise DeckError(f"{where}: {rel}: invalid JSON: {exc}") from exc
+        if not isinstance(doc, dict) or doc.get("written_by") != spec["written_by"]:
+            raise DeckError(f"{where}: {rel} was not written by `{spec['written_by']}` (its "
+                            f"'written_by' is {doc.get('written_by') if isinstance(doc, dict) else None!r}): "
+                            f"run that command")
+        values = {}
+        for table in ("switches", "params"):
+            t = doc.get(table, {})
+            if not isinstance(t, dict):
+                raise DeckError(f"{where}: {rel}: '{table}' must be a table")
+            for k, v in t.items():
+                if k in values:
+                    raise DeckError(f"{where}: {rel}: '{k}' given twice (switches and params)")
+                values[k] = v
+        exclude = spec.get("exclude", [])
+        for k in exclude:
+            if k not in values:
+                raise DeckError(f"{where}: exclude names '{k}', which {rel} does not set")
+        return {"name": spec["name"], "file": rel, "written_by": spec["written_by"],
+                "scale": doc.get("scale"), "exclude": list(exclude),
+                "values": {k: v for k, v in values.items() if k not in exclude}}
 
     def resolve(self, scale: str = "ci", overrides: dict | None = None) -> dict:
         if scale not in SCALES:
@@ -191,13 +269,21 @@ def render(name: str, scale: str = "ci", overrides: dict | None = None,
               f"# {ps.meta.get('description', '')}",
               "# Do not edit by hand: `python -m tools deck render " + name + " --scale " + scale + "`.",
               "# Every 'index' variable below can be overridden: liggghts -in <deck> -var <name> <value>"]
+    pset = ps.param_set
+    if pset:
+        made = pset["scale"]
+        header.append(f"# Defaults of {', '.join(pset['values'])} from parameter set '{pset['name']}' = "
+                      f"{pset['file']} (written by `{pset['written_by']}`; made at scale {made}"
+                      + ("" if made == scale else f", used unchanged at scale {scale}: untested there")
+                      + ")")
     if overrides:
         header.append("# overrides: " + " ".join(f"{k}={v}" for k, v in overrides.items()))
     varlines = []
     for k, p in ps.params.items():
         if p.var:
             unit = f" [{p.unit}]" if p.unit else ""
-            varlines.append(f"variable {k} index {_fmt(vals[k])}".ljust(48) + f"# {p.doc}{unit}")
+            src = f" (parameter set {pset['name']})" if pset and k in pset["values"] else ""
+            varlines.append(f"variable {k} index {_fmt(vals[k])}".ljust(48) + f"# {p.doc}{unit}{src}")
     ctx = dict(vals)
     ctx.update(scale=scale, case=ps.case, params=vals,
                variables="\n".join(varlines))
@@ -218,6 +304,17 @@ def render(name: str, scale: str = "ci", overrides: dict | None = None,
                      for k, v in asset.items()}
         meshgen.write_asset(asset, case_dir)
     return deck
+
+
+def templates_using(set_file) -> list[str]:
+    """Names of the templates/*.params.toml whose [meta.param_set] file is ``set_file``."""
+    target = Path(set_file).resolve()
+    out = []
+    for p in sorted(TEMPLATES.glob("*.params.toml")):
+        spec = tomllib.loads(p.read_text()).get("meta", {}).get("param_set")
+        if isinstance(spec, dict) and "file" in spec and (p.parent / spec["file"]).resolve() == target:
+            out.append(p.name[: -len(".params.toml")])
+    return out
 
 
 def render_all(scales=SCALES):

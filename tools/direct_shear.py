@@ -21,8 +21,19 @@ Command line (``python -m tools.direct_shear ...``)::
 
 The calibrations use the engine of tools.validation.calibrate (Broyden, secant). Results only
 flow out: seed000_calibration.json is written by ``calibration`` alone (command line and the
-logs' sha1 inside) and read only by ``predict``, whose output carries its command line and the
-sha1 of the calibration file and of the deck it ran.
+logs' sha1 inside) and read by ``predict``, whose output carries its command line and the sha1
+of the calibration file and of the deck it ran, and by the deck renderer: the mudstone
+.params.toml files declare it as their named parameter set ``seed000_Rprime``
+([meta.param_set], tools.deck), so its switches and parameters ARE the templates' defaults (the
+.params.toml carry no value for them). One way, nothing kept twice::
+
+    calibration logs -> calibration -> seed000_calibration.json -> every render
+                                                                    (decks/mudstone_*[_paper],
+                                                                     tools.experiment runs)
+
+``calibration`` re-renders the committed decks that use the file it wrote (both scales;
+tests/test_seed000_decks.py fails while a committed deck and the file disagree). The file is
+made at CI scale; the paper-scale decks carry the same micro-parameters, untested at that scale.
 """
 from __future__ import annotations
 
@@ -602,6 +613,13 @@ def calibration_file(quick_log=QUICK_LOG, psc_logs=PSC_LOGS, out=CALIBRATION, co
     return doc
 
 
+def rerender_decks(calibration=CALIBRATION) -> list:
+    """Re-render (both scales, into decks/) every template whose [meta.param_set] file is
+    ``calibration``; returns the deck paths (none for a calibration file no template uses)."""
+    from . import deck as D
+    return [D.render(name, scale) for name in D.templates_using(calibration) for scale in D.SCALES]
+
+
 def read_calibration(path=CALIBRATION) -> dict:
     """A calibration file written by :func:`calibration_file` (a hand-kept file is refused)."""
     cal = json.loads(Path(path).read_text())
@@ -710,6 +728,8 @@ def main(argv=None):
                                                               else __import__("sys").argv[1:]))
         doc = calibration_file(a.quick_log, a.psc_log or PSC_LOGS, a.out, command=cmd)
         print(json.dumps({k: doc[k] for k in ("switches", "params")}, indent=1))
+        for deck in rerender_decks(a.out):     # the decks whose parameter set this file is
+            print(f"re-rendered {_rel(deck)}")
     elif a.cmd == "predict":
         import shlex
         cal = read_calibration(a.calibration)
