@@ -1,7 +1,8 @@
 """Seed 000 direct shear box at CI scale (templates/direct_shear.in.j2), run on the built binary.
 
-* quick shear: the peak shear stress (largest stress up to 2 % shear strain, to keep the test
-  short) grows with the normal stress (two sigma_n);
+* quick shear: the shear stress mobilised at 2 % shear strain (the largest stress of a record
+  kept short; the peak comes later) at two sigma_n and the slope between them lie within the
+  replica scatter of three packings;
 * the platen servo holds sigma_n within 1 % with an overshoot below 5 % (step 100 -> 200 kPa
   after bonding at 100 kPa, bond_at_sigma_n = false), and a stage change of the shear-stress servo (100 -> 200 kPa) keeps sigma_n
   within 2 % (creep deck with bond_model = parallel: no creep time, the stages are the loading
@@ -37,10 +38,36 @@ def stages(tmp_path_factory):
     return read_shear_print(rd)
 
 
+# Replica scatter of the same CI deck (2 % shear strain), measured 18 Dec 2026 with three packings
+# (seed, seed_sizes) = default, (104729, 1299709), (15485867, 32452867): tau at 0.2 / 1.0 MPa
+# (kPa) 243.5 / 418.7, 235.9 / 429.0, 234.3 / 426.7. In every run the largest stress is at the
+# end of the record (2 % is before the peak): these are mobilised stresses, not strengths.
+REPLICA_TAU_LO = (243.5e3, 235.9e3, 234.3e3)
+REPLICA_TAU_HI = (418.7e3, 429.0e3, 426.7e3)
+T_975_DF2 = 4.303           # Student t, 97.5 %, 2 degrees of freedom (3 replicas)
+
+
+def _prediction_interval(values):
+    """95 % prediction interval of one more replica: mean +- t sd sqrt(1 + 1/n)."""
+    v = np.asarray(values, dtype=float)
+    half = T_975_DF2 * v.std(ddof=1) * np.sqrt(1.0 + 1.0 / len(v))
+    return v.mean() - half, v.mean() + half
+
+
 def test_quick_shear_peak_grows_with_normal_stress(quick_pair):
+    """The mobilised shear stress at 0.2 and 1.0 MPa and the slope d tau / d sigma_n between them
+    lie in the 95 % prediction intervals of the replica scatter (three packings): slope
+    0.234 +- 0.063, tau 238 +- 24 kPa and 425 +- 27 kPa. A lost normal-stress dependence (slope
+    0) or a doubled friction fails."""
     lo, hi = (float(np.max(quick_pair[s]["stress"])) for s in (2.0e5, 1.0e6))
-    print(f"quick shear peaks: {lo/1e3:.1f} kPa at 0.2 MPa, {hi/1e3:.1f} kPa at 1.0 MPa")
-    assert lo > 0.0 and hi > lo * 1.2
+    slope = (hi - lo) / (1.0e6 - 2.0e5)
+    slopes = [(h - l) / (1.0e6 - 2.0e5) for l, h in zip(REPLICA_TAU_LO, REPLICA_TAU_HI)]
+    print(f"quick shear at 2 %: {lo/1e3:.1f} kPa at 0.2 MPa, {hi/1e3:.1f} kPa at 1.0 MPa, "
+          f"slope {slope:.4f} (replicas {', '.join(f'{x:.4f}' for x in slopes)})")
+    for value, replicas, what in ((slope, slopes, "slope"), (lo, REPLICA_TAU_LO, "tau at 0.2 MPa"),
+                                  (hi, REPLICA_TAU_HI, "tau at 1.0 MPa")):
+        a, b = _prediction_interval(replicas)
+        assert a < value < b, f"{what} {value:.4g} outside the replica interval [{a:.4g}, {b:.4g}]"
     # the normal stress is held during shear
     for s, rec in quick_pair.items():
         assert np.all(np.abs(rec["sigma_n"] / s - 1.0) < 0.05)
