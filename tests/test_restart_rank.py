@@ -15,7 +15,8 @@ diameter, a corrosion clock, a creep-clock counter, a servo integral) changes di
 * Burgers contact creep + Iwashita-Oda rolling history of a small settling assembly;
 * fix servo/wall/stress with an integral term (integral T) on a platen over a bed;
 * 1 vs 2 MPI ranks for a creep-clock stage of a bonded block with bond breaks;
-* kill-and-resume of a creep-clock stage from its last periodic restart file.
+* kill-and-resume of a creep-clock stage from its last restart file;
+* fix membrane/flexible in motion (all 18 global outputs).
 """
 import math
 import os
@@ -493,3 +494,29 @@ def test_creep_stage_killed_and_resumed_from_last_restart(run_deck, liggghts_bin
     assert_identical(read_pairs(straight.workdir), read_pairs(resumed.workdir), "pair histories")
     print(f"killed at step {step_last} after {len(before)} breaks, resumed from {last.name}: "
           f"{len(crack_rows(resumed.workdir))} more, same {len(crack_rows(straight.workdir))} breaks, bit-identical")
+
+
+# ---------------------------------------------------------------- membrane (fix membrane/flexible)
+MEM_THERMO = ("thermo_style custom step " + " ".join(f"f_mem[{k}]" for k in range(1, 19)) +
+              "\nthermo_modify format float %.17g\nrun 0\n")
+
+
+def test_membrane_state_survives_restart(run_deck, tmp_path):
+    """A membrane in motion (top platen moved, internal pressure, not yet at rest; the deck of
+    test_membrane.test_restart_round_trip): 1500 steps, write_restart, 1500 more, against 1500
+    steps continued from the restart file in a new process. All 18 global outputs of the fix
+    (volume, area, pressure force, height, radii, platen forces, energy, hoop strain) at %.17g
+    bit-identical (that test compares 8 of them at rel 1e-10)."""
+    import membrane_decks as md
+    p_in = 2.0e4
+    for sub in ("straight", "resumed"):
+        md.write_assets(tmp_path / sub)
+    a = run_deck(md.empty_membrane_deck(pressure=-p_in, steps=1500, top_velocity=0.02, move_steps=500,
+                                        restart_out="mem.restart") + MEM_THERMO, subdir="straight")
+    (tmp_path / "resumed" / "mem.restart").write_bytes((a.workdir / "mem.restart").read_bytes())
+    b = run_deck(md.empty_membrane_deck(pressure=-p_in, steps=1500, restart_in="mem.restart") + MEM_THERMO,
+                 subdir="resumed")
+    ra, rb = _last(a, 19), _last(b, 19)
+    assert ra[0] == rb[0] == 3500
+    assert ra[2] != 0.0 and ra[17] != 0.0             # strained membrane with elastic energy
+    assert ra == rb
