@@ -103,3 +103,50 @@ def write_asset(spec, folder: Path):
     if name not in ASSETS:
         raise ValueError(f"unknown deck asset '{name}' (known: {', '.join(ASSETS)})")
     ASSETS[name](Path(folder) / name, **kwargs)
+
+
+def triaxial_sector(path: Path, n_sectors: int = 8, segments: int = 4, overlap_deg: float = 16.0,
+                    seam_gap: float = 0.02, half_height: float = 2.5, rings: int = 8):
+    """One mantle sector of the triaxial deck (templates/triaxial.in.j2), unit radius, bisector +x,
+    z in +-half_height: the main arc (angles -180/n..+180/n deg) in ``segments`` flat facets at
+    radius 1 and, for ``overlap_deg`` > 0, a seam flap past each end at radius 1 + ``seam_gap``
+    (behind the neighbour sector), each strip split into ``rings`` rows of two triangles with
+    normals towards the axis.
+
+    The numbers are those the deck's former in-deck ``print`` lines wrote (same literals: pi to 14
+    decimals, angles to 12 decimals, vertex coordinates with 15 significant digits), so the mesh is
+    the same to the last bit.
+    """
+    PI = 3.14159265358979
+    half = PI / n_sectors
+    ovl = overlap_deg * PI / 180.0
+    segs = [(-half + 2 * half * i / segments, -half + 2 * half * (i + 1) / segments, 1.0)
+            for i in range(segments)]
+    if overlap_deg > 0:
+        segs += [(-half - ovl, -half, 1.0 + seam_gap), (half, half + ovl, 1.0 + seam_gap)]
+
+    def lit(x, digits=12):
+        return float(f"{x:.{digits}f}")
+
+    def g(x):
+        return f"{x:.15g}"
+    with open(path, "w") as f:
+        f.write("solid sector\n")
+        for a0, a1, r in segs:
+            rr = lit(r)
+            ax, ay = rr * math.cos(lit(a0)), rr * math.sin(lit(a0))
+            bx, by = rr * math.cos(lit(a1)), rr * math.sin(lit(a1))
+            nx, ny = -math.cos(lit(0.5 * (a0 + a1))), -math.sin(lit(0.5 * (a0 + a1)))
+            for k in range(rings):
+                z0 = f"{-half_height + 2 * half_height * k / rings:.9f}"
+                z1 = f"{-half_height + 2 * half_height * (k + 1) / rings:.9f}"
+                for tri in (((ax, ay, z0), (bx, by, z1), (bx, by, z0)),
+                            ((ax, ay, z0), (ax, ay, z1), (bx, by, z1))):
+                    f.write(f"facet normal {g(nx)} {g(ny)} 0\nouter loop\n")
+                    for x, y, z in tri:
+                        f.write(f"vertex {g(x)} {g(y)} {z}\n")
+                    f.write("endloop\nendfacet\n")
+        f.write("endsolid sector\n")
+
+
+ASSETS["sector.stl"] = triaxial_sector
