@@ -408,21 +408,16 @@ def test_mesh_moved_by_core_fix_survives_restart(run_deck, tmp_path):
     assert_identical(pa, read_pairs(b.workdir), "contact histories")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "fix servo/wall/stress loses state across read_restart (src_ext C++, not fixed here): with "
-    "the wall velocity and the error integral restored, the first print 50 steps after the "
-    "restart already differs (wall velocity -3.14837e-5 vs -3.14924e-5 m/s straight, "
-    "sigma 100001.1078 vs 100001.1065 Pa; in the approach at vmax, sigma 187.93 vs 187.58 Pa: "
-    "0.19 %), and at the end of 4000 steps sigma 99999.969001 vs 99999.969004 Pa, atom velocities "
-    "1e-5 of their scale apart; with or without 'integral'. The control with fix move/mesh is "
-    "bit-identical (test_mesh_moved_by_core_fix_survives_restart)."))
 def test_servo_integral_survives_restart(run_deck, tmp_path):
     """(d) fix servo/wall/stress with an integral term holding a platen at 100 kPa on a
     500-sphere bed: SERVO_N servo steps (the wall has reached the target and holds it), write_restart,
     SERVO_M more, against SERVO_M steps continued from the restart file in a new process (the fix
     redefined with the same ID): the wall's stress, velocity, position and every atom and contact
     value bit-identical. The error integral is not an output; a lost or re-zeroed integral
-    changes the wall velocity of the first step after the restart and with it everything after."""
+    changes the wall velocity of the first step after the restart and with it everything after.
+    (Before b62d61e the mesh velocity of the last move was not in the restart file: measured then
+    at the first print 50 steps after the restart wall velocity -3.14837e-5 vs -3.14924e-5 m/s,
+    sigma 187.93 vs 187.58 Pa (0.19 %) in the approach at vmax.)"""
     a, b = _servo_pair(run_deck, tmp_path, SERVO_INTEGRAL)
     ra, rb = _last(a, 9), _last(b, 9)
     assert ra[4] > 10 and abs(ra[1] / SERVO_TARGET - 1) < 0.05     # contacts; wall holds the target
