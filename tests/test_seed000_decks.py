@@ -166,3 +166,115 @@ def test_out_of_range_set_value_names_the_set(tmp_path, monkeypatch):
     monkeypatch.setattr(D, "TEMPLATES", tdir)
     with pytest.raises(D.DeckError, match=r"'psc_sigma_a_ratio' = 1.5 above its maximum 0.95"):
         D.render("mudstone_shear_creep", "ci", outdir=tmp_path / "out")
+
+
+# ------------------------------------------------------------------ bad input (issue 16)
+from tools.validation.schema import SchemaError, categories, load_case  # noqa: E402
+
+CASES = ROOT / "validation" / "cases"
+DATA = ROOT / "validation" / "data"
+
+
+def _case_copy(tmp_path, case, edit_case=lambda s: s, edit_csv=None, csv="mudstone_creep_stages"):
+    """validation/cases/<case> and validation/data/<csv> copied to tmp_path (same layout), each
+    edited by a text function."""
+    (tmp_path / "cases").mkdir(parents=True)
+    (tmp_path / "data").mkdir()
+    for suffix in (".csv", ".meta.json"):
+        shutil.copy(DATA / f"{csv}{suffix}", tmp_path / "data" / f"{csv}{suffix}")
+    if edit_csv is not None:
+        f = tmp_path / "data" / f"{csv}.csv"
+        f.write_text(edit_csv(f.read_text()))
+    p = tmp_path / "cases" / case
+    p.write_text(edit_case((CASES / case).read_text()))
+    return p
+
+
+def test_shipped_cases_pass_the_new_checks():
+    for name in ("mudstone_shear_creep.toml", "mudstone_shear_creep_box100.toml",
+                 "sand_triaxial_creep.toml", "sand_triaxial_peak.toml"):
+        load_case(CASES / name)
+
+
+def test_categorical_observable_with_a_value_the_deck_cannot_produce(tmp_path):
+    """primary_creep is a yes/no observable (0 or 1): a case that declares it on a column holding
+    other values (here the creep shares 0.47/0.69) asks for something no run can produce."""
+    assert categories("primary_creep") == (0.0, 1.0)
+    add = ('\n[[observables]]\nname = "primary_creep"\ndataset = "creep"\ncolumn = "creep_share_1"\n'
+           'noise_rel = 0.0\nnoise_abs = 0.1\n')
+    p = _case_copy(tmp_path, "mudstone_shear_creep_box100.toml",
+                   lambda s: s.replace("\n[split]", add + "\n[split]", 1))
+    with pytest.raises(SchemaError) as e:
+        load_case(p)
+    assert e.value.file == str(p) and e.value.field == "observables[3].column"
+    assert "mudstone_creep_stages.csv row 2, column 'creep_share_1': 0.47" in str(e.value)
+    assert "categorical observable 'primary_creep' (its categories: 0, 1)" in str(e.value)
+    # the same observable on a 0/1 column loads (control)
+    p2 = _case_copy(tmp_path / "ok", "mudstone_shear_creep_box100.toml",
+                    lambda s: s.replace("\n[split]", add.replace("creep_share_1", "held_1") + "\n[split]", 1),
+                    edit_csv=lambda t: _add_column(t, "held_1", ["1", "1", "", "", ""]))
+    _add_unit(tmp_path / "ok" / "data" / "mudstone_creep_stages.meta.json", "held_1")
+    assert [o.name for o in load_case(p2).observables][-1] == "primary_creep"
+
+
+def _add_column(text, name, values):
+    lines = text.strip().split("\n")
+    out = [lines[0] + f",{name}"] + [ln + f",{v}" for ln, v in zip(lines[1:], values)]
+    return "\n".join(out) + "\n"
+
+
+def _add_unit(meta_path, column):
+    meta = json.loads(meta_path.read_text())
+    meta["columns"][column] = {"unit": "1", "description": "1 = stage held (test)"}
+    meta_path.write_text(json.dumps(meta))
+
+
+def test_observable_of_a_test_the_deck_does_not_run(tmp_path):
+    """The 288-sphere mudstone case on a triaxial deck: its quick-shear peak (tau_peak) is a
+    quick_shear test, which the triaxial adaptor family does not run."""
+    p = _case_copy(tmp_path, "mudstone_shear_creep.toml",
+                   lambda s: s.replace('deck_template = "mudstone_shear_creep"',
+                                       'deck_template = "sand_triaxial"'))
+    shutil.copy(DATA / "mudstone_quick_shear.csv", tmp_path / "data")
+    shutil.copy(DATA / "mudstone_quick_shear.meta.json", tmp_path / "data")
+    with pytest.raises(SchemaError) as e:
+        load_case(p)
+    assert e.value.file == str(p) and e.value.field.startswith("observables[")
+    assert e.value.field.endswith("].name")
+    assert ("observable 'tau_peak' reads a 'quick_shear' test, which deck template 'sand_triaxial' "
+            "(adaptor family 'triaxial') cannot produce") in str(e.value)
+
+
+def test_stage_longer_than_the_creep_clock_allows(tmp_path):
+    """box100 runs the clock at fixed 8 h increments (creep_cap 28800 s), >= 10 steps each
+    (cc_every), and a stage stops after 12,000 DEM steps (max_steps_stage, CI): 168 h stages need
+    21 increments (>= 201 steps) and load; 20,000 h stages need 2,500 increments, >= 24,991
+    steps: refused, naming the case file, the field and the row."""
+    p = _case_copy(tmp_path, "mudstone_shear_creep_box100.toml",
+                   edit_csv=lambda t: t.replace(",200,168,", ",200,20000,"))
+    with pytest.raises(SchemaError) as e:
+        load_case(p)
+    assert e.value.file == str(p) and e.value.field == "datasets[0].conditions.duration"
+    msg = str(e.value)
+    assert "mudstone_creep_stages.csv row 2, column 'stage_duration_h'" in msg
+    assert ">= 2500 increments of at most creep_cap = 28800 s" in msg
+    assert "need >= 24991 DEM steps, the stage stops after 12000" in msg
+    # the limit moves with the deck parameters: a longer step cap in [dem].overrides loads
+    p2 = _case_copy(tmp_path / "ok", "mudstone_shear_creep_box100.toml",
+                    lambda s: s.replace('overrides = { contact_law = "linear",',
+                                        'overrides = { max_steps_stage = 25000, contact_law = "linear",'),
+                    edit_csv=lambda t: t.replace(",200,168,", ",200,20000,"))
+    load_case(p2)
+    # 168 h stages at a 60 s step: 10,080 increments, >= 100,791 steps > 12,000
+    p3 = _case_copy(tmp_path / "b", "mudstone_shear_creep_box100.toml",
+                    lambda s: s.replace("creep_cap = 28800.0", "creep_cap = 60.0"))
+    with pytest.raises(SchemaError, match=r"datasets\[0\].conditions.duration: .*>= 10080 increments"):
+        load_case(p3)
+
+
+def test_zero_length_stage_is_refused(tmp_path):
+    p = _case_copy(tmp_path, "mudstone_shear_creep_box100.toml",
+                   edit_csv=lambda t: t.replace("300,200,168,", "300,200,0,"))
+    with pytest.raises(SchemaError, match=r"datasets\[0\].conditions.duration: mudstone_creep_stages.csv "
+                                          r"row 4, column 'stage_duration_h': stage length .*duration > 0"):
+        load_case(p)

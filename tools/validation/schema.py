@@ -366,6 +366,7 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
         decl_sw, decl_params = deck_declarations(c["deck_template"], sim)
     except (FileNotFoundError, KeyError) as exc:
         raise SchemaError(path, "case.deck_template", str(exc)) from exc
+    _check_producible(path, data, c["deck_template"], sim, dsets, obs)
     base = data.get("baseline", {})
     bsw = dict(base.get("switches", {}))
     _check_switches(path, "baseline.switches", bsw, decl_sw)
@@ -380,6 +381,8 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
         if p not in decl_params:
             raise SchemaError(path, f"baseline.fixed.{p}", f"deck template {c['deck_template']!r} "
                               "does not declare this parameter")
+    if sim == "dem":
+        _check_creep_schedule(path, data, c["deck_template"], dsets, bsw, fixed)
     cat_path = _resolve(path, c["catalogue"]) if "catalogue" in c else catalogue_path
     catalogue = load_catalogue(cat_path)
     names = c.get("candidates", list(catalogue))
@@ -436,6 +439,120 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
                 deck_template=c["deck_template"], simulator=sim, replicas=int(c.get("replicas", 3)),
                 datasets=dsets, observables=obs, baseline_switches=bsw, baseline_params=bparams,
                 fixed=fixed, candidates=cands, loop=dict(data.get("loop", {})), raw=data)
+
+
+#: categorical observables of observables.py (a yes/no statement of a paper): the values the
+#: observable's function returns; an Observable entry with a ``categories`` field overrides this
+CATEGORICAL = {"primary_creep": (0.0, 1.0)}
+
+
+def categories(name: str):
+    """The value set of a categorical observable, None for a continuous one."""
+    cats = getattr(OBS.REGISTRY.get(name), "categories", None)
+    return tuple(cats) if cats is not None else CATEGORICAL.get(name)
+
+
+def _check_producible(path, data, template, sim, dsets, obs):
+    """Every observable must be one the deck can produce: (dem) the deck template's adaptor family
+    runs the observable's test; (categorical observables) every measured value is one of the
+    categories the observable's function returns. Raised at load time, before any run."""
+    family = None
+    if sim == "dem":
+        from .adaptors import dataset_function, family_of
+        try:
+            family = family_of(template)
+        except ValueError:
+            family = None               # no adaptor: the DEM simulator refuses the template itself
+    for i, o in enumerate(obs):
+        where = f"observables[{i}]"
+        spec = OBS.REGISTRY[o.name]
+        cats = categories(o.name)
+        kind = "categorical observable" if cats is not None else "observable"
+        if family is not None:
+            try:
+                dataset_function(family, spec.test)
+            except ValueError:
+                runs = [t for t in TESTS if _runs(family, t)]
+                raise SchemaError(path, f"{where}.name", f"{kind} {o.name!r} reads a {spec.test!r} "
+                                  f"test, which deck template {template!r} (adaptor family "
+                                  f"{family!r}) cannot produce (it runs: {', '.join(runs)})") from None
+        if cats is None:
+            continue
+        ds = dsets[o.dataset]
+        for r, v in enumerate(np.asarray(ds.data.si(o.column), dtype=float)):
+            if np.isfinite(v) and not any(math.isclose(v, cv, abs_tol=1e-12) for cv in cats):
+                raise SchemaError(path, f"{where}.column", f"{ds.data.path.name} row {r + 2}, column "
+                                  f"{o.column!r}: {ds.data.raw[o.column].iloc[r]!r} is not a value the "
+                                  f"deck can produce for the categorical observable {o.name!r} "
+                                  f"(its categories: {', '.join(f'{x:g}' for x in cats)})")
+
+
+def _runs(family, test) -> bool:
+    from .adaptors import dataset_function
+    try:
+        dataset_function(family, test)
+        return True
+    except ValueError:
+        return False
+
+
+def _check_creep_schedule(path, data, template, dsets, switches, fixed):
+    """A creep stage schedule the deck's creep clock cannot complete is an error (DEM decks whose
+    .params.toml declare [meta.creep_clock]: the parameters of the stage length, the clock's
+    increment cap, its evaluation interval, the per-stage DEM step cap and the chunk length).
+    fix creep/clock needs a stage length > 0, takes at least ceil(T / step) increments for a
+    stage of length T (fixed step, or adaptive with dt_max = step) and at most one increment per
+    ``every`` steps; the deck ends a stage after the first chunk that reaches ``step_cap`` DEM
+    steps. A stage needing more steps than that would be cut short (reported 'truncated') at a
+    creep time below T. The number of stages must be within the deck's declared range. Checked
+    at the case's [dem].scale, or at every scale when the case gives none."""
+    from ..deck import SCALES, DeckError, ParamSet, params_file
+    try:
+        ps = ParamSet(params_file(template))
+    except DeckError:
+        return
+    clock = ps.meta.get("creep_clock")
+    if not clock:
+        return
+    dem = data.get("dem", {})
+    declared = set(ps.params)
+    ov = {k: v for k, v in {**dem.get("overrides", {}), **switches, **fixed}.items() if k in declared}
+    scales = [dem["scale"]] if dem.get("scale") else list(SCALES)
+    for i, d in enumerate(data["datasets"]):
+        ds = dsets[d["id"]]
+        if ds.test != "creep_stage" or "duration" not in ds.conditions:
+            continue
+        where = f"datasets[{i}].conditions.duration"
+        col = d["conditions"]["duration"]
+        n = len(ds.conditions["duration"])
+        stages = ps.params.get(clock.get("stages"))
+        if stages is not None and stages.vmax is not None and n > stages.vmax:
+            raise SchemaError(path, f"datasets[{i}]", f"{n} creep stages, deck template {template!r} "
+                              f"runs at most {stages.vmax} ({clock['stages']} max)")
+        for scale in scales:
+            try:
+                v = ps.resolve(scale, ov)
+            except DeckError as exc:
+                raise SchemaError(path, "dem.overrides", str(exc)) from exc
+            step, every = float(v[clock["step"]]), int(v[clock["every"]])
+            chunk, cap = int(v[clock["chunk"]]), int(v[clock["step_cap"]])
+            most = chunk * math.ceil(cap / chunk)        # DEM steps a stage can run
+            for r, T in enumerate(np.asarray(ds.conditions["duration"], dtype=float)):
+                raw = ds.data.raw[col].iloc[r]
+                if not (T > 0):
+                    raise SchemaError(path, where, f"{ds.data.path.name} row {r + 2}, column {col!r}: "
+                                      f"stage length {raw!r}: fix creep/clock needs a duration > 0")
+                n_incr = math.ceil(T / step * (1.0 - 1e-12))
+                least = (n_incr - 1) * every + 1
+                if least > most:
+                    raise SchemaError(path, where, f"{ds.data.path.name} row {r + 2}, column {col!r}: "
+                                      f"a stage of {raw!r} ({T:g} s) is longer than the creep clock of "
+                                      f"deck template {template!r} (scale {scale}) can run: >= {n_incr} "
+                                      f"increments of at most {clock['step']} = {step:g} s, one per "
+                                      f"{clock['every']} = {every} steps at most, need >= {least} DEM "
+                                      f"steps, the stage stops after {most} ({clock['step_cap']} = {cap}, "
+                                      f"{clock['chunk']} = {chunk}); raise {clock['step']} or "
+                                      f"{clock['step_cap']} in [dem].overrides")
 
 
 def _map_params(cands, fn):
