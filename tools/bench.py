@@ -349,8 +349,8 @@ run {nsteps}
     # creep/clock: measures what the clock costs per step (pair gran's contact-force store)
     clock_props = f"""fix p8 all property/global pbDegradation peratomtypepair 1 1
 fix p9 all property/global pbCorrosionThreshold peratomtypepair 1 {0.5 * STRONG}
-fix p10 all property/global pbBeta1 peratomtypepair 1 1e-9
-fix p11 all property/global pbBeta2 peratomtypepair 1 4"""
+fix p10 all property/global pbPscRate peratomtypepair 1 1e-9
+fix p11 all property/global pbPscExponent peratomtypepair 1 4"""
     clock_body = "fix cc all creep/clock bond pb duration 1 hours\n" + body
 
     def liggghts(tag, bondable, rep):
@@ -496,8 +496,8 @@ def bench_creep_throughput(ctx: BenchContext) -> dict:
     F = CREEP_LOAD_FRAC * CREEP_STRENGTH * A
     props = f"""fix p8 all property/global pbDegradation peratomtypepair 1 1
 fix p9 all property/global pbCorrosionThreshold peratomtypepair 1 {PSC_SIGMA_A_FRAC * CREEP_STRENGTH}
-fix p10 all property/global pbBeta1 peratomtypepair 1 {PSC_BETA1}
-fix p11 all property/global pbBeta2 peratomtypepair 1 {PSC_BETA2}"""
+fix p10 all property/global pbPscRate peratomtypepair 1 {PSC_BETA1}
+fix p11 all property/global pbPscExponent peratomtypepair 1 {PSC_BETA2}"""
     body = f"""region bot block INF INF INF INF INF {zb} units box
 region top block INF INF INF INF {zt} INF units box
 group bot region bot
@@ -654,6 +654,8 @@ def main_bench(argv=None) -> int:
     p.add_argument("--only", action="append", default=[], metavar="NAME", help="run only these (repeatable)")
     p.add_argument("--list", action="store_true", help="list the registered benchmarks")
     p.add_argument("--quick", action="store_true", help="small sizes (checks of the bench itself)")
+    p.add_argument("--scale", default="ci", choices=["ci", "paper"],
+                   help="deck scale of the real-deck benchmark 'decks' (default ci; paper: a quiet machine)")
     p.add_argument("--out", default=str(RESULTS), help="results folder (default validation/results)")
     a = p.parse_args(argv)
     if a.list:
@@ -666,8 +668,15 @@ def main_bench(argv=None) -> int:
         print(f"ERROR: unknown benchmark(s) {unknown}; known: {list(BENCHMARKS)}", file=sys.stderr)
         return 2
     ctx = BenchContext(workdir=BENCH_RUNS, quick=a.quick)
+    ctx.scale = a.scale                      # read by the real-deck benchmark (tools/bench_decks.py)
     load_start = os.getloadavg()[0]
     results, failed = {}, 0
+    if a.only:                               # --only: the other benchmarks' rows stay in bench.md
+        try:
+            results = {k: v for k, v in json.loads((Path(a.out) / "bench.json").read_text())["benchmarks"].items()
+                       if k not in names}
+        except (OSError, ValueError, KeyError):
+            results = {}
     for name in names:
         title, fn = BENCHMARKS[name]
         t0 = time.time()
@@ -692,3 +701,5 @@ def main_bench(argv=None) -> int:
 
 # contact-law benchmark (hertz + burgers + iwashita_oda vs hertz tangential history) registers itself
 from . import bench_contact  # noqa: E402,F401
+# real-deck benchmark (every deck template's loading phase, by part; issue 15) registers itself
+from . import bench_decks  # noqa: E402,F401

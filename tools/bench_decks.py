@@ -1,0 +1,280 @@
+"""Real-deck benchmark (issue 15 item 1): what one step of each deck template costs, and where.
+
+For every deck template (``templates/*.params.toml``) at CI scale (``--scale paper`` for the paper
+decks; do not time those on a shared machine), the deck is rendered by :func:`tools.deck.render`
+and its upstream run (a restart it reads) is taken from :mod:`tools.experiment` (cached). The
+deck text is cut at the first line of its main loading phase (``MARKERS``: the loop label of the
+shearing / consolidation) -- everything before it runs as in the real deck, so the loading phase
+is set up exactly as there -- and ``run N`` (N = ``STEPS``) is appended in its place; LIGGGHTS'
+timing breakdown of that last run gives the whole step and Pair / Neigh / Comm / Output / Other.
+``Other`` (the fixes: mesh walls, servo, integration, variables evaluated by fixes) is split by a
+``perf record`` of the same process attached when the bench run starts (symbol classes in
+``CLASSES``); without perf the split is left empty.
+
+Rows (validation/results/bench.md through tools.bench's writer): µs per particle-step of the whole
+step, pair, wall/mesh contacts (fix wall/gran and its mesh neighbour lists / contact history),
+other fixes (servo, integration, move/mesh, stress modules), variables/output (Variable::*,
+strcmp/strtod/printf of the formula scans, fix print, thermo), the contact-law-only cost of the
+same law from the contact bench (``contact_models`` in bench.json, hertz + burgers +
+iwashita_oda), the ratio whole / (pair + wall) (issue 15 goal: <= 2 at CI scale, <= 1.5 at paper
+scale), the particle count and the deck's steps to the end of its experiment (from the finished
+run's log when one is cached, else '-').
+"""
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+from . import LIGGGHTS_BIN
+from .runner import mpi_env
+
+STEPS = {"ci": 1000, "paper": 1000}
+START_FLAG = "bench_start.flag"          # written by the cut deck ('shell touch') when the bench run starts
+QUICK_STEPS = 100
+
+# case -> (loading-phase marker: the deck is cut before its first line matching it,
+#          upstream case or None, files copied from the upstream run)
+MARKERS = {
+    "sand_triaxial": (r"^label\s+shear\b", "specimen_cylinder", ("specimen.restart",)),
+    "sand_triaxial_creep": (r"^label\s+shear\b", "specimen_cylinder", ("specimen.restart",)),
+    "specimen_cylinder": (r"^label\s+consolidate\b", None, ()),
+    "specimen_box": (r"^label\s+consolidate\b", None, ()),
+    "rockfill_triaxial": (r"^label\s+shear\b", None, ()),
+    "mudstone_quick_shear": (r"^label\s+qchunk\b", None, ()),
+    "mudstone_shear_creep": (r"^label\s+chunk\b", None, ()),        # first creep stage
+}
+# templates whose decks need inputs written by their Python drivers (data files, meshes)
+NEEDS_DRIVER = {
+    "aggregate_direct_shear": "prep.restart of aggregate_oedometer and shear meshes (tools.bonded)",
+    "aggregate_oedometer": "specimen.data (tools.bonded)",
+    "clustered_biaxial": "specimen.data (tools.clusters)",
+    "rock_compaction": "specimen.data (tools.bonded)",
+    "periodic_triaxial": "its shear is a rendered macro without a loop label (no marker yet)",
+}
+
+# perf symbol classes, first match wins (order matters: wall before the generic Fix class)
+CLASSES = [
+    ("wall", re.compile(r"FixWallGran|TriMesh|MultiNodeMesh|SurfaceMesh|FixNeighlistMesh|"
+                        r"FixContactHistoryMesh|MeshModule(?!Stress)|FixMeshSurface|"
+                        r"resolveTriSphere|resolveEdge|resolveCorner")),
+    ("pair", re.compile(r"Pair|ContactModels|geomech::(rolling|burgers)|Granular<")),
+    ("neigh", re.compile(r"Neigh|NPair|NBin|half_from|granular_bin")),
+    ("variables_output", re.compile(r"Variable::|strcmp|strtod|printf|strlen|vfprintf|Input::|"
+                                    r"FixPrint|Thermo|Output|atof|__mpn_|round_and_return|"
+                                    r"str_to_mpn|hack_digit|strchr|memcpy")),
+    ("fixes", re.compile(r"Fix|Mesh|Servo|servo")),
+]
+
+_LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+_PART = {k: re.compile(rf"^{k}\s+time \(%\) = ([0-9.eE+-]+) \(([0-9.eE+-]+)\)", re.M)
+         for k in ("Pair", "Neigh", "Comm", "Outpt", "Other")}
+
+
+def cut_deck(text: str, marker: str, steps: int) -> str:
+    """The deck up to (not including) the first line matching ``marker``, then ``run steps``."""
+    lines = text.splitlines()
+    rx = re.compile(marker)
+    for i, ln in enumerate(lines):
+        if rx.search(ln):
+            return "\n".join(lines[:i] + [f"shell touch {START_FLAG}", f"run {int(steps)}", ""])
+    raise ValueError(f"marker {marker!r} not found in the deck")
+
+
+def parse_breakdown(log: str) -> dict:
+    """The last run's timing breakdown: loop time, steps, atoms and the parts (s)."""
+    tail = log[log.rfind("Loop time of"):]
+    m = _LOOP.search(tail)
+    if not m:
+        raise ValueError("no 'Loop time' in the log")
+    out = {"loop_s": float(m.group(1)), "procs": int(m.group(2)), "steps": int(m.group(3)),
+           "atoms": int(m.group(4))}
+    for k, rx in _PART.items():
+        mm = rx.search(tail)
+        out[k.lower()] = float(mm.group(1)) if mm else 0.0
+    return out
+
+
+def classify(samples: dict) -> dict:
+    """perf self-samples per symbol -> shares per class (sum 1)."""
+    tot = sum(samples.values()) or 1
+    share = {c: 0.0 for c, _ in CLASSES}
+    share["rest"] = 0.0
+    for sym, n in samples.items():
+        for c, rx in CLASSES:
+            if rx.search(sym):
+                share[c] += n / tot
+                break
+        else:
+            share["rest"] += n / tot
+    return share
+
+
+def perf_symbols(data: Path) -> dict:
+    p = subprocess.run(["perf", "report", "-i", str(data), "--no-children", "--sort", "symbol",
+                        "--stdio", "-g", "none", "--percent-limit", "0"],
+                       capture_output=True, text=True, errors="replace")
+    out = {}
+    for ln in p.stdout.splitlines():
+        m = re.match(r"\s*([0-9.]+)%\s+\[[.k]\]\s+(.*?)\s*$", ln)
+        if m:
+            out[m.group(2)] = out.get(m.group(2), 0.0) + float(m.group(1))
+    return out
+
+
+def run_bench_deck(deck_text: str, folder: Path, files=(), binary=None, timeout=3600,
+                   use_perf=True) -> dict:
+    """Run a cut deck on 1 rank in ``folder``; perf is attached when the deck writes START_FLAG."""
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "in.bench").write_text(deck_text)
+    for f in files:
+        shutil.copy(f, folder / Path(f).name)
+    binary = str(Path(binary or LIGGGHTS_BIN).resolve())
+    proc = subprocess.Popen([binary, "-in", "in.bench", "-log", "log.bench", "-echo", "none"],
+                            cwd=folder, env=mpi_env(), stdout=open(folder / "screen.txt", "w"),
+                            stderr=subprocess.STDOUT)
+    perf = None
+    have_perf = use_perf and shutil.which("perf") is not None
+    t0 = time.time()
+    while proc.poll() is None:
+        if time.time() - t0 > timeout:
+            proc.kill()
+            raise RuntimeError(f"bench deck timed out after {timeout} s in {folder}")
+        if have_perf and perf is None:
+            try:
+                if (folder / START_FLAG).exists():
+                    perf = subprocess.Popen(["perf", "record", "-F", "499", "-p", str(proc.pid),
+                                             "-o", str(folder / "perf.data")],
+                                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            except OSError:
+                pass
+        time.sleep(0.2)
+    if perf is not None:
+        try:
+            perf.send_signal(signal.SIGINT)
+            perf.wait(timeout=60)
+        except Exception:
+            perf.kill()
+    log = (folder / "log.bench").read_text(errors="replace")
+    if proc.returncode != 0 or "ERROR" in log:
+        err = next((ln for ln in log.splitlines() if "ERROR" in ln), f"exit {proc.returncode}")
+        raise RuntimeError(f"bench deck failed in {folder}: {err}")
+    res = parse_breakdown(log)
+    res["perf"] = {}
+    if perf is not None and (folder / "perf.data").exists():
+        res["perf"] = perf_symbols(folder / "perf.data")
+    return res
+
+
+def split(res: dict) -> dict:
+    """µs per particle-step: whole, pair, wall, other fixes, variables/output, neigh+comm, rest.
+    Pair, Neigh, Comm and Output are LIGGGHTS' own; Other is split with the perf shares."""
+    ps = res["steps"] * res["atoms"]
+    us = lambda s: 1e6 * s / ps
+    out = {"whole": us(res["loop_s"]), "pair": us(res["pair"]), "neigh_comm": us(res["neigh"] + res["comm"]),
+           "output": us(res["outpt"]), "other": us(res["other"])}
+    sh = classify(res["perf"]) if res.get("perf") else None
+    if sh:
+        # perf shares of the whole step; Pair is LIGGGHTS' own, the wall gets what is left of
+        # Other after the other fixes, the variable/output work and the unclassified rest (so the
+        # contact-model samples under fix wall/gran count as wall, not as pair)
+        out["fixes"] = out["whole"] * sh["fixes"]
+        var_other = out["whole"] * sh["variables_output"]
+        out["variables_output"] = out["output"] + var_other
+        out["rest"] = out["whole"] * sh["rest"]
+        out["wall"] = max(out["other"] - out["fixes"] - var_other - out["rest"], 0.0)
+        out["perf_shares"] = sh
+    return out
+
+
+def _steps_to_end(case: str, scale: str):
+    """Steps of the deck's whole experiment from a finished cached run's log (runs/<case>/)."""
+    from . import RUNS
+    best = None
+    for d in sorted(Path(RUNS, case).glob(f"{scale}-*")):
+        if not (d / "done").exists() or not (d / "log.liggghts").exists():
+            continue
+        steps = [int(m.group(1)) for m in re.finditer(r"for (\d+) steps with", (d / "log.liggghts").read_text(errors="replace"))]
+        best = sum(steps)
+    return best
+
+
+def _contact_law_cost():
+    from .bench import RESULTS
+    try:
+        b = json.loads((RESULTS / "bench.json").read_text())["benchmarks"]["contact_models"]
+        return b.get("burgers_us_per_particle_step"), b.get("burgers_pair_us_per_particle_step")
+    except (OSError, KeyError, ValueError, TypeError):
+        return None, None
+
+
+def bench_case(case: str, scale: str, workdir: Path, steps: int, binary=None) -> dict:
+    from . import experiment as X
+    from .deck import render
+    marker, up, up_files = MARKERS[case]
+    d = workdir / f"{case}_{scale}"
+    if d.exists():
+        shutil.rmtree(d)
+    d.mkdir(parents=True)
+    deck = render(case, scale, {}, outdir=d / "render")
+    files = [p for p in (d / "render").iterdir() if p.is_file() and p != deck]
+    if up:
+        r = X.run(up, scale, {}, 1, binary=binary)
+        files += [r.folder / f for f in up_files]
+    text = cut_deck(deck.read_text(), marker, steps)
+    res = run_bench_deck(text, d / "run", files, binary=binary)
+    row = {"case": case, "scale": scale, "atoms": res["atoms"], "bench_steps": res["steps"],
+           "breakdown_s": {k: res[k] for k in ("loop_s", "pair", "neigh", "comm", "outpt", "other")},
+           "us_per_particle_step": split(res), "steps_to_end": _steps_to_end(case, scale)}
+    u = row["us_per_particle_step"]
+    if "wall" in u and u["pair"] + u["wall"] > 0:
+        row["whole_over_pair_wall"] = u["whole"] / (u["pair"] + u["wall"])
+    return row
+
+
+def _fmt(x, f="{:.3f}"):
+    return "-" if x is None else f.format(x)
+
+
+def bench_decks(ctx) -> dict:
+    scale = getattr(ctx, "scale", "ci") or "ci"
+    steps = QUICK_STEPS if ctx.quick else STEPS[scale]
+    cases = list(MARKERS)
+    if os.environ.get("BENCH_DECKS_ONLY"):
+        cases = [c for c in cases if c in os.environ["BENCH_DECKS_ONLY"].split(",")]
+    law, law_pair = _contact_law_cost()
+    rows, summary = {}, []
+    summary.append(("columns", "µs per particle-step: whole | pair | wall/mesh | other fixes | variables+output | "
+                               "whole/(pair+wall) | particles | steps to the end"))
+    summary.append(("contact law only (contact bench: hertz+burgers+iwashita_oda, whole / pair)",
+                    f"{_fmt(law)} / {_fmt(law_pair)}"))
+    for case in cases:
+        try:
+            r = bench_case(case, scale, ctx.workdir / "decks", steps)
+        except Exception as exc:                       # one deck failing does not stop the others
+            rows[case] = {"error": f"{type(exc).__name__}: {exc}"[:500]}
+            summary.append((f"{case} ({scale})", f"FAILED: {rows[case]['error'][:200]}"))
+            continue
+        rows[case] = r
+        u = r["us_per_particle_step"]
+        summary.append((f"{case} ({scale}, {r['bench_steps']} steps of the loading phase)",
+                        " | ".join([_fmt(u["whole"]), _fmt(u["pair"]), _fmt(u.get("wall")), _fmt(u.get("fixes")),
+                                    _fmt(u.get("variables_output", u["output"])),
+                                    _fmt(r.get("whole_over_pair_wall"), "{:.2f}"), str(r["atoms"]),
+                                    _fmt(r["steps_to_end"], "{:d}")])))
+    for case, why in NEEDS_DRIVER.items():
+        summary.append((f"{case} ({scale})", f"not benchmarked: needs {why}"))
+    return {"scale": scale, "steps": steps, "contact_law_us": law, "contact_law_pair_us": law_pair,
+            "decks": rows, "summary": summary}
+
+
+try:
+    from .bench import benchmark
+    bench_decks = benchmark("decks", "Real decks: µs per particle-step of the loading phase, by part (issue 15)")(bench_decks)
+except ImportError:                                    # pragma: no cover
+    pass
