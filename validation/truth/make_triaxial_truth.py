@@ -103,6 +103,15 @@ def truth_of(name):
     raise KeyError(f"make_triaxial_truth: unknown truth set {name!r} (known: {', '.join(list(TRUTH) + list(st))})")
 
 
+def packing_seed(set_name, sigma3_kpa):
+    """Sets A and B share the packing seeds (they differ only in the hidden term); every study
+    set has its own, so that no two study sets are copies of each other."""
+    base = SEEDS.get(sigma3_kpa, 12345)
+    if set_name.startswith("S") and set_name[1:].isdigit():
+        return base + 7919 * int(set_name[1:])
+    return base
+
+
 def write_case(set_name, outdir, n):
     """A user case for a truth set, made from cases/lammps_beads_A.toml (name and file swapped)."""
     src = (HERE / "cases" / "lammps_beads_A.toml").read_text()
@@ -383,7 +392,7 @@ def main(argv=None):
         curves, infos = {}, {}
         for s3 in s3s:
             t0 = time.time()
-            rows, info = run_one(set_name, s3, n, SEEDS.get(s3, 12345), logdir, a.quick, progress)
+            rows, info = run_one(set_name, s3, n, packing_seed(set_name, s3), logdir, a.quick, progress)
             curves[s3], infos[s3] = rows, info
             done += 1
             php, phcs = phi_values(rows)
