@@ -29,7 +29,7 @@ import pytest
 
 import servo_decks as sd
 from test_contact_creep import assembly_deck
-from test_parallel_bond import A, GAP, R, SC, header, psc_props, thermo_rows
+from test_parallel_bond import A, GAP, R, SC, header, thermo_rows
 from tools.runner import mpi_env
 
 pytestmark = pytest.mark.slow
@@ -102,13 +102,20 @@ def assert_identical(a, b, what):
 
 
 # ---------------------------------------------------------------- bonded block decks
+def psc_props(sigma_a, rate, exponent):
+    return f"""fix p8 all property/global pbDegradation peratomtypepair 1 1
+fix p9 all property/global pbCorrosionThreshold peratomtypepair 1 {sigma_a}
+fix p10 all property/global pbPscRate peratomtypepair 1 {rate}
+fix p11 all property/global pbPscExponent peratomtypepair 1 {exponent}"""
+
+
 def block_props(degradation):
     if degradation == "psc":
         return psc_props(0.2 * SC, 1e-9, 4.0)
     return """fix p8 all property/global pbDegradation peratomtypepair 1 2
-fix p10 all property/global pbBeta1 peratomtypepair 1 0.2
-fix p11 all property/global pbBeta2 peratomtypepair 1 10.0
-fix p12 all property/global pbBeta3 peratomtypepair 1 5e-5"""
+fix p10 all property/global pbAgeingThreshold peratomtypepair 1 0.2
+fix p11 all property/global pbAgeingExponent peratomtypepair 1 10.0
+fix p12 all property/global pbAgeingRate peratomtypepair 1 5e-5"""
 
 
 def block_setup(degradation, procs="", strength_sd=0.15):
