@@ -378,8 +378,8 @@ def test_restart_continues_history(run_deck):
     dx = np.abs(da[:, 1:4] - db[:, 1:4]).max()
     dv = np.abs(da[:, 4:] - db[:, 4:]).max() / max(np.abs(da[:, 4:]).max(), 1e-30)
     print(f"restart: max |dx| = {dx:.3g} m, max rel dv/domega = {dv:.3g}")
-    assert dx < 1e-14
-    assert dv < 1e-9
+    # bit-identical: the Burgers/rolling history and the atoms are all in the restart file
+    assert np.array_equal(da, db), (dx, dv)
 
 
 def test_hertz_mindlin_phase_equals_tangential_history(run_deck):

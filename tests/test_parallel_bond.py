@@ -293,7 +293,7 @@ thermo_modify format float %.15g
 thermo 1000
 run {nsteps}
 {'write_restart ' + restart_write if restart_write else ''}
-write_dump all custom final.dump id x y z vx vy vz omegax omegay omegaz modify format "%d %.15g %.15g %.15g %.15g %.15g %.15g %.15g %.15g %.15g"
+write_dump all custom final.dump id x y z vx vy vz omegax omegay omegaz modify format "%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
 """
 
 
@@ -309,9 +309,8 @@ def test_one_vs_two_ranks(run_deck):
     r2 = run_deck(moving_chain_deck(nsteps, procs="processors 2 1 1"), np=2, subdir="np2")
     d1, d2 = read_dump(r1), read_dump(r2)
     assert all(v[0] > 0.002 for v in d1.values())        # crossed
-    for a in d1:
-        for c in range(9):
-            assert d2[a][c] == pytest.approx(d1[a][c], rel=1e-9, abs=1e-12), (a, c)
+    # bit-identical (%.17g round-trips a double): a 4-atom chain has no summation-order freedom
+    assert d2 == d1
     row1, row2 = thermo_rows(r1, 5)[-1], thermo_rows(r2, 5)[-1]
     assert row1[1:4] == row2[1:4]
     assert row1[3] > 0             # bonds survived the migration
@@ -332,13 +331,11 @@ fix pb all parallel/bond seed 7 gap 1e-5 create_at none file cracks.txt
 fix nve all nve/sphere
 thermo_style custom step f_pb[1] f_pb[2] f_pb[3]
 run 10000
-write_dump all custom final.dump id x y z vx vy vz omegax omegay omegaz modify format "%d %.15g %.15g %.15g %.15g %.15g %.15g %.15g %.15g %.15g"
+write_dump all custom final.dump id x y z vx vy vz omegax omegay omegaz modify format "%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
 """
     second = run_deck(cont, subdir="cont")
     d1, d2 = read_dump(full), read_dump(second)
-    for a in d1:
-        for c in range(9):
-            assert d2[a][c] == pytest.approx(d1[a][c], rel=1e-9, abs=1e-12), (a, c)
+    assert d2 == d1              # bit-identical: every bond history value is in the restart file
 
 
 def test_broken_bonds_never_reform_and_log_counts(run_deck):
