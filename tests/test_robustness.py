@@ -112,32 +112,36 @@ def _kv_records(path):
 
 
 def _applied(case, kind, folder):
-    """The measured stress of a completed run against the (overloaded) target: the load was applied."""
+    """The measured stress(es) of a completed run against the (overloaded) target, as a list of
+    (value, target, rel tol): the load was applied (and, for the creep decks, held to the end)."""
     f = Path(folder)
     if case == "mudstone_quick_shear":
         target = O.FACTOR * O.ci_value(case, "sigma_n") if kind == "stress" else O.ci_value(case, "sigma_n")
-        return _kv(f / "specimen.summary")["sigma_n_Pa"], target, 0.05
+        return [(_kv(f / "specimen.summary")["sigma_n_Pa"], target, 0.05)]
     if case == "mudstone_shear_creep":
         t = O.read_table(f / "shear.print")
         target = (O.FACTOR if kind == "stress" else 1.0) * O.ci_value(case, "tau_step")
         loaded = t[(t[:, 1] == 1) & (t[:, 2] == 1)]              # stage 1, end of its loading phase
-        return float(loaded[-1, 4]), target, 0.02
+        return [(float(loaded[-1, 4]), target, 0.02)]
     if case == "rock_compaction":
         xl, xh, zl, zh, s1, s3, ymax = [float(v) for v in (f / "compacted.txt").read_text().split()]
         target = (O.FACTOR if kind == "stress" else 1.0) * O.ci_value(case, "sigma0")
-        return 0.5 * (s1 + s3), target, 0.05
+        return [(s1, target, 0.02), (s3, target, 0.02)]
     if case == "aggregate_oedometer":
         target = (O.FACTOR if kind == "stress" else 1.0) * O.ci_value(case, "sigma_v")
-        return _kv_records(f / "prep.txt")["load"]["sigma"], target, 0.02
+        rec = _kv_records(f / "prep.txt")
+        return [(rec["load"]["sigma"], target, 0.02), (rec["creep"]["sigma"], target, 0.02)]
     if case == "aggregate_direct_shear":
         target = (O.FACTOR if kind == "stress" else 1.0) * O.ci_value(case, "tau_target")
         rec = _kv_records(f / "prep.txt")
         if rec["creep"]["failed"] == 1:              # shear failure: the displacement limit, not tau
-            return None
-        return rec["shear"]["tau"], target, 0.02
+            return []
+        sn = O.ci_value(case, "sigma_n")
+        return [(rec["shear"]["tau"], target, 0.02), (rec["creep"]["tau"], target, 0.02),
+                (rec["creep"]["sigma"], sn, 0.02)]
     if case == "clustered_biaxial":
         t = O.read_table(f / "biax.print")
-        return float(t[0, 4]), (O.FACTOR if kind == "stress" else 1.0) * O.ci_value(case, "sigma3"), 0.10
+        return [(float(t[0, 4]), (O.FACTOR if kind == "stress" else 1.0) * O.ci_value(case, "sigma3"), 0.02)]
     raise KeyError(case)
 
 
@@ -166,13 +170,11 @@ def test_overload_completes_or_stops_named(case, kind, root):
         assert _named(case, rec["message"]), rec["message"]
         return
     assert not rec["bad_rows"] and rec["atoms"] and rec["atoms"][0] == rec["atoms"][1], rec
-    got = _applied(case, kind, rec["folder"])
-    if got is not None:
-        value, target, tol = got
-        tpl = {"mudstone_quick_shear": "direct_shear", "mudstone_shear_creep": "direct_shear"}.get(case, case)
-        named = [w for w in rec["warnings"] if w.startswith(f"WARNING: {tpl}: ")]
+    tpl = {"mudstone_quick_shear": "direct_shear", "mudstone_shear_creep": "direct_shear"}.get(case, case)
+    named = [w for w in rec["warnings"] if w.startswith(f"WARNING: {tpl}: ")]
+    for value, target, tol in _applied(case, kind, rec["folder"]):
         # off the overloaded target only with the deck's own WARNING saying so
-        assert abs(value / target - 1.0) <= tol or named, (case, kind, value, target)
+        assert abs(value / target - 1.0) <= tol or named, (case, kind, value, target, rec["warnings"])
 
 
 @pytest.mark.slow
