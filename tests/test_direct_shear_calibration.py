@@ -114,3 +114,18 @@ def test_strain_at_stress_interpolates_first_crossing():
     rec = {"stress": np.array([0.0, 50e3, 150e3, 90e3, 200e3]), "strain": np.array([0.0, 1e-3, 2e-3, 3e-3, 4e-3])}
     assert D.strain_at_stress(rec, 1.0e5) == pytest.approx(1.5e-3)
     assert math.isnan(D.strain_at_stress(rec, 3.0e5))
+
+
+def test_calibration_log_records_the_model_not_only_the_base(monkeypatch, tmp_path):
+    """A log's base holds the overridden keys only; the rest of the model came from the
+    templates' defaults (changed in 997209c from the first model to R'), so the log also records
+    the resolved parameter-set keys the runs had, minus the calibration's unknowns."""
+    import json
+    _install(monkeypatch, tmp_path)
+    D.calibrate_quick_stiff(g0=2e8, c0=2e5, mu0=0.3, iters=1, base={"contact_law": "hertz", "rolling_model": "off"},
+                            log_path=tmp_path / "log.json")
+    model = json.loads((tmp_path / "log.json").read_text())["model"]
+    assert model["contact_law"] == "hertz" and model["rolling_model"] == "off"
+    assert not {"G", "c", "mu_p"} & set(model)               # the unknowns are in the evaluations
+    defaults = D.deck_model("mudstone_quick_shear")
+    assert model["rolling_eta"] == defaults["rolling_eta"]     # not in the base: the default, recorded

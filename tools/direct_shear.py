@@ -63,6 +63,19 @@ def run_case(name: str, scale: str = "ci", overrides: dict | None = None, np_: i
     return X.run(name, scale, overrides, np_, runs_root=run_root, timeout=timeout, quiet=quiet).folder
 
 
+def deck_model(name: str, scale: str = "ci", overrides: dict | None = None, drop=()) -> dict:
+    """The model a run of templates/<name> with ``overrides`` gets: the resolved values of the
+    template's parameter-set keys (contact_law, rolling_model, G, c, mu_p, rolling_eta, PSC...)
+    minus ``drop`` (a calibration's unknowns). The calibration logs record it next to their
+    ``base``: a base holds only what was overridden, the rest came from the templates' defaults,
+    which are the calibrated model R' since 997209c (before: Hertz, G 0.1 GPa, rolling off)."""
+    from . import deck as D
+    ps = D.ParamSet(D.params_file(name))
+    vals = ps.resolve(scale, overrides)
+    keys = list(ps.param_set["values"]) if ps.param_set else []
+    return {k: vals[k] for k in keys if k not in drop}
+
+
 def read_shear_print(run_dir) -> dict:
     """shear.print as {column: array}, columns by the file's title line (PRINT_COLUMNS for files
     of decks written without one)."""
@@ -130,24 +143,30 @@ def _broyden(evaluate, x, r, J, iters, converged, check_start, log_dims, lin_dim
 
 
 def calibrate_quick(c0=3.33e4, mu0=0.5, iters=3, scale="ci", np_=1, run_root=None,
-                    sigmas=None, log_path=None):
+                    sigmas=None, log_path=None, base=None):
     """Two-parameter secant (Broyden) iterations of (c, mu_p) on Table 1's fit.
 
     Targets: the cohesion c_m and slope tan(phi)_m of the least-squares line through Table 1.
     Residual r = (c_fit - c_m, tanphi_fit - tanphi_m). Step 0 evaluates (c0, mu0); step 1 a
     finite-difference Jacobian from two perturbed points (c x 1.5, mu + 0.15); then Newton steps
     with Broyden updates of the Jacobian. c is iterated in log space. Every evaluation (the five
-    quick shears) is recorded in the convergence log.
+    quick shears) is recorded in the convergence log, with the fixed deck parameters ``base`` and
+    the model they give (:func:`deck_model`). The first model's log (seed000_quick_calibration.json)
+    was made at the templates' defaults before 997209c: base contact_law=hertz rolling_model=off
+    G=1e8 reproduces it now.
     """
     sig_m, tau_m = table1()
     fit_m = C.mohr_coulomb_fit(sig_m, tau_m)
     target = np.array([fit_m.c, fit_m.tan_phi])
     sigmas = sig_m if sigmas is None else np.asarray(sigmas)
+    model = deck_model("mudstone_quick_shear", scale, base, drop=("c", "mu_p"))
     log = []
 
     def evaluate(x):
         c, mu = math.exp(x[0]), x[1]
-        ser = quick_series(sigmas, {"c": c, "mu_p": mu}, scale, np_, run_root)
+        ov = dict(base or {})
+        ov.update({"c": c, "mu_p": mu})
+        ser = quick_series(sigmas, ov, scale, np_, run_root)
         s = np.array([a for a, _, _ in ser])
         t = np.array([b for _, b, _ in ser])
         f = C.mohr_coulomb_fit(s, t)
@@ -163,6 +182,7 @@ def calibrate_quick(c0=3.33e4, mu0=0.5, iters=3, scale="ci", np_=1, run_root=Non
               f"rms={rms:.4g}", flush=True)
         if log_path:
             Path(log_path).write_text(json.dumps({"target": {"c": target[0], "tan_phi": target[1]},
+                                                  "base": base or {}, "model": model,
                                                   "evaluations": log}, indent=1))
         return r
 
@@ -236,6 +256,7 @@ def calibrate_quick_stiff(g0=4.3e8, c0=1.631e5, mu0=0.5, iters=4, scale="ci", np
     if third == "rolling_eta" and (base or {}).get("rolling_model") != "iwashita_oda":
         raise ValueError("calibrate_quick_stiff: third = 'rolling_eta' needs rolling_model=iwashita_oda in base")
     fd_h, max_lin, min_lin = STRENGTH_UNKNOWNS[third]
+    model = deck_model("mudstone_quick_shear", scale, base, drop=("G", "c", third))
     log = []
 
     def evaluate(x):
@@ -262,7 +283,8 @@ def calibrate_quick_stiff(g0=4.3e8, c0=1.631e5, mu0=0.5, iters=4, scale="ci", np
         if log_path:
             Path(log_path).write_text(json.dumps({"target": {"eps_at_100kPa": eps_t, "c": target[1],
                                                              "tan_phi": target[2]},
-                                                  "base": base or {}, "evaluations": log}, indent=1))
+                                                  "base": base or {}, "model": model,
+                                                  "evaluations": log}, indent=1))
         return r
 
     from .validation import calibrate as CAL
@@ -347,6 +369,7 @@ def calibrate_psc(base: dict, beta1_0=1e-8, iters=2, scale="ci", np_=1, run_root
     t = stages_table()
     cal = t[t["status"] == "value"]
     meas = dict(zip(cal["tau_kPa"].astype(float) * 1e3, cal["creep_strain_after_decel_1"].astype(float)))
+    model = deck_model("mudstone_shear_creep", scale, base, drop=("psc_beta1",))
     log = []
 
     def evaluate(lb):
@@ -369,7 +392,8 @@ def calibrate_psc(base: dict, beta1_0=1e-8, iters=2, scale="ci", np_=1, run_root
         log.append(entry)
         print(f"calibrate-psc: beta1={math.exp(lb):.4g} -> mean ln(sim/meas) = {r:.4g}", flush=True)
         if log_path:
-            Path(log_path).write_text(json.dumps({"base": base, "measured": {f"{k/1e3:.0f}": v for k, v in meas.items()},
+            Path(log_path).write_text(json.dumps({"base": base, "model": model,
+                                                  "measured": {f"{k/1e3:.0f}": v for k, v in meas.items()},
                                                   "evaluations": log}, indent=1, default=float))
         return r
 
@@ -401,6 +425,8 @@ def calibrate_psc_joint(base: dict, beta2s=(10.0, 30.0), sigma_a_ratios=(0.0, 0.
     cal = t[t["status"] == "value"]
     meas_e = dict(zip(cal["tau_kPa"].astype(float) * 1e3, cal["creep_strain_after_decel_1"].astype(float)))
     meas_t = dict(zip(cal["tau_kPa"].astype(float) * 1e3, cal["decel_duration_h"].astype(float)))
+    model = deck_model("mudstone_shear_creep", scale, {**base, "bond_model": "psc"},
+                       drop=("psc_beta1", "psc_beta2", "psc_sigma_a_ratio"))
     log, lock = [], threading.Lock()
 
     def evaluate(b1, b2, sa):
@@ -433,7 +459,7 @@ def calibrate_psc_joint(base: dict, beta2s=(10.0, 30.0), sigma_a_ratios=(0.0, 0.
             print(f"calibrate-psc-joint: beta1={b1:.3g} beta2={b2:g} sa={sa:g} -> ln eps {np.round(r_e, 2)} "
                   f"ln t_d {np.round(r_t, 2)} |r|^2={r @ r:.3g}", flush=True)
             if log_path:
-                Path(log_path).write_text(json.dumps({"base": base, "measured_creep_strain": meas_e,
+                Path(log_path).write_text(json.dumps({"base": base, "model": model, "measured_creep_strain": meas_e,
                                                       "measured_decel_duration_h": meas_t,
                                                       "evaluations": log}, indent=1, default=float))
         return float(np.mean(r_e))
@@ -520,7 +546,9 @@ def final_quick(c, mu_p, scale="ci", out=None, dump_sigma=4.0e5, dump_every=None
         peaks_at.append(float(r["strain"][int(np.argmax(r["stress"]))]))
         if abs(sn - 2.0e5) < 1.0:
             eps100 = strain_at_stress(r, 1.0e5) - float(r["strain"][0])
-    doc = {"c": c, "mu_p": mu_p, "base": dict(base or {}), "G": float((base or {}).get("G", 1.0e8)),
+    # G as the decks ran it (base, else the template default: no longer 0.1 GPa since 997209c)
+    model = deck_model("mudstone_quick_shear", scale, {**(base or {}), "c": c, "mu_p": mu_p})
+    doc = {"c": c, "mu_p": mu_p, "base": dict(base or {}), "G": float(model["G"]), "model": model,
            "scale": scale,
            "sigma_n_Pa": s.tolist(), "tau_peak_Pa": t.tolist(), "strain_at_peak": peaks_at,
            "strain_at_100kPa_sigma200kPa": eps100, "instant_strain_target_100kPa": instant_strain_target(1.0e5),
@@ -653,6 +681,7 @@ def main(argv=None):
     cq.add_argument("--c0", type=float, default=3.33e4)
     cq.add_argument("--mu0", type=float, default=0.5)
     cq.add_argument("--sigma", type=float, action="append", help="normal stresses (default Table 1)")
+    cq.add_argument("--set", action="append", default=[], help="fixed deck parameters, e.g. contact_law=hertz rolling_model=off G=1e8 (the first model)")
     cq.add_argument("--log", default=str(ROOT / "validation" / "results" / "seed000_quick_calibration.json"))
     cs = sub.add_parser("calibrate-quick-stiff", help="(G, c, mu_p) on Table 1 + the 100 kPa instantaneous strain")
     cs.add_argument("--iters", type=int, default=4)
@@ -709,7 +738,7 @@ def main(argv=None):
         for r in recs:
             print(r["tau"], r["metrics"], r["t_failure"])
     elif a.cmd == "calibrate-quick":
-        best, log = calibrate_quick(a.c0, a.mu0, a.iters, log_path=a.log, sigmas=a.sigma)
+        best, log = calibrate_quick(a.c0, a.mu0, a.iters, log_path=a.log, sigmas=a.sigma, base=_kv(a.set))
         print(json.dumps(best, indent=1))
     elif a.cmd == "calibrate-quick-stiff":
         best, log = calibrate_quick_stiff(a.g0, a.c0, a.mu0, a.iters, sigmas=tuple(a.sigma or (2.0e5, 1.0e6)),
