@@ -673,8 +673,9 @@ def main_bench(argv=None) -> int:
     results, failed = {}, 0
     if a.only:                               # --only: the other benchmarks' rows stay in bench.md
         try:
-            results = {k: v for k, v in json.loads((Path(a.out) / "bench.json").read_text())["benchmarks"].items()
-                       if k not in names}
+            old = json.loads((Path(a.out) / "bench.json").read_text())
+            results = {k: v for k, v in old["benchmarks"].items() if k not in names}
+            ctx.notes.extend(old.get("meta", {}).get("notes", []))
         except (OSError, ValueError, KeyError):
             results = {}
     for name in names:

@@ -51,11 +51,11 @@ MARKERS = {
 }
 # templates whose decks need inputs written by their Python drivers (data files, meshes)
 NEEDS_DRIVER = {
-    "aggregate_direct_shear": "prep.restart of aggregate_oedometer and shear meshes (tools.bonded)",
-    "aggregate_oedometer": "specimen.data (tools.bonded)",
-    "clustered_biaxial": "specimen.data (tools.clusters)",
-    "rock_compaction": "specimen.data (tools.bonded)",
-    "periodic_triaxial": "its shear is a rendered macro without a loop label (no marker yet)",
+    "aggregate_direct_shear": "needs prep.restart of aggregate_oedometer and shear meshes (tools.bonded)",
+    "aggregate_oedometer": "needs specimen.data (tools.bonded)",
+    "clustered_biaxial": "needs specimen.data (tools.clusters)",
+    "rock_compaction": "needs specimen.data (tools.bonded)",
+    "periodic_triaxial": "no loading-phase marker yet (its shear is a rendered macro, no loop label)",
 }
 
 # perf symbol classes, first match wins (order matters: wall before the generic Fix class)
@@ -241,6 +241,28 @@ def _fmt(x, f="{:.3f}"):
     return "-" if x is None else f.format(x)
 
 
+def summary_rows(rows: dict, scale: str, law, law_pair) -> list:
+    """bench.md rows (quantity, value) of the deck results (values joined by ' / ')."""
+    summary = [("columns (µs per particle-step unless named)",
+                "whole / pair / wall+mesh / other fixes / variables+output / whole:(pair+wall) / "
+                "particles / steps to the end"),
+               ("contact law only (contact bench: hertz+burgers+iwashita_oda, whole / pair)",
+                f"{_fmt(law)} / {_fmt(law_pair)}")]
+    for case, r in rows.items():
+        if "error" in r:
+            summary.append((f"{case} ({scale})", f"FAILED: {r['error'][:200]}"))
+            continue
+        u = r["us_per_particle_step"]
+        summary.append((f"{case} ({scale}, {r['bench_steps']} steps of the loading phase)",
+                        " / ".join([_fmt(u["whole"]), _fmt(u["pair"]), _fmt(u.get("wall")), _fmt(u.get("fixes")),
+                                    _fmt(u.get("variables_output", u["output"])),
+                                    _fmt(r.get("whole_over_pair_wall"), "{:.2f}"), str(r["atoms"]),
+                                    _fmt(r["steps_to_end"], "{:d}")])))
+    for case, why in NEEDS_DRIVER.items():
+        summary.append((f"{case} ({scale})", f"not benchmarked: {why}"))
+    return summary
+
+
 def bench_decks(ctx) -> dict:
     scale = getattr(ctx, "scale", "ci") or "ci"
     steps = QUICK_STEPS if ctx.quick else STEPS[scale]
@@ -248,27 +270,13 @@ def bench_decks(ctx) -> dict:
     if os.environ.get("BENCH_DECKS_ONLY"):
         cases = [c for c in cases if c in os.environ["BENCH_DECKS_ONLY"].split(",")]
     law, law_pair = _contact_law_cost()
-    rows, summary = {}, []
-    summary.append(("columns", "µs per particle-step: whole | pair | wall/mesh | other fixes | variables+output | "
-                               "whole/(pair+wall) | particles | steps to the end"))
-    summary.append(("contact law only (contact bench: hertz+burgers+iwashita_oda, whole / pair)",
-                    f"{_fmt(law)} / {_fmt(law_pair)}"))
+    rows = {}
     for case in cases:
         try:
-            r = bench_case(case, scale, ctx.workdir / "decks", steps)
+            rows[case] = bench_case(case, scale, ctx.workdir / "decks", steps)
         except Exception as exc:                       # one deck failing does not stop the others
             rows[case] = {"error": f"{type(exc).__name__}: {exc}"[:500]}
-            summary.append((f"{case} ({scale})", f"FAILED: {rows[case]['error'][:200]}"))
-            continue
-        rows[case] = r
-        u = r["us_per_particle_step"]
-        summary.append((f"{case} ({scale}, {r['bench_steps']} steps of the loading phase)",
-                        " | ".join([_fmt(u["whole"]), _fmt(u["pair"]), _fmt(u.get("wall")), _fmt(u.get("fixes")),
-                                    _fmt(u.get("variables_output", u["output"])),
-                                    _fmt(r.get("whole_over_pair_wall"), "{:.2f}"), str(r["atoms"]),
-                                    _fmt(r["steps_to_end"], "{:d}")])))
-    for case, why in NEEDS_DRIVER.items():
-        summary.append((f"{case} ({scale})", f"not benchmarked: needs {why}"))
+    summary = summary_rows(rows, scale, law, law_pair)
     return {"scale": scale, "steps": steps, "contact_law_us": law, "contact_law_pair_us": law_pair,
             "decks": rows, "summary": summary}
 
