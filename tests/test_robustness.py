@@ -189,3 +189,49 @@ def test_lost_atom_guard_names_the_loss(root):
     # the last thermo count after the insertion bookkeeping has updated atom->natoms)
     assert rec["message"].startswith("ERROR: Lost atoms"), rec["message"]
     assert not (Path(rec["folder"]) / "compacted.txt").exists()      # no result written from the debris
+
+
+# ------------------------------------------------------------------ the guard expression itself
+GUARD_DECK = """atom_style      granular
+atom_modify     map array
+boundary        f f f
+newton          off
+communicate     single vel yes
+units           si
+region          box block -1 1 -1 1 -1 1 units box
+create_box      1 box
+create_atoms    1 single 0 0 0 units box
+create_atoms    1 single 0.5 0 0 units box
+set             group all density 1000 diameter 0.01
+variable  vx index 1
+variable  s  index 1
+variable  z  index 1
+velocity  all set ${vx} 0 0 units box
+variable  g_vlim equal 50.0
+variable  g_vrms equal sqrt(2.0*ke(all)/mass(all))
+variable  g_s    equal ${s}*${z}
+variable  g_sn   equal v_g_s
+GBAD
+print     "RESULT ${g_bad}"
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("template", ["mudstone_quick_shear", "rock_compaction", "clustered_biaxial",
+                                      "aggregate_oedometer", "aggregate_direct_shear"])
+def test_guard_expression_flags_nan_inf_and_runaway(template, run_deck, tmp_path):
+    """The g_bad line of each rendered deck, on two spheres: 0 for a finite state below the speed
+    limit, 1 for an rms speed above it, an infinite or a NaN controlled stress (inf x 0)."""
+    from tools.deck import render
+    deck = render(template, "ci", {}, outdir=tmp_path / "deck").read_text()
+    gbad = [ln for ln in deck.splitlines() if ln.startswith("variable  g_bad ")]
+    assert len(gbad) == 1, gbad
+    n_checks = sum(1 for ln in deck.splitlines() if ln.startswith('if "${g_bad} == 1" then'))
+    assert n_checks >= 1
+    text = GUARD_DECK.replace("GBAD", gbad[0])
+    cases = {("1", "1", "1"): "0", ("60", "1", "1"): "1", ("1", "1e400", "1"): "1",
+             ("1", "-1e400", "1"): "1", ("1", "1e400", "0"): "1"}
+    for (vx, s, z), want in cases.items():
+        r = run_deck(text, variables={"vx": vx, "s": s, "z": z}, subdir=f"g_{vx}_{s}_{z}")
+        got = [ln.split()[1] for ln in r.stdout.splitlines() if ln.startswith("RESULT")]
+        assert got == [want], (template, vx, s, z, got)
