@@ -7,6 +7,10 @@
   after bonding at 100 kPa, bond_at_sigma_n = false), and a stage change of the shear-stress servo (100 -> 200 kPa) keeps sigma_n
   within 2 % (creep deck with bond_model = parallel: no creep time, the stages are the loading
   phases only).
+Every run pins the FIRST model (Hertz contacts, E = G = 0.1 GPa, c = 0.333 MPa, mu_p 0.5, no
+rolling resistance, PSC 1e-9 / 10 / 0.3): the replica intervals and the 2 % limit below were
+measured on it (validation/results/seed000.md, Tests); the templates' defaults are the
+calibrated model R' since 997209c (slope 0.904 at 2 % strain, outside these intervals).
 Chen's method is unit-tested in tests/test_creep_analysis.py (not repeated here).
 """
 import numpy as np
@@ -17,6 +21,11 @@ from tools.direct_shear import quick_record, read_shear_print, run_case
 pytestmark = pytest.mark.slow
 
 SIGMA_N = 2.0e5
+# the first model = the templates' defaults before 997209c (the deck's variable lines with these
+# overrides are those of the parent commit's defaults, byte for byte)
+FIRST_MODEL = {"contact_law": "hertz", "rolling_model": "off", "G": 1.0e8, "c": 3.33e5,
+               "mu_p": 0.5, "rolling_eta": 0.15, "psc_beta1": 1.0e-9, "psc_beta2": 10.0,
+               "psc_sigma_a_ratio": 0.3}
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +33,8 @@ def quick_pair(tmp_path_factory):
     root = tmp_path_factory.mktemp("quick")
     out = {}
     for s in (2.0e5, 1.0e6):
-        rd = run_case("mudstone_quick_shear", "ci", {"sigma_n": s, "shear_strain_max": 0.02},
+        rd = run_case("mudstone_quick_shear", "ci",
+                      {**FIRST_MODEL, "sigma_n": s, "shear_strain_max": 0.02},
                       run_root=root, timeout=600, quiet=True)
         out[s] = quick_record(rd)
     return out
@@ -33,12 +43,13 @@ def quick_pair(tmp_path_factory):
 @pytest.fixture(scope="module")
 def stages(tmp_path_factory):
     root = tmp_path_factory.mktemp("stages")
-    rd = run_case("mudstone_shear_creep", "ci", {"bond_model": "parallel", "n_stages": 2, "bond_at_sigma_n": False},
+    rd = run_case("mudstone_shear_creep", "ci",
+                  {**FIRST_MODEL, "bond_model": "parallel", "n_stages": 2, "bond_at_sigma_n": False},
                   run_root=root, timeout=600, quiet=True)
     return read_shear_print(rd)
 
 
-# Replica scatter of the same CI deck (2 % shear strain), measured 18 Dec 2026 with three packings
+# Replica scatter of the same CI deck (first model, 2 % shear strain), measured 18 Dec 2026 with three packings
 # (seed, seed_sizes) = default, (104729, 1299709), (15485867, 32452867): tau at 0.2 / 1.0 MPa
 # (kPa) 243.5 / 418.7, 235.9 / 429.0, 234.3 / 426.7. In every run the largest stress is at the
 # end of the record (2 % is before the peak): these are mobilised stresses, not strengths.
