@@ -16,7 +16,10 @@ reached by some bonds at these stresses.  Baseline = the bonded model WITHOUT de
 through the same creep schedule (bond_model psc with psc_beta1 = 0: the creep clock and its
 mechanical cycling run, no bond degrades); the 'parallel' deck runs no creep stage at all, and
 the settling during the clock's cycling (~2e-4 shear strain at 320 kPa) would otherwise be
-mistaken for a mechanism.
+mistaken for a mechanism.  The FIRST model is pinned in [dem].overrides (Hertz contacts, no
+rolling resistance, PSC shape beta2 10 and sigma_a 0.3 sigma_c where the loop does not set it):
+the templates' defaults before 997209c made the calibrated model R' the default; with the pins
+every deck of this test has the variable lines of the decks its gains were measured with.
 
 PSC and ageing act only through bond breakage in this implementation (a shrinking PSC bond keeps
 its force until it breaks), so at these observables the two can be indistinguishable: the loop
@@ -129,7 +132,7 @@ bic_threshold = 10.0
 [dem]
 scale = "ci"
 runs = "build/validation_runs"
-overrides = {{ L = 0.05, creep_cap = 28800.0, load_steps = 2000, hold_steps = 1500 }}
+overrides = {{ contact_law = "hertz", rolling_model = "off", rolling_eta = 0.15, psc_beta2 = 10.0, psc_sigma_a_ratio = 0.3, L = 0.05, creep_cap = 28800.0, load_steps = 2000, hold_steps = 1500 }}
 response_surface = {{ cells = 12 }}
 jobs = 2
 """
