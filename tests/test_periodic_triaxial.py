@@ -185,3 +185,18 @@ def test_unreachable_density_is_flagged(tmp_path, liggghts_bin):
     assert s["solid_fraction"][0] < 0.72 - 0.005
     log = (tmp_path / "run" / "log.liggghts").read_text()
     assert "WARNING solid fraction" in log and "outside 0.72" in log
+
+
+def test_study_sets_are_distinct_packings():
+    """Every study set is its own packing per sigma3 (identical controls would count as one)."""
+    import pandas as pd
+    tags = _study_tags()
+    if not tags:
+        pytest.skip("no study sets generated (make_triaxial_truth.py --study)")
+    seeds = {}
+    for t in tags:
+        df = pd.read_csv(TRUTH / "study" / f"triaxial_truth_{t}.csv")
+        for s3, g in df.groupby("sigma3_kPa"):
+            seeds.setdefault(s3, []).append(g["seed"].iloc[0])
+    for s3, ss in seeds.items():
+        assert len(set(ss)) == len(ss), (s3, ss)
