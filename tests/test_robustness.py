@@ -17,6 +17,8 @@ message, a crash or a hang (the wall-clock limit).
   a hand run bypasses the deck's range checks) flies apart; without the guard LIGGGHTS dropped
   604 of 760 discs and wrote its compacted.txt as if nothing happened, with it the run stops with
   LIGGGHTS's "ERROR: Lost atoms".
+* the guard expression (g_bad) of each rendered deck flags an rms speed above its limit, an
+  infinite and a NaN controlled stress, and nothing else (two spheres, no physics).
 The decks owned elsewhere (specimen, triaxial, rockfill, periodic) are measured by
 ``python tests/robustness/overload.py ROOT CASE...`` (same classifier), not asserted here.
 """
