@@ -84,3 +84,21 @@ def test_each_case_template_is_simulated_by_its_registered_family():
     assert family_of("sand_triaxial") == family_of("sand_triaxial_creep") == "triaxial"
     with pytest.raises(ValueError, match="no adaptor registered for deck template 'periodic_cell'"):
         family_of("periodic_cell")
+
+
+def test_periodic_triaxial_is_registered_and_maps_the_case_onto_its_deck():
+    from pathlib import Path
+    from tools.validation import load_case
+    from tools.validation.adaptors import family_of
+    from tools.validation.adaptors import periodic as P
+    root = Path(__file__).resolve().parents[1]
+    case = load_case(root / "validation" / "truth" / "cases" / "lammps_beads_A.toml")
+    assert family_of("periodic_triaxial") == "periodic"
+    ov = P.overrides(case, {"rolling_model": "iwashita_oda"}, {**case.fixed, "eta_r": 0.2}, 2.0e5, 2)
+    assert ov["sigma3"] == 2.0e5 and ov["rolling_model"] == "iwashita_oda" and ov["eta_r"] == 0.2
+    assert ov["youngs_modulus"] == 1.0e9 and ov["n_particles"] == 3000
+    o1 = P.overrides(case, {}, case.fixed, 2.0e5, 1)
+    assert (ov["seed"], ov["seed_sizes"]) != (o1["seed"], o1["seed_sizes"])     # replicas differ
+    import pytest
+    with pytest.raises(KeyError, match="does not declare"):
+        P.overrides(case, {}, {"no_such_key": 1.0}, 2.0e5, 1)

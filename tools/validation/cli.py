@@ -100,6 +100,11 @@ def main_validate(argv=None) -> int:
         # results flow out: this command writes what its DEM runs made, next to its report
         from . import dem
         dem.write_calls(Path(args.out) / "dem_calls.jsonl")
+        from .adaptors import periodic
+        if periodic.FLAGS:        # runs whose specimen or rate is not what the case asked for
+            import json
+            (Path(args.out) / "run_flags.json").write_text(json.dumps(periodic.FLAGS, indent=1))
+            print(f"validate: {len(periodic.FLAGS)} flagged run(s): {Path(args.out) / 'run_flags.json'}")
         dem.write_predictions(Path(args.out) / "results.json")
     return 0
 

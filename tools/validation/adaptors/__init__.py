@@ -7,7 +7,8 @@ and reduces the outputs (contract: validation/README.md). Modules:
 * :mod:`.common`        -- the :class:`Context` (scale, ranks, cache root, jobs, report folder)
   and the case's ``[dem]`` table;
 * :mod:`.direct_shear`  -- seed 000 direct shear box (quick shear, stepwise creep);
-* :mod:`.triaxial`      -- seed 003 triaxial decks (shear, creep) on a specimen_cylinder restart.
+* :mod:`.triaxial`      -- seed 003 triaxial decks (shear, creep) on a specimen_cylinder restart;
+* :mod:`.periodic`      -- ideal-boundary triaxial element test (periodic cell, own packing per run).
 
 The registry below is what the schema reads (:func:`template_aliases`: an adaptor's
 translation of catalogue names to a template's own); it imports no adaptor, so the schema does
@@ -16,7 +17,7 @@ not depend on them (the adaptor modules register themselves when imported, and
 """
 from __future__ import annotations
 
-ADAPTOR_MODULES = ("direct_shear", "triaxial")     # each registers itself on import
+ADAPTOR_MODULES = ("direct_shear", "triaxial", "periodic")     # each registers itself on import
 
 _ALIASES: dict = {}          # template -> {"switches": {...}, "params": {...}}
 _TESTS: dict = {}            # (family, test) -> dataset function
