@@ -43,7 +43,8 @@ def mpi_env():
 def run_liggghts(deck, workdir, np: int = 1, variables: dict | None = None,
                  timeout: float = 600, check: bool = True, binary: Path | None = None,
                  echo: bool = False) -> RunResult:
-    """Run ``mpirun -np NP liggghts -in DECK -var k v ...`` inside ``workdir``.
+    """Run ``mpirun -np NP liggghts -in DECK -var k v ...`` (one rank: ``liggghts ...`` as an MPI
+    singleton) inside ``workdir``.
 
     ``deck`` may be a path (copied into workdir) or the deck text itself.
     With ``check`` a LIGGGHTS ``ERROR`` or a non-zero exit raises :class:`LiggghtsError`
@@ -63,7 +64,10 @@ def run_liggghts(deck, workdir, np: int = 1, variables: dict | None = None,
         if src != deck_path.resolve():
             shutil.copy(src, deck_path)
     cmd = []
-    if np > 1 or shutil.which("mpirun"):
+    if np > 1:
+        # one rank runs as an MPI singleton (the binary alone): the same process and result as
+        # `mpirun -np 1`, without mpirun's start-up (measured 0.7 s vs 2.6 s for a deck that stops
+        # at its first command; the test suite starts LIGGGHTS several hundred times)
         cmd = ["mpirun", "-np", str(np)]
     cmd += [str(binary.resolve()), "-in", deck_path.name, "-log", "log.liggghts", "-echo", "none"]
     if echo:
