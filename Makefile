@@ -1,6 +1,6 @@
 # geomech-dem: LIGGGHTS-PUBLIC 3.8.0 + src_ext (creep and bonded-particle contact physics).
 #   make            set-up + build: apt packages, .venv, LIGGGHTS source, patches, build/bin/liggghts
-#   make test       the test suite (what CI runs)
+#   make test       the test suite (what CI runs); make test-robustness: the full 3x-overload matrix
 #   make run        the main job on its embedded default (specimen deck + porosity/coordination report)
 #   make validate   the validation loop (CI scale; SCALE=paper for the papers' sizes;
 #                   CASE=path.toml your own case, CHECK=1 schema check only, OUT=dir report folder)
@@ -22,7 +22,7 @@ APT_PKGS := build-essential openmpi-bin libopenmpi-dev ccache rsync patch xz-uti
 export OMPI_ALLOW_RUN_AS_ROOT=1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
-.PHONY: all deps venv source tree liggghts test test-fast run decks validate bench clean distclean
+.PHONY: all deps venv source tree liggghts test test-fast test-robustness run decks validate bench clean distclean
 
 all: liggghts venv
 
@@ -68,6 +68,9 @@ test: all
 
 test-fast: venv
 	@$(PY) -m pytest -q -m "not slow" tests
+
+test-robustness: all
+	@$(PY) -m pytest -q -m overload tests/test_robustness.py
 
 run: all
 	@$(PY) -m tools run specimen --scale $(SCALE) --np $(NP)

@@ -162,8 +162,14 @@ CASES = [(c, "stress") for c in GUARDED] + [(c, "rate") for c in (
     "mudstone_quick_shear", "clustered_biaxial", "aggregate_oedometer", "aggregate_direct_shear")]
 
 
+# `make test` (CI, 45-minute budget) runs two of them, the fastest stress and rate cases measured;
+# the whole matrix (about 10 minutes) runs with `make test-robustness` (pytest -m overload)
+CI_SUBSET = {("aggregate_oedometer", "stress"), ("mudstone_quick_shear", "rate")}
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("case,kind", CASES)
+@pytest.mark.parametrize("case,kind", [c if c in CI_SUBSET else pytest.param(*c, marks=pytest.mark.overload)
+                                       for c in CASES])
 def test_overload_completes_or_stops_named(case, kind, root):
     rec = O.run_overload(case, kind, root, timeout=TIMEOUT)
     print(case, kind, rec["outcome"], rec["wall_s"], "s", rec["atoms"], rec["message"])
