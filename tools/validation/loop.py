@@ -102,6 +102,17 @@ def chi2(z: dict):
 
 
 # ------------------------------------------------------------------ residual signatures
+#: tag -> (label when the data have more of it than the model, label when less)
+SIGNATURE_LABELS = {
+    "strength": ("peak too low", "peak too high"),
+    "stiffness": ("too stiff", "too soft"),
+    "peak_strain": ("peak too early", "peak too late"),
+    "critical": ("critical-state angle too low", "critical-state angle too high"),
+    "softening": ("softening missing", "too much softening"),
+    "dilation": ("dilation too small", "dilation too large"),
+}
+
+
 def signature(meas: list, z: dict, mean: dict, alpha: float = 0.01):
     """Labels describing how the data depart from the prediction (or NO_DISCREPANCY)."""
     labels, details = [], {}
@@ -129,18 +140,8 @@ def signature(meas: list, z: dict, mean: dict, alpha: float = 0.01):
                 labels.append("failure never comes" if capped else "failure too late")
             else:
                 labels.append("failure too early")
-        elif tag == "strength":
-            labels.append("peak too low" if mz > 0 else "peak too high")
-        elif tag == "stiffness":
-            labels.append("too stiff" if mz > 0 else "too soft")
-        elif tag == "peak_strain":
-            labels.append("peak too early" if mz > 0 else "peak too late")
-        elif tag == "critical":
-            labels.append("critical-state angle too low" if mz > 0 else "critical-state angle too high")
-        elif tag == "softening":
-            labels.append("softening missing" if mz > 0 else "too much softening")
-        elif tag == "dilation":
-            labels.append("dilation too small" if mz > 0 else "dilation too large")
+        elif tag in SIGNATURE_LABELS:
+            labels.append(SIGNATURE_LABELS[tag][0 if mz > 0 else 1])
         # stress dependence: trend of the residual with the first condition
         x = np.asarray(next(iter(m.conditions.values())), dtype=float)[sel]
         if n >= 3 and np.ptp(x) > 0:
