@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import ROOT
-from ..direct_shear import creep_records, quick_record, table1
+from ..direct_shear import creep_records, quick_record
+from ..seeds.seed000_direct_shear import table1
 from ..direct_shear_micro import STRAINS
 from . import _finish, _plt
 
