@@ -1,4 +1,4 @@
-"""Seed 001 rockfill triaxial tests: run the rockfill_triaxial decks and post-process them.
+"""Rockfill triaxial decks (seed 001): run one rockfill_triaxial case and post-process it.
 
 Decks: ``templates/rockfill_triaxial.in.j2`` + ``rockfill_triaxial.params.toml`` (switches
 ``boundary`` flexible|rigid and ``relative_density`` 0.30|0.60|0.90, variable ``sigma3``).
@@ -14,38 +14,27 @@ Decks: ``templates/rockfill_triaxial.in.j2`` + ``rockfill_triaxial.params.toml``
   rotation (sum of the interval-mean angular velocity x interval), strong contacts
   (normal force above the mean: :func:`tools.analysis.fabric.strong_mask`) and their
   verticality;
-* :func:`grid_table` -- behaviour over the Dr x sigma3 grid next to seed 001's statements;
-* :func:`compare_boundaries` / :func:`tools.plots.seed001.plot_compare` -- the same specimen with the flexible
-  membrane and with rigid servo sectors: peak, post-peak, lateral particle surface vs height
-  (:func:`particle_bulge`) and local equivalent strain (:func:`local_strain`, shear band).
+* :func:`particle_bulge` (lateral particle surface vs height), :func:`local_strain` (local
+  equivalent strain, shear band), :func:`lateral_stress_stats` (the confinement held).
 
-CLI: ``python -m tools.rockfill grid [--subset corners|all] [--np 1]``, ``... rigid``,
-``python -m tools.rockfill report [--subset all]`` (grid table, ``seed001_grid.png``),
-``python -m tools.rockfill compare`` (Dr 0.90 / 300 kPa, ``seed001_rigid_vs_flexible.png``).
+The seed 001 protocol -- the Dr x sigma3 grid and its table next to seed 001's statements
+(``grid_table``), the flexible-vs-rigid comparison (``compare_boundaries``), the CLI
+``python -m tools.rockfill grid|rigid|report|compare`` -- is :mod:`tools.seeds.seed001_rockfill`;
+its names are served from here too.
 """
 from __future__ import annotations
 
-import argparse
 import re
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from . import RUNS
+from . import ROOT, RUNS  # noqa: F401  (ROOT: old name)
 from . import experiment as X
 from . import readers as R
 
-ROOT = Path(__file__).resolve().parents[1]
-DRS = ("0.30", "0.60", "0.90")
-SIGMAS = (3.0e5, 6.0e5, 9.0e5)
-CORNERS = [("0.30", 3.0e5), ("0.30", 9.0e5), ("0.90", 3.0e5), ("0.90", 9.0e5), ("0.60", 6.0e5)]
 CONTACT_KEYWORDS = ["pos", "id", "force"]
-
-# seed 001 Section 3.1 (validation/data/rockfill_triaxial_behaviour.csv) and the general statement
-PAPER = {("0.60", 3.0e5): "softening", ("0.60", 9.0e5): "hardening",
-         ("0.90", 6.0e5): "softening", ("0.30", 6.0e5): "hardening"}
-PAPER_RULE = "softening at low sigma3 / high Dr, hardening at high sigma3 / low Dr (seed 001 §3.1, §3.3)"
 
 
 def case_run(dr="0.60", sigma3=6.0e5, boundary="flexible", scale="ci", np_=1, root=None,
@@ -230,92 +219,19 @@ def lateral_stress_stats(run_dir, eps_from=0.01) -> dict:
             "n": int(len(s)), "mean_error": float(s.mean() / s3 - 1.0)}
 
 
-def compare_boundaries(flex_dir, rigid_dir) -> dict:
-    """Peak, post-peak, bulging and localisation of the same specimen with the flexible membrane
-    and with rigid servo sectors (one grid point)."""
-    out = {}
-    for tag, d in (("flexible", flex_dir), ("rigid", rigid_dir)):
-        summ = read_summary(d)
-        res = shear_result(d)
-        steps, frames = dump_frames(d)
-        ref, cur = frames[0], frames[-1]
-        zc, dr = particle_bulge(ref, cur)
-        eq = local_strain(ref, cur, 2.5 * float(summ["d50_m"]))
-        c = res.curve
-        st = res.states
-        out[tag] = dict(summary=summ, result=res, zc=zc, bulge=dr, strain=eq, ref=ref, cur=cur,
-                        q_peak=res.q_peak, eps_peak=float(st.loc["C", "eps_a"]) if st.loc["C", "found"] else float("nan"),
-                        q_end=float(c["q"].iloc[-1]) if "q" in c else float("nan"),
-                        epsv_end=float(c["eps_v"].iloc[-1]), drop=res.drop, behaviour=res.behaviour,
-                        strain_p90=float(np.nanpercentile(eq, 90)), strain_median=float(np.nanmedian(eq)),
-                        e_start=float(summ["void_ratio_start"]), sig3=lateral_stress_stats(d),
-                        phi_p=res.phi_p_deg, phi_cs=res.phi_cs_deg)
-    return out
+# ---------------------------------------------------------------- the seed 001 protocol's names
+_PROTOCOL = ("DRS", "SIGMAS", "CORNERS", "PAPER", "PAPER_RULE", "compare_boundaries", "grid_table",
+             "collect", "main")
 
 
-# ---------------------------------------------------------------- tables and plots
-def grid_table(results: dict) -> str:
-    """Markdown: one row per (Dr, sigma3) run: e, q_peak, phi_p, phi_cs, behaviour, paper."""
-    head = ("| Dr | σ3 (kPa) | e0 paper | e after consolidation | q_peak (kPa) | εa at peak (%) | "
-            "φp (°) | φcs (°) | drop (q_p−q_cs)/q_p | εv at end (%) | states found | simulated | paper |\n"
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
-    rows = []
-    for (dr, s3), (summ, res) in sorted(results.items()):
-        st = res.states
-        found = "".join(k for k, r in st.iterrows() if r["found"])
-        c = res.curve
-        epk = float(st.loc["C", "eps_a"]) if st.loc["C", "found"] else float("nan")
-        paper = PAPER.get((dr, s3), "—")
-        rows.append(f"| {dr} | {s3/1e3:.0f} | {summ['e0_paper']:.3f} | {summ['void_ratio_start']:.3f} | "
-                    f"{res.q_peak/1e3:.0f} | {100*epk:.1f} | {res.phi_p_deg:.1f} | {res.phi_cs_deg:.1f} | "
-                    f"{res.drop:.3f} | {100*float(c['eps_v'].iloc[-1]):.2f} | {found} | {res.behaviour} | {paper} |")
-    return head + "\n".join(rows) + "\n"
-
-
-def collect(subset, boundary="flexible", scale="ci", root=None):
-    out = {}
-    for dr, s3 in subset:
-        d = find_case(dr, s3, boundary, scale, root)
-        if d is not None and (d / "rockfill.summary").exists():
-            out[(dr, s3)] = (read_summary(d), shear_result(d))
-    return out
-
-
-def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m tools.rockfill")
-    ap.add_argument("what", choices=["grid", "rigid", "report", "compare"])
-    ap.add_argument("--subset", choices=["corners", "all"], default="corners")
-    ap.add_argument("--np", type=int, default=1)
-    ap.add_argument("--scale", default="ci")
-    a = ap.parse_args(argv)
-    subset = CORNERS if a.subset == "corners" else [(d, s) for d in DRS for s in SIGMAS]
-    if a.what == "grid":
-        for dr, s3 in subset:
-            d = run_case(dr, s3, "flexible", a.scale, a.np)
-            print(d, read_summary(d).get("qpeak_Pa"), flush=True)
-    elif a.what == "rigid":
-        for dr, s3 in [("0.90", 3.0e5), ("0.30", 9.0e5)]:
-            d = run_case(dr, s3, "rigid", a.scale, a.np)
-            print(d, read_summary(d).get("qpeak_Pa"), flush=True)
-    elif a.what == "compare":
-        c = compare_boundaries(run_case("0.90", 3.0e5, "flexible", a.scale, a.np),
-                               run_case("0.90", 3.0e5, "rigid", a.scale, a.np))
-        from .plots.seed001 import plot_compare
-        plot_compare(c, ROOT / "validation" / "results" / "seed001_rigid_vs_flexible.png",
-                     "seed 001 CI, Dr 0.90, σ3 300 kPa: flexible membrane vs 8 rigid servo sectors")
-        for tag in ("flexible", "rigid"):
-            print(tag, {k: c[tag][k] for k in ("q_peak", "eps_peak", "q_end", "epsv_end", "drop", "behaviour",
-                                               "strain_median", "strain_p90", "e_start", "phi_p", "phi_cs")})
-            print(tag, "sigma3 during loading", c[tag]["sig3"])
-            print(tag, "states", c[tag]["result"].states[["found", "eps_a", "q"]].to_dict("index"))
-            print(tag, "bulge (mm) per z/H", dict(zip(np.round(c[tag]["zc"], 3), np.round(1e3 * c[tag]["bulge"], 1))))
-    else:
-        res = collect(subset, "flexible", a.scale)
-        print(grid_table(res))
-        if res:
-            from .plots.seed001 import plot_grid
-            plot_grid(res, ROOT / "validation" / "results" / "seed001_grid.png")
+def __getattr__(name):
+    """The seed 001 protocol's names (tools.seeds.seed001_rockfill), served lazily."""
+    if name in _PROTOCOL:
+        import importlib
+        return getattr(importlib.import_module(".seeds.seed001_rockfill", __package__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 if __name__ == "__main__":
-    main()
+    from tools.seeds.seed001_rockfill import main as _main
+    _main()

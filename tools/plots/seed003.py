@@ -1,13 +1,12 @@
 """Seed 003 triaxial plots (matplotlib, Agg): creep strain and paths of a campaign, the
-creep-threshold figures (tools.seed003_report computes the numbers)."""
+creep-threshold figures (tools.seeds.seed003_triaxial computes the numbers)."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
 
-from ..seed003_report import shear_result
-from ..triaxial_run import creep_curve, read_record
+from ..triaxial_run import creep_curve, read_record, shear_result
 from . import _finish, _plt
 
 
