@@ -46,8 +46,13 @@
    (Until Dec 2026 the layout had 11 values, with the irreversible displacement c in three more
    slots; restart files of that layout are refused by LIGGGHTS's contact history.)
 
-   Requires `model hertz` (the stiffness kt is taken from it). Works in pair_style gran and in
-   fix wall/gran.
+   Requires `model hertz` (kt = 8*G*sqrt(R*delta)) or `model hooke/stiffness` (kt = the constant
+   tangential stiffness kt of that model, PFC's linear contact; the Hertz-Mindlin phase is then
+   the linear tangential spring): Km = fm*kt, Kk = fk*kt either way. Works in pair_style gran and
+   in fix wall/gran. With `cohesion parallel/bond` (compiled with hooke/stiffness, with and without
+   `rolling_friction iwashita_oda`) the bond acts in parallel with the Burgers element: a bonded
+   contact's creep is arrested when the bond carries the whole shear load (closed form in
+   tests/test_bonded_contact_creep.py).
 ------------------------------------------------------------------------- */
 
 #ifdef TANGENTIAL_MODEL
@@ -134,12 +139,17 @@ namespace ContactModels
         }
     }
 
-    bool normal_model_is_hertz()
+    // the normal models whose sidata.kt the Burgers springs are scaled from (see the header)
+    bool normal_model_supported()
     {
+      static const char * const ok[] = { "hertz", "hooke/stiffness" };
       PairGran * pg = dynamic_cast<PairGran*>(hsetup_);
-      if (pg) return pg->contact_match("normal", "hertz");
       FixWallGran * fwg = dynamic_cast<FixWallGran*>(hsetup_);
-      if (fwg) return fwg->contact_match("normal", "hertz");
+      for (const char * m : ok)
+      {
+        if (pg && pg->contact_match("normal", m)) return true;
+        if (fwg && fwg->contact_match("normal", m)) return true;
+      }
       return false;
     }
 
@@ -174,9 +184,10 @@ namespace ContactModels
         registry.registerProperty("coeffFrict", &MODEL_PARAMS::createCoeffFrict);
         registry.connect("coeffFrict", coeffFrict, "tangential_model burgers");
 
-        if (!normal_model_is_hertz())
-            error->all(FLERR, "tangential_model burgers: requires 'model hertz' (the Maxwell and Kelvin "
-                       "stiffnesses are taken from its Hertz-Mindlin tangential stiffness kt)");
+        if (!normal_model_supported())
+            error->all(FLERR, "tangential_model burgers: requires 'model hertz' or 'model hooke/stiffness' "
+                       "(the Maxwell and Kelvin stiffnesses are scaled from that model's tangential "
+                       "stiffness kt)");
 
         const int n = registry.max_type();
         for (int i = 1; i <= n; i++)
