@@ -127,14 +127,19 @@ def _param(file, where, name, spec, default_key="default"):
                      calibrate and hi > lo)
 
 
-def load_catalogue(path=None) -> dict:
-    path = Path(path or DEFAULT_CATALOGUE)
+def _read_toml(path: Path, missing: str) -> dict:
+    """The parsed TOML file, or a SchemaError naming the file (absent) or the parse error."""
     if not path.exists():
-        raise SchemaError(path, "file", "catalogue not found")
+        raise SchemaError(path, "file", missing)
     try:
-        data = tomllib.loads(path.read_text())
+        return tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as exc:
         raise SchemaError(path, "toml", str(exc)) from exc
+
+
+def load_catalogue(path=None) -> dict:
+    path = Path(path or DEFAULT_CATALOGUE)
+    data = _read_toml(path, "catalogue not found")
     out = {}
     for name, spec in data.get("candidates", {}).items():
         where = f"candidates.{name}"
@@ -253,12 +258,7 @@ def _curve_dataset(path, where, d, ds) -> DatasetSpec:
 def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
     """Load and validate a case file; ``simulator`` overrides [case].simulator."""
     path = Path(path)
-    if not path.exists():
-        raise SchemaError(path, "file", "case file not found")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise SchemaError(path, "toml", str(exc)) from exc
+    data = _read_toml(path, "case file not found")
     c = data.get("case")
     if not isinstance(c, dict):
         raise SchemaError(path, "case", "missing [case] table")
