@@ -6,9 +6,14 @@ contains the substring (the command and keyword the deck breaks), and nothing cr
 no 'Segmentation', no MPI_ABORT without an ERROR line, no hang. The cases are written by
 tests/bad_input/generate.py (one per issue-17 case and per keyword of every src_ext command);
 `python -m pytest tests/test_bad_input.py -s` prints the outcome counts.
+Issue 15 adds the templates' own checks: restart-writer tag cases (ERROR, as above) and
+inertia-number cases whose first line is `# expect-warning: <text>`: the deck must run to its end
+(exit 0, no ERROR) and print a WARNING line matching the text, words exactly and every number to a
+relative 1e-9 (LIGGGHTS evaluates the formulas in its own operation order).
 """
 from __future__ import annotations
 
+import re
 import shutil
 from pathlib import Path
 
@@ -23,12 +28,31 @@ TIMEOUT_S = 60
 MIN_CASES = 60
 
 
-def expectation(path: Path) -> str:
+def expectation(path: Path) -> tuple[str, str]:
+    """(kind, text): kind 'error' (`# expect: `) or 'warning' (`# expect-warning: `)."""
     first = path.read_text().splitlines()[0]
-    assert first.startswith("# expect: "), f"{path.name}: first line must be '# expect: <substring>'"
-    expect = first[len("# expect: "):].strip()
-    assert expect, f"{path.name}: empty expectation"
-    return expect
+    for kind, head in (("error", "# expect: "), ("warning", "# expect-warning: ")):
+        if first.startswith(head):
+            expect = first[len(head):].strip()
+            assert expect, f"{path.name}: empty expectation"
+            return kind, expect
+    raise AssertionError(f"{path.name}: first line must be '# expect: <substring>' or '# expect-warning: <text>'")
+
+
+NUM = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def matches_numerically(expect: str, line: str, rel: float = 1e-9) -> bool:
+    """`line` starts with `expect` up to the numbers: the words between numbers equal, each number
+    within `rel` of the expected one."""
+    want_words, got_words = NUM.split(expect), NUM.split(line)
+    want_nums, got_nums = [float(x) for x in NUM.findall(expect)], [float(x) for x in NUM.findall(line)]
+    n = len(want_nums)
+    if len(got_nums) < n or got_words[:n] != want_words[:n]:
+        return False
+    if not got_words[n].startswith(want_words[n]):
+        return False
+    return all(abs(g - w) <= rel * max(abs(w), 1e-300) for g, w in zip(got_nums, want_nums))
 
 
 def classify(res) -> str:
@@ -52,9 +76,16 @@ def test_corpus_size():
     assert len(texts) == len(CASES)
 
 
+def test_numeric_match_can_fail():
+    w = "WARNING: x: inertia number I=0.004 > 1e-3 (not quasi-static): rate <= 9.325 1/s"
+    assert matches_numerically(w, w.replace("0.004", "0.00399999999999999") + " meets I <= 1e-3")
+    assert not matches_numerically(w, w.replace("9.325", "9.4"))
+    assert not matches_numerically(w, w.replace("rate", "erate"))
+
+
 @pytest.mark.parametrize("case", CASES, ids=[p.stem for p in CASES])
 def test_bad_input(case, tmp_path):
-    expect = expectation(case)
+    kind_expected, expect = expectation(case)
     for a in ASSETS:
         shutil.copy(a, tmp_path / a.name)
     try:
@@ -63,6 +94,13 @@ def test_bad_input(case, tmp_path):
         OUTCOMES["crash"].append(case.stem)
         pytest.fail(f"hang: {exc}")
     kind = classify(res)
+    if kind_expected == "warning":
+        warnings = [ln.strip() for ln in res.stdout.splitlines() if ln.strip().startswith("WARNING")]
+        ok = kind == "accepted" and any(matches_numerically(expect, w) for w in warnings)
+        OUTCOMES["named" if ok else kind].append(case.stem)
+        assert kind == "accepted", f"{kind}: rc={res.returncode}\n" + "\n".join(res.stdout.splitlines()[-15:])
+        assert ok, f"no WARNING matches {expect!r}: {warnings}"
+        return
     OUTCOMES[kind].append(case.stem)
     assert kind == "named", f"{kind}: rc={res.returncode}\n" + "\n".join(res.stdout.splitlines()[-15:])
     assert res.returncode != 0 or res.errors

@@ -317,18 +317,99 @@ case("servo_kn_chars", "keyword 'kn': expects a finite number, got '1e5x'", serv
 case("servo_vmax_overflow", "vmax", servo_deck(SERVO_WALL + " vmax 1e400"))
 
 
+# ---------------------------------------------------------------- template checks (issue 15)
+# Decks a template renders, checked by the template's own lines (not a src_ext command): the
+# restart-writer tag (templates/_restart_tag.j2) and the inertia-number WARNING. The lines under
+# test are taken from the templates at generation time, so a case follows the template.
+TEMPLATES = HERE.parent.parent / "templates"
+WARN = {}                                   # name -> (expected WARNING substring, deck)
+
+
+def restart_case(writer: str, writer_scale: str, reader: str, reader_scale: str, expect: str) -> str:
+    """One deck: writes a restart tagged by `writer` at `writer_scale` (the template's tag line),
+    clears, reads it back in a deck `reader` at `reader_scale` with the template's check lines."""
+    import sys
+    sys.path.insert(0, str(HERE.parent.parent))
+    from tools.deck import _env             # the renderer's own Jinja settings
+    tmpl = _env().get_template("_restart_tag.j2")
+    tag = tmpl.make_module({"case": writer, "scale": writer_scale}).restart_tag()
+    check = tmpl.make_module({"case": reader, "scale": reader_scale}).restart_check("tagged.restart", expect)
+    return (PREAMBLE + "pair_style gran model hertz tangential history\npair_coeff * *\ntimestep 1e-7\n" +
+            TWO_ATOMS + str(tag) + "\nwrite_restart tagged.restart\nclear\n" + RESTART_HEAD +
+            str(check) + "\n" + RUN_AFTER_RESTART)
+
+
+RESTART_HEAD = ("atom_style sphere\natom_modify map array\nboundary f f f\nnewton off\n"
+                "communicate single vel yes\nunits si\nread_restart tagged.restart\n")
+RUN_AFTER_RESTART = ("fix m1 all property/global youngsModulus peratomtype 1e8 1e8\n"
+                     "fix m2 all property/global poissonsRatio peratomtype 0.25 0.25\n"
+                     "fix m3 all property/global coefficientRestitution peratomtypepair 2 0.5 0.5 0.5 0.5\n"
+                     "fix m4 all property/global coefficientFriction peratomtypepair 2 0.5 0.5 0.5 0.5\n"
+                     "pair_style gran model hertz tangential history\npair_coeff * *\ntimestep 1e-7\n" + RUN)
+
+R = "tagged.restart was written by"
+case("restart_other_deck", f"ERROR: sand_triaxial (scale ci): {R} specimen_box (scale ci), this deck reads a restart of "
+     "specimen_cylinder at scale ci", restart_case("specimen_box", "ci", "sand_triaxial", "ci", "specimen_cylinder"))
+case("restart_other_scale", f"ERROR: sand_triaxial_creep (scale paper): {R} specimen_cylinder (scale ci), this deck reads "
+     "a restart of specimen_cylinder at scale paper",
+     restart_case("specimen_cylinder", "ci", "sand_triaxial_creep", "paper", "specimen_cylinder"))
+case("restart_oedometer_scale", f"ERROR: aggregate_direct_shear (scale ci): {R} aggregate_oedometer (scale paper)",
+     restart_case("aggregate_oedometer", "paper", "aggregate_direct_shear", "ci", "aggregate_oedometer"))
+case("restart_specimen_for_aggregate", f"ERROR: aggregate_oedometer (scale paper): {R} specimen_cylinder (scale paper)",
+     restart_case("specimen_cylinder", "paper", "aggregate_oedometer", "paper", "aggregate_oedometer"))
+
+
+def cut_deck(name: str, overrides: dict) -> str:
+    """The template `name` rendered (CI scale) with `overrides`, up to and including its inertia
+    WARNING line (both the periodic cell and the direct shear state I before any geometry)."""
+    import sys
+    import tempfile
+    sys.path.insert(0, str(HERE.parent.parent))
+    from tools.deck import render
+    with tempfile.TemporaryDirectory() as tmp:
+        text = render(name, "ci", overrides, outdir=Path(tmp)).read_text()
+    lines = text.splitlines(keepends=True)
+    end = next(i for i, ln in enumerate(lines) if ln.startswith('if "${inertia} > 1.000000001e-3"'))
+    return "".join(lines[:end + 1]).replace("# overrides:", "# (rendered with)")
+
+
+def warn_case(name: str, expect: str, deck: str):
+    assert name not in WARN and name not in CASES, name
+    WARN[name] = (expect, deck)
+
+
+# periodic_triaxial at I = 4e-3 (d50 = (0.8 + 1.2)/2 mm, rho 1150, sigma3 100 kPa): I and the rate of I = 1e-3
+_d50 = 0.5 * (0.0008 + 0.0012)
+_rate = 4e-3 * (1e5 / 1150.0) ** 0.5 / _d50
+_I = _rate * _d50 * (1150.0 / 1e5) ** 0.5
+_rate_qs = 1.0e-3 * (1e5 / 1150.0) ** 0.5 / _d50
+warn_case("inertia_periodic_triaxial",
+          f"WARNING: periodic_triaxial: inertia number I={_I:.15g} > 1e-3 (not quasi-static): rate <= {_rate_qs:.15g} 1/s",
+          cut_deck("periodic_triaxial", {"inertia_number": 4e-3}))
+# direct_shear (mudstone_quick_shear, CI): shear_velocity 0.05 m/s on L = 0.1 m, d = r_min + r_max,
+# rho = 2650 x 100 (mass scaling), p = sigma_n 200 kPa
+_gd = 0.05 / 0.1
+_isc = 2.0 * (0.5 * (0.0036 + 0.0045)) * (2650.0 * 100.0 / 2e5) ** 0.5
+warn_case("inertia_direct_shear",
+          f"WARNING: direct_shear: inertia number I={_gd * _isc:.15g} > 1e-3 (not quasi-static): shear_velocity <= "
+          f"{1.0e-3 / _isc * 0.1:.15g} m/s",
+          cut_deck("mudstone_quick_shear", {"shear_velocity": 0.05}))
+
+
 def write_all(folder: Path = HERE):
     for old in folder.glob("*.in"):
         old.unlink()
     for name, (expect, deck) in sorted(CASES.items()):
         (folder / f"{name}.in").write_text(f"# expect: {expect}\n" + deck)
+    for name, (expect, deck) in sorted(WARN.items()):
+        (folder / f"{name}.in").write_text(f"# expect-warning: {expect}\n" + deck)
     (folder / "plate.stl").write_text(
         "solid plate\n"
         "facet normal 0 0 1\nouter loop\nvertex -0.01 -0.01 0.005\nvertex 0.01 -0.01 0.005\n"
         "vertex 0.01 0.01 0.005\nendloop\nendfacet\n"
         "facet normal 0 0 1\nouter loop\nvertex -0.01 -0.01 0.005\nvertex 0.01 0.01 0.005\n"
         "vertex -0.01 0.01 0.005\nendloop\nendfacet\nendsolid plate\n")
-    return len(CASES)
+    return len(CASES) + len(WARN)
 
 
 if __name__ == "__main__":
