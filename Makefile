@@ -4,6 +4,8 @@
 #   make run        the main job on its embedded default (specimen deck + porosity/coordination report)
 #   make validate   the validation loop (CI scale; SCALE=paper for the papers' sizes;
 #                   CASE=path.toml your own case, CHECK=1 schema check only, OUT=dir report folder)
+#   make hidden-study  hidden-effect study on the external-truth sets (not CI; SETS=S01,S02 a subset,
+#                   BUDGET_MIN=n start no set after n minutes): validation/results/hidden_study.md
 #   make bench      benchmarks (ratios measured side by side in one run)
 #   make decks      re-render every deck from templates/
 # Variables: LIGGGHTS_SRC=/path/to/LIGGGHTS-PUBLIC (own checkout), NP (MPI ranks), SCALE=ci|paper.
@@ -22,7 +24,7 @@ APT_PKGS := build-essential openmpi-bin libopenmpi-dev ccache rsync patch xz-uti
 export OMPI_ALLOW_RUN_AS_ROOT=1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
-.PHONY: all deps venv source tree liggghts test test-fast test-robustness run decks validate bench clean distclean
+.PHONY: all deps venv source tree liggghts test test-fast test-robustness run decks validate hidden-study bench clean distclean
 
 all: liggghts venv
 
@@ -82,6 +84,9 @@ validate: all
 	@$(PY) -m tools validate --scale $(SCALE) --np $(VALIDATE_NP) $(if $(CASE),--case $(CASE),) $(if $(CHECK),--check,) $(if $(OUT),--out $(OUT),)
 	@# seed 000 blind predictions of the calibrated CI model (validation/results/seed000_calibration.json)
 	@if [ -z "$(CASE)" ] && [ -z "$(CHECK)" ] && [ "$(SCALE)" = "ci" ]; then $(PY) -m tools.direct_shear predict; fi
+
+hidden-study: all
+	@nice $(PY) -m tools.validation.study $(if $(SETS),--only $(SETS),) $(if $(BUDGET_MIN),--budget-min $(BUDGET_MIN),)
 
 bench: all
 	@$(PY) -m tools bench
