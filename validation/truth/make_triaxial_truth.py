@@ -42,6 +42,7 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 import time
 from pathlib import Path
@@ -119,7 +120,10 @@ def write_case(set_name, outdir, n):
     text = (src.replace("lammps_beads_A", f"lammps_beads_{set_name}")
                .replace("set A)", f"set {set_name})")
                .replace('"../triaxial_truth_A.csv"', f'"{rel}"')
-               .replace("n_particles = 3000", f"n_particles = {n}"))
+               .replace('runs = "../../../build/truth_runs"',
+                        f'runs = "{os.path.relpath(HERE.parents[1] / "build" / "truth_runs", Path(outdir) / "cases")}"'))
+    text = re.sub(r"n_particles = \d+", f"n_particles = {n}", text)
+    text = re.sub(r"# n_particles: the data are .*?\n(?=overrides)", "", text, flags=re.S)  # A's own note
     (Path(outdir) / "cases").mkdir(parents=True, exist_ok=True)
     (Path(outdir) / "cases" / f"lammps_beads_{set_name}.toml").write_text(text)
 
