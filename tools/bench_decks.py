@@ -48,6 +48,7 @@ MARKERS = {
     "rockfill_triaxial": (r"^label\s+shear\b", None, ()),
     "mudstone_quick_shear": (r"^label\s+qchunk\b", None, ()),
     "mudstone_shear_creep": (r"^label\s+chunk\b", None, ()),        # first creep stage
+    "periodic_triaxial": (r"^run\s+\$\{nshear\}", None, ()),           # the drained shear (one run)
 }
 # templates whose decks need inputs written by their Python drivers (data files, meshes)
 NEEDS_DRIVER = {
@@ -55,7 +56,6 @@ NEEDS_DRIVER = {
     "aggregate_oedometer": "needs specimen.data (tools.bonded)",
     "clustered_biaxial": "needs specimen.data (tools.clusters)",
     "rock_compaction": "needs specimen.data (tools.bonded)",
-    "periodic_triaxial": "no loading-phase marker yet (its shear is a rendered macro, no loop label)",
 }
 
 # perf symbol classes, first match wins (order matters: wall before the generic Fix class)
@@ -193,15 +193,20 @@ def split(res: dict) -> dict:
 
 
 def _steps_to_end(case: str, scale: str):
-    """Steps of the deck's whole experiment from a finished cached run's log (runs/<case>/)."""
+    """Steps of the deck's whole experiment (all its runs) from the log of a finished cached run
+    of the deck at its defaults (no '# overrides:' line in its deck): runs/<case>/ or one level
+    deeper (runs/<study>/<case>/); the newest such run counts."""
     from . import RUNS
-    best = None
-    for d in sorted(Path(RUNS, case).glob(f"{scale}-*")):
+    found = []
+    for d in list(Path(RUNS, case).glob(f"{scale}-*")) + list(Path(RUNS).glob(f"*/{case}/{scale}-*")):
         if not (d / "done").exists() or not (d / "log.liggghts").exists():
             continue
+        decks = list(d.glob("in.*"))
+        if not decks or any("# overrides:" in x.read_text(errors="replace") for x in decks):
+            continue
         steps = [int(m.group(1)) for m in re.finditer(r"for (\d+) steps with", (d / "log.liggghts").read_text(errors="replace"))]
-        best = sum(steps)
-    return best
+        found.append(((d / "done").stat().st_mtime, sum(steps)))
+    return max(found)[1] if found else None
 
 
 def _contact_law_cost():

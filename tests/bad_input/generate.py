@@ -326,13 +326,14 @@ WARN = {}                                   # name -> (expected WARNING substrin
 
 
 def restart_case(writer: str, writer_scale: str, reader: str, reader_scale: str, expect: str) -> str:
-    """One deck: writes a restart tagged by `writer` at `writer_scale` (the template's tag line),
-    clears, reads it back in a deck `reader` at `reader_scale` with the template's check lines."""
+    """One deck: writes a restart tagged by `writer` at `writer_scale` (the template's tag line;
+    writer None: no tag), clears, reads it back in a deck `reader` at `reader_scale` with the
+    template's check lines."""
     import sys
     sys.path.insert(0, str(HERE.parent.parent))
     from tools.deck import _env             # the renderer's own Jinja settings
     tmpl = _env().get_template("_restart_tag.j2")
-    tag = tmpl.make_module({"case": writer, "scale": writer_scale}).restart_tag()
+    tag = tmpl.make_module({"case": writer, "scale": writer_scale}).restart_tag() if writer else ""
     check = tmpl.make_module({"case": reader, "scale": reader_scale}).restart_check("tagged.restart", expect)
     return (PREAMBLE + "pair_style gran model hertz tangential history\npair_coeff * *\ntimestep 1e-7\n" +
             TWO_ATOMS + str(tag) + "\nwrite_restart tagged.restart\nclear\n" + RESTART_HEAD +
