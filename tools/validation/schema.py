@@ -6,6 +6,7 @@ The schema is documented in validation/README.md.
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import tomllib
 from dataclasses import dataclass, field, replace
@@ -29,6 +30,38 @@ class SchemaError(ValueError):
     def __init__(self, file, fieldname, msg):
         self.file, self.field = str(file), fieldname
         super().__init__(f"{file}: {fieldname}: {msg}")
+
+
+class SchemaErrors(SchemaError):
+    """Every error of one case file at once (load_case checks all entries before it raises)."""
+    def __init__(self, errors):
+        self.errors = list(errors)
+        first = self.errors[0]
+        ValueError.__init__(self, f"{len(self.errors)} errors in {first.file}:\n  "
+                            + "\n  ".join(str(e) for e in self.errors))
+        self.file, self.field = first.file, first.field
+
+
+class _Collect:
+    """Collects the SchemaErrors of independent entries: ``with col.entry():`` around one entry's
+    checks skips the rest of that entry on an error and goes on with the next one."""
+    def __init__(self):
+        self.errors = []
+
+    @contextlib.contextmanager
+    def entry(self):
+        try:
+            yield
+        except SchemaErrors as exc:
+            self.errors.extend(exc.errors)
+        except SchemaError as exc:
+            self.errors.append(exc)
+
+    def raise_any(self):
+        if len(self.errors) == 1:
+            raise self.errors[0]
+        if self.errors:
+            raise SchemaErrors(self.errors)
 
 
 @dataclass
@@ -256,189 +289,239 @@ def _curve_dataset(path, where, d, ds) -> DatasetSpec:
 
 
 def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
-    """Load and validate a case file; ``simulator`` overrides [case].simulator."""
+    """Load and validate a case file; ``simulator`` overrides [case].simulator.
+
+    Every entry (dataset, observable, held-out selector, baseline parameter, candidate, loop
+    setting) is checked; all errors come at once (:class:`SchemaErrors`, one line each), a single
+    one as itself. Checks that need an earlier part (the observables of a dataset that failed,
+    everything after an unreadable [case] table or deck template) are skipped, not reported twice."""
     path = Path(path)
     data = _read_toml(path, "case file not found")
+    col = _Collect()
     c = data.get("case")
     if not isinstance(c, dict):
-        raise SchemaError(path, "case", "missing [case] table")
+        raise SchemaError(path, "case", "missing [case] table (fix: add [case] with name, deck_template, simulator)")
     for key in ("name", "deck_template", "simulator"):
         if key not in c:
-            raise SchemaError(path, f"case.{key}", "missing")
-    sim = simulator or c["simulator"]
-    if sim not in ("surrogate", "dem"):
-        raise SchemaError(path, "case.simulator", f"must be 'surrogate' or 'dem', got {sim!r}")
+            col.errors.append(SchemaError(path, f"case.{key}", "missing"))
+    sim = simulator or c.get("simulator")
+    if "simulator" in c or simulator:
+        if sim not in ("surrogate", "dem"):
+            col.errors.append(SchemaError(path, "case.simulator", f"must be 'surrogate' or 'dem', got {sim!r}"))
     # ---- datasets
-    dsets = {}
+    dsets, bad_ds = {}, set()
     if not data.get("datasets"):
-        raise SchemaError(path, "datasets", "at least one [[datasets]] entry is needed")
-    for i, d in enumerate(data["datasets"]):
-        where = f"datasets[{i}]"
-        for key in ("id", "file", "test", "conditions"):
-            if key not in d:
-                raise SchemaError(path, f"{where}.{key}", "missing")
-        if d["test"] not in TESTS:
-            raise SchemaError(path, f"{where}.test", f"unknown test {d['test']!r} (known: {TESTS})")
-        try:
-            ds = load_dataset(_resolve(path, d["file"]))
-        except DatasetError as exc:
-            raise SchemaError(path, f"{where}.file", str(exc)) from exc
-        if d["test"] == "triaxial_curve":
-            dsets[d["id"]] = _curve_dataset(path, where, d, ds)
-            continue
-        conds = {}
-        for k, col in d["conditions"].items():
-            if col not in ds.raw.columns:
-                raise SchemaError(path, f"{where}.conditions.{k}", f"no column {col!r} in {ds.path.name}")
-            if ds.units.get(col) is None:
-                raise SchemaError(path, f"{where}.conditions.{k}", f"column {col!r} has no unit")
-            conds[k] = ds.si(col)
-        dsets[d["id"]] = DatasetSpec(d["id"], d["test"], ds, conds, np.zeros(len(ds), dtype=bool))
+        col.errors.append(SchemaError(path, "datasets", "at least one [[datasets]] entry is needed"))
+    for i, d in enumerate(data.get("datasets", [])):
+        with col.entry():
+            bad_ds.add(d.get("id"))
+            dsets.update(_one_dataset(path, i, d))
+            bad_ds.discard(d.get("id"))
     # ---- observables
     obs = []
     if not data.get("observables"):
-        raise SchemaError(path, "observables", "at least one [[observables]] entry is needed")
-    for i, o in enumerate(data["observables"]):
-        where = f"observables[{i}]"
-        for key in ("name", "dataset"):
-            if key not in o:
-                raise SchemaError(path, f"{where}.{key}", "missing")
-        if o["name"] not in OBS.REGISTRY:
-            raise SchemaError(path, f"{where}.name", f"unknown observable {o['name']!r} "
-                              f"(known: {', '.join(sorted(OBS.REGISTRY))})")
-        if o["dataset"] not in dsets:
-            raise SchemaError(path, f"{where}.dataset", f"no dataset {o['dataset']!r}")
-        spec = OBS.REGISTRY[o["name"]]
-        ds = dsets[o["dataset"]]
-        if spec.test != ds.test:
-            raise SchemaError(path, f"{where}.name", f"observable {o['name']!r} reads a "
-                              f"{spec.test!r} test, dataset {o['dataset']!r} is {ds.test!r}")
-        if ds.curves:          # a measured curve: the scalar is derived from it (no column)
-            if o.get("column") not in (None, o["name"]):
-                raise SchemaError(path, f"{where}.column", f"dataset {o['dataset']!r} holds curves: "
-                                  "its observables are derived from them, give no column")
-            if o["name"] not in ds.data.raw.columns:
-                raise SchemaError(path, f"{where}.name", f"{o['name']!r} needs the volumetric strain: "
-                                  f"add eps_v to datasets.curve of {o['dataset']!r}")
-            o = {**o, "column": o["name"]}
-        elif "column" not in o:
-            raise SchemaError(path, f"{where}.column", "missing")
-        col = o["column"]
-        if col not in ds.data.raw.columns:
-            raise SchemaError(path, f"{where}.column", f"no column {col!r} in {ds.data.path.name}")
-        unit = ds.data.units.get(col)
-        if unit is None:
-            raise SchemaError(path, f"{where}.column", f"column {col!r} has no unit")
-        if col in ds.data.ambiguous:
-            raise SchemaError(path, f"{where}.column", f"column {col!r} has an ambiguous unit")
-        if UNIT_DIMENSION.get(unit) != UNIT_DIMENSION.get(spec.unit):
-            raise SchemaError(path, f"{where}.column", f"unit {unit!r} of {col!r} does not match "
-                              f"observable unit {spec.unit!r}")
-        try:
-            check_noise(f"{path.name}: {where}", o.get("noise_rel"), o.get("noise_abs"))
-        except DatasetError as exc:
-            raise SchemaError(path, f"{where}.noise", str(exc)) from exc
-        nabs = o.get("noise_abs")
-        nabs_si = None
-        if nabs is not None:   # in the column's unit (decades for log observables)
-            nabs_si = float(to_si(nabs, unit)) if spec.space == "linear" else float(nabs)
-        obs.append(ObservableSpec(o["name"], o["dataset"], col, float(o.get("noise_rel", 0.05)),
-                                  nabs_si if nabs_si is not None else spec.floor))
+        col.errors.append(SchemaError(path, "observables", "at least one [[observables]] entry is needed"))
+    for i, o in enumerate(data.get("observables", [])):
+        if o.get("dataset") in bad_ds:
+            continue                      # its dataset's error is reported already
+        with col.entry():
+            obs.append(_one_observable(path, i, o, dsets))
     # ---- split
     split = data.get("split", {})
     for i, sel in enumerate(split.get("held_out", [])):
-        where = f"split.held_out[{i}]"
-        if sel.get("dataset") not in dsets:
-            raise SchemaError(path, f"{where}.dataset", f"no dataset {sel.get('dataset')!r}")
-        ds = dsets[sel["dataset"]]
-        col = sel.get("column")
-        if col not in ds.data.raw.columns:
-            raise SchemaError(path, f"{where}.column", f"no column {col!r}")
-        try:   # every held-out value must exist in the data (never an empty selection)
-            ds.held_out |= ds.data.rows_with(col, sel.get("values", []), where=f"{path.name}: {where}")
-        except DatasetError as exc:
-            raise SchemaError(path, f"{where}.values", str(exc)) from exc
+        if sel.get("dataset") in bad_ds:
+            continue
+        with col.entry():
+            _one_selector(path, i, sel, dsets)
     for ds in dsets.values():
         if "split" in ds.data.raw.columns:
             ds.held_out |= ds.data.raw["split"].astype(str).str.strip().eq("held_out").to_numpy()
+    if "deck_template" not in c:
+        col.raise_any()
     # ---- deck declarations, baseline, candidates
     try:
         decl_sw, decl_params = deck_declarations(c["deck_template"], sim)
     except (FileNotFoundError, KeyError) as exc:
-        raise SchemaError(path, "case.deck_template", str(exc)) from exc
-    _check_producible(path, data, c["deck_template"], sim, dsets, obs)
+        col.errors.append(SchemaError(path, "case.deck_template", str(exc)))
+        col.raise_any()
+    if not col.errors:
+        with col.entry():
+            _check_producible(path, data, c["deck_template"], sim, dsets, obs)
     base = data.get("baseline", {})
     bsw = dict(base.get("switches", {}))
-    _check_switches(path, "baseline.switches", bsw, decl_sw)
+    with col.entry():
+        _check_switches(path, "baseline.switches", bsw, decl_sw)
     bparams = {}
     for p, s in base.get("params", {}).items():
-        if p not in decl_params:
-            raise SchemaError(path, f"baseline.params.{p}", f"deck template {c['deck_template']!r} "
-                              "does not declare this parameter")
-        bparams[p] = _param(path, f"baseline.params.{p}", p, s, default_key="value")
+        with col.entry():
+            if p not in decl_params:
+                raise SchemaError(path, f"baseline.params.{p}", f"deck template {c['deck_template']!r} "
+                                  "does not declare this parameter")
+            bparams[p] = _param(path, f"baseline.params.{p}", p, s, default_key="value")
     fixed = dict(base.get("fixed", {}))
     for p in fixed:
         if p not in decl_params:
-            raise SchemaError(path, f"baseline.fixed.{p}", f"deck template {c['deck_template']!r} "
-                              "does not declare this parameter")
-    if sim == "dem":
-        _check_creep_schedule(path, data, c["deck_template"], dsets, bsw, fixed)
+            col.errors.append(SchemaError(path, f"baseline.fixed.{p}", f"deck template {c['deck_template']!r} "
+                                          "does not declare this parameter"))
+    if sim == "dem" and not col.errors:
+        with col.entry():
+            _check_creep_schedule(path, data, c["deck_template"], dsets, bsw, fixed)
     cat_path = _resolve(path, c["catalogue"]) if "catalogue" in c else catalogue_path
-    catalogue = load_catalogue(cat_path)
+    try:
+        catalogue = load_catalogue(cat_path)
+    except SchemaError as exc:
+        col.errors.append(exc)
+        col.raise_any()
     names = c.get("candidates", list(catalogue))
     cands = []
     for i, n in enumerate(names):
-        if n not in catalogue:
-            raise SchemaError(path, f"case.candidates[{i}]", f"unknown candidate {n!r} "
-                              f"(catalogue: {', '.join(catalogue)})")
-        cand = catalogue[n]
-        _check_switches(path, f"candidates.{n}.switches (catalogue)", cand.switches, decl_sw,
-                        template=c["deck_template"])
-        for p in cand.params:
-            if p not in decl_params:
-                raise SchemaError(path, f"candidates.{n}.params.{p} (catalogue)",
-                                  f"deck template {c['deck_template']!r} does not declare this parameter")
-        cands.append(cand)
+        with col.entry():
+            cands.append(_one_candidate(path, i, n, catalogue, c["deck_template"], decl_sw, decl_params))
     # calibration budget: catalogue parameters held at their defaults in this case
     held = data.get("loop", {}).get("catalogue_fixed", [])
     known = {p for cand in cands for p in cand.params}
     for i, p in enumerate(held):
         if p not in known:
-            raise SchemaError(path, f"loop.catalogue_fixed[{i}]", f"{p!r} is not a parameter of "
-                              f"the case's candidates ({', '.join(sorted(known))})")
+            col.errors.append(SchemaError(path, f"loop.catalogue_fixed[{i}]", f"{p!r} is not a parameter of "
+                                          f"the case's candidates ({', '.join(sorted(known))})"))
     ranges = data.get("loop", {}).get("catalogue_ranges", {})
+    good = {}
     for p, r in ranges.items():
         where = f"loop.catalogue_ranges.{p}"
-        if p not in known:
-            raise SchemaError(path, where, f"{p!r} is not a parameter of the case's candidates")
-        if not (isinstance(r, list) and len(r) == 2 and float(r[0]) < float(r[1])):
-            raise SchemaError(path, where, "must be [min, max] with min < max (SI)")
-    if ranges:
+        with col.entry():
+            if p not in known:
+                raise SchemaError(path, where, f"{p!r} is not a parameter of the case's candidates")
+            if not (isinstance(r, list) and len(r) == 2 and float(r[0]) < float(r[1])):
+                raise SchemaError(path, where, "must be [min, max] with min < max (SI)")
+            s = next(cd.params[p] for cd in cands if p in cd.params)
+            if s.scale == "log" and float(r[0]) <= 0:
+                raise SchemaError(path, where, "log-scaled: min must be > 0")
+            good[p] = r
+    if good:
         def narrow(s):
-            if s.name not in ranges:
+            if s.name not in good:
                 return s
-            lo, hi = (float(x) for x in ranges[s.name])
-            if s.scale == "log" and lo <= 0:
-                raise SchemaError(path, f"loop.catalogue_ranges.{s.name}", "log-scaled: min must be > 0")
+            lo, hi = (float(x) for x in good[s.name])
             return replace(s, vmin=lo, vmax=hi, default=min(max(s.default, lo), hi))
         cands = _map_params(cands, narrow)
     # start values (held values, with catalogue_fixed) of catalogue parameters in this case
     values = data.get("loop", {}).get("catalogue_values", {})
     for p, v in values.items():
         where = f"loop.catalogue_values.{p}"
-        if p not in known:
-            raise SchemaError(path, where, f"{p!r} is not a parameter of the case's candidates")
-        if not isinstance(v, (int, float)) or isinstance(v, bool):
-            raise SchemaError(path, where, f"must be a number (SI), got {v!r}")
-        spec = next(cd.params[p] for cd in cands if p in cd.params)
-        if not spec.vmin <= float(v) <= spec.vmax:
-            raise SchemaError(path, where, f"{v!r} outside the range [{spec.vmin:g}, {spec.vmax:g}]")
+        with col.entry():
+            if p not in known:
+                raise SchemaError(path, where, f"{p!r} is not a parameter of the case's candidates")
+            if not isinstance(v, (int, float)) or isinstance(v, bool):
+                raise SchemaError(path, where, f"must be a number (SI), got {v!r}")
+            spec = next(cd.params[p] for cd in cands if p in cd.params)
+            if not spec.vmin <= float(v) <= spec.vmax:
+                raise SchemaError(path, where, f"{v!r} outside the range [{spec.vmin:g}, {spec.vmax:g}]")
+    col.raise_any()
     cands = _map_params(cands, lambda s: replace(s, default=float(values[s.name])) if s.name in values else s)
     cands = _map_params(cands, lambda s: replace(s, calibrate=False) if s.name in held else s)
     return Case(path=path, name=c["name"], title=c.get("title", c["name"]),
                 deck_template=c["deck_template"], simulator=sim, replicas=int(c.get("replicas", 3)),
                 datasets=dsets, observables=obs, baseline_switches=bsw, baseline_params=bparams,
                 fixed=fixed, candidates=cands, loop=dict(data.get("loop", {})), raw=data)
+
+
+def _one_dataset(path, i, d) -> dict:
+    where = f"datasets[{i}]"
+    for key in ("id", "file", "test", "conditions"):
+        if key not in d:
+            raise SchemaError(path, f"{where}.{key}", "missing")
+    if d["test"] not in TESTS:
+        raise SchemaError(path, f"{where}.test", f"unknown test {d['test']!r} (known: {TESTS})")
+    try:
+        ds = load_dataset(_resolve(path, d["file"]))
+    except DatasetError as exc:
+        raise SchemaError(path, f"{where}.file", str(exc)) from exc
+    if d["test"] == "triaxial_curve":
+        return {d["id"]: _curve_dataset(path, where, d, ds)}
+    conds = {}
+    for k, col in d["conditions"].items():
+        if col not in ds.raw.columns:
+            raise SchemaError(path, f"{where}.conditions.{k}", f"no column {col!r} in {ds.path.name}")
+        if ds.units.get(col) is None:
+            raise SchemaError(path, f"{where}.conditions.{k}", f"column {col!r} has no unit")
+        conds[k] = ds.si(col)
+    return {d["id"]: DatasetSpec(d["id"], d["test"], ds, conds, np.zeros(len(ds), dtype=bool))}
+
+
+def _one_observable(path, i, o, dsets) -> ObservableSpec:
+    where = f"observables[{i}]"
+    for key in ("name", "dataset"):
+        if key not in o:
+            raise SchemaError(path, f"{where}.{key}", "missing")
+    if o["name"] not in OBS.REGISTRY:
+        raise SchemaError(path, f"{where}.name", f"unknown observable {o['name']!r} "
+                          f"(known: {', '.join(sorted(OBS.REGISTRY))})")
+    if o["dataset"] not in dsets:
+        raise SchemaError(path, f"{where}.dataset", f"no dataset {o['dataset']!r}")
+    spec = OBS.REGISTRY[o["name"]]
+    ds = dsets[o["dataset"]]
+    if spec.test != ds.test:
+        raise SchemaError(path, f"{where}.name", f"observable {o['name']!r} reads a "
+                          f"{spec.test!r} test, dataset {o['dataset']!r} is {ds.test!r}")
+    if ds.curves:          # a measured curve: the scalar is derived from it (no column)
+        if o.get("column") not in (None, o["name"]):
+            raise SchemaError(path, f"{where}.column", f"dataset {o['dataset']!r} holds curves: "
+                              "its observables are derived from them, give no column")
+        if o["name"] not in ds.data.raw.columns:
+            raise SchemaError(path, f"{where}.name", f"{o['name']!r} needs the volumetric strain: "
+                              f"add eps_v to datasets.curve of {o['dataset']!r}")
+        o = {**o, "column": o["name"]}
+    elif "column" not in o:
+        raise SchemaError(path, f"{where}.column", "missing")
+    col = o["column"]
+    if col not in ds.data.raw.columns:
+        raise SchemaError(path, f"{where}.column", f"no column {col!r} in {ds.data.path.name}")
+    unit = ds.data.units.get(col)
+    if unit is None:
+        raise SchemaError(path, f"{where}.column", f"column {col!r} has no unit")
+    if col in ds.data.ambiguous:
+        raise SchemaError(path, f"{where}.column", f"column {col!r} has an ambiguous unit")
+    if UNIT_DIMENSION.get(unit) != UNIT_DIMENSION.get(spec.unit):
+        raise SchemaError(path, f"{where}.column", f"unit {unit!r} of {col!r} does not match "
+                          f"observable unit {spec.unit!r}")
+    try:
+        check_noise(f"{path.name}: {where}", o.get("noise_rel"), o.get("noise_abs"))
+    except DatasetError as exc:
+        raise SchemaError(path, f"{where}.noise", str(exc)) from exc
+    nabs = o.get("noise_abs")
+    nabs_si = None
+    if nabs is not None:   # in the column's unit (decades for log observables)
+        nabs_si = float(to_si(nabs, unit)) if spec.space == "linear" else float(nabs)
+    return ObservableSpec(o["name"], o["dataset"], col, float(o.get("noise_rel", 0.05)),
+                          nabs_si if nabs_si is not None else spec.floor)
+
+
+def _one_selector(path, i, sel, dsets):
+    where = f"split.held_out[{i}]"
+    if sel.get("dataset") not in dsets:
+        raise SchemaError(path, f"{where}.dataset", f"no dataset {sel.get('dataset')!r}")
+    ds = dsets[sel["dataset"]]
+    col = sel.get("column")
+    if col not in ds.data.raw.columns:
+        raise SchemaError(path, f"{where}.column", f"no column {col!r}")
+    try:   # every held-out value must exist in the data (never an empty selection)
+        ds.held_out |= ds.data.rows_with(col, sel.get("values", []), where=f"{path.name}: {where}")
+    except DatasetError as exc:
+        raise SchemaError(path, f"{where}.values", str(exc)) from exc
+
+
+def _one_candidate(path, i, n, catalogue, template, decl_sw, decl_params):
+    if n not in catalogue:
+        raise SchemaError(path, f"case.candidates[{i}]", f"unknown candidate {n!r} "
+                          f"(catalogue: {', '.join(catalogue)})")
+    cand = catalogue[n]
+    _check_switches(path, f"candidates.{n}.switches (catalogue)", cand.switches, decl_sw,
+                    template=template)
+    for p in cand.params:
+        if p not in decl_params:
+            raise SchemaError(path, f"candidates.{n}.params.{p} (catalogue)",
+                              f"deck template {template!r} does not declare this parameter")
+    return cand
 
 
 #: categorical observables of observables.py (a yes/no statement of a paper): the values the
