@@ -36,9 +36,13 @@
    R̄ is the current bond radius (PSC shrinks it), σ̄c/τ̄c the current strengths (ageing lowers
    them), σ̄c0/τ̄c0 the drawn ones, G the ageing integral ∫g dt.
 
+   Strength draw (optional, peratomtypepair): pbStrengthDistribution 0 = normal with the given SD,
+   truncated at 0 (default), 1 = Weibull with the same mean and SD (parallel_bond_kernel.h).
+
    Degradation parameters (peratomtypepair; bond_degradation_kernel.h has the laws):
      psc     pbCorrosionThreshold σ̄a [Pa], pbPscRate β1 [m/s] (rate of bond-diameter loss at
-             σ̄ = 0 of dD̄/dt = −β1·exp(β2·σ̄/σ̄c)), pbPscExponent β2 [-]
+             σ̄ = 0 of dD̄/dt = −β1·exp(β2·σ̄/σ̄c)), pbPscExponent β2 [-], optional
+             pbCorrosionStress 0 (σ̄ = σ̄max with bending, Potyondy 2007; default) or 1 (axial only)
      ageing  pbAgeingThreshold β1 [-] (activation ratio σn/σ̄c0, in [0, 1)), pbAgeingExponent
              β2 [-], pbAgeingRate β3 [1/s] (σ̄c = σ̄c0·[1 − β3·∫exp(β2·(σn/σ̄c0 − β1)) dt])
    Deprecated (until Dec 2026 both laws shared them): pbBeta1 = pbPscRate on psc type pairs and
@@ -90,6 +94,8 @@ namespace MODEL_PARAMS
   PB_MATRIX_CREATOR(createPbAgeingThreshold, "pbAgeingThreshold")
   PB_MATRIX_CREATOR(createPbAgeingExponent, "pbAgeingExponent")
   PB_MATRIX_CREATOR(createPbAgeingRate, "pbAgeingRate")
+  PB_MATRIX_CREATOR(createPbCorrosionStress, "pbCorrosionStress")
+  PB_MATRIX_CREATOR(createPbStrengthDistribution, "pbStrengthDistribution")
   // deprecated names (read with a warning, see connect_renamed)
   PB_MATRIX_CREATOR(createPbBeta1, "pbBeta1")
   PB_MATRIX_CREATOR(createPbBeta2, "pbBeta2")
@@ -116,7 +122,8 @@ namespace ContactModels {
       errbuf_(), is_wall_(cmb->is_wall()), any_degradation_(false), history_offset(-1), fix_(NULL),
       lambda(NULL), kn(NULL), ks(NULL), sc_mean(NULL), sc_sd(NULL), tc_mean(NULL), tc_sd(NULL),
       bondable(NULL), degradation(NULL), sigma_a(NULL), psc_rate(NULL), psc_exponent(NULL),
-      ageing_threshold(NULL), ageing_exponent(NULL), ageing_rate(NULL), warned_deprecated_(false)
+      ageing_threshold(NULL), ageing_exponent(NULL), ageing_rate(NULL), corrosion_stress_(NULL),
+      strength_dist_(NULL), warned_deprecated_(false)
     {
       if (is_wall_) return;   // walls: the bond model does nothing (no history slots)
       const char *names[H_N] = {"pbState","pbRadius","pbSigmaC","pbTauC","pbSigmaC0","pbTauC0",
@@ -151,6 +158,8 @@ namespace ContactModels {
       connect(registry, "pbShearStrengthSD", &MODEL_PARAMS::createPbShearStrengthSD, tc_sd, caller);
       const bool has_bondable = optional(registry, "pbBondable", &MODEL_PARAMS::createPbBondable, bondable, caller);
       const bool has_degr = optional(registry, "pbDegradation", &MODEL_PARAMS::createPbDegradation, degradation, caller);
+      has_strength_dist_ = optional(registry, "pbStrengthDistribution", &MODEL_PARAMS::createPbStrengthDistribution,
+                                    strength_dist_, caller);
 
       // the registry sizes per-type-pair matrices by the largest type in use (particles and
       // walls), which can be below atom->ntypes when a declared type is unused
@@ -167,6 +176,9 @@ namespace ContactModels {
           if (!(tc_sd[a][b] >= 0.0)) param_error("pbShearStrengthSD", "must be >= 0", a, b);
           if (has_bondable && bondable[a][b] != 0.0 && bondable[a][b] != 1.0)
             param_error("pbBondable", "must be 0 or 1", a, b);
+          if (has_strength_dist_ && strength_dist_[a][b] != geomech::pbond::STRENGTH_NORMAL &&
+              strength_dist_[a][b] != geomech::pbond::STRENGTH_WEIBULL)
+            param_error("pbStrengthDistribution", "must be 0 (normal, truncated at 0) or 1 (Weibull)", a, b);
           if (has_degr) {
             const double d = degradation[a][b];
             if (d != geomech::bdeg::DEGRADE_NONE && d != geomech::bdeg::DEGRADE_PSC && d != geomech::bdeg::DEGRADE_AGEING)
@@ -179,8 +191,14 @@ namespace ContactModels {
       // per-law parameters; the deprecated pbBeta1/2/3 stand for the quantity of the law of the
       // type pair (connect_renamed: WARNING for an old name, ERROR for old and new together)
       bool deprecated = false;
+      has_corrosion_stress_ = has_property("pbCorrosionStress", caller);
+      if (has_corrosion_stress_ && !any_psc)
+        error->all(FLERR, "cohesion_model parallel/bond: pbCorrosionStress is given but no type pair has "
+                   "pbDegradation 1 (psc): it would be ignored");
       if (any_psc) {
         connect(registry, "pbCorrosionThreshold", &MODEL_PARAMS::createPbCorrosionThreshold, sigma_a, caller);
+        if (has_corrosion_stress_)
+          connect(registry, "pbCorrosionStress", &MODEL_PARAMS::createPbCorrosionStress, corrosion_stress_, caller);
         name_psc_rate_ = connect_renamed(registry, "pbPscRate", &MODEL_PARAMS::createPbPscRate, "pbBeta1",
             &MODEL_PARAMS::createPbBeta1, psc_rate, "PSC rate of bond-diameter loss [m/s]", caller, deprecated);
         name_psc_exponent_ = connect_renamed(registry, "pbPscExponent", &MODEL_PARAMS::createPbPscExponent, "pbBeta2",
@@ -204,6 +222,9 @@ namespace ContactModels {
               param_error("pbCorrosionThreshold", "must be below pbTensileStrength (sigma_a < sigma_c)", a, b);
             if (!(psc_rate[a][b] >= 0.0)) param_error(name_psc_rate_.c_str(), "must be >= 0", a, b);
             if (!(psc_exponent[a][b] >= 0.0)) param_error(name_psc_exponent_.c_str(), "must be >= 0", a, b);
+            if (has_corrosion_stress_ && corrosion_stress_[a][b] != geomech::pbond::CORROSION_MAX &&
+                corrosion_stress_[a][b] != geomech::pbond::CORROSION_AXIAL)
+              param_error("pbCorrosionStress", "must be 0 (maximum tensile stress, bending included) or 1 (axial)", a, b);
           } else if (d == geomech::bdeg::DEGRADE_AGEING) {
             if (!(ageing_threshold[a][b] >= 0.0 && ageing_threshold[a][b] < 1.0))
               param_error(name_ageing_threshold_.c_str(), "(ageing activation ratio) must be >= 0 and < 1", a, b);
@@ -374,13 +395,17 @@ namespace ContactModels {
         const double cdt = fix_->creep_dt_now();
         if (mode_d == geomech::bdeg::DEGRADE_PSC) {
           const geomech::bdeg::PscParams p = {sigma_a[itype][jtype], psc_rate[itype][jtype], psc_exponent[itype][jtype]};
+          const int cmode = has_corrosion_stress_ ? (int) corrosion_stress_[itype][jtype] : geomech::pbond::CORROSION_MAX;
+          double sig = geomech::pbond::corrosion_stress(cmode, s, geomech::pbond::stress_factors(g), st);
           if (cdt > 0.0 && st.sigma < h[H_SC]) {
-            const double D = geomech::bdeg::psc_advance(2.0 * h[H_R], st.sigma, h[H_SC], p, cdt);
+            const double D = geomech::bdeg::psc_advance(2.0 * h[H_R], sig, h[H_SC], p, cdt);
             h[H_R] = 0.5 * D;
             g = geomech::pbond::geometry_from_radius(h[H_R]);
-            st = geomech::pbond::max_stress(s, geomech::pbond::stress_factors(g));
+            const geomech::pbond::StressFactors f = geomech::pbond::stress_factors(g);
+            st = geomech::pbond::max_stress(s, f);
+            sig = geomech::pbond::corrosion_stress(cmode, s, f, st);
           }
-          max_cdt = geomech::bdeg::psc_max_dt(2.0 * h[H_R], st.sigma, h[H_SC], p, fix_->creep_fraction());
+          max_cdt = geomech::bdeg::psc_max_dt(2.0 * h[H_R], sig, h[H_SC], p, fix_->creep_fraction());
         } else if (mode_d == geomech::bdeg::DEGRADE_AGEING) {
           const geomech::bdeg::AgeingParams p = {ageing_threshold[itype][jtype], ageing_exponent[itype][jtype],
                                         ageing_rate[itype][jtype]};
@@ -437,8 +462,9 @@ namespace ContactModels {
       const long seed = fix_->seed();
       h[H_STATE] = STATE_BONDED;
       h[H_R] = geomech::pbond::bond_radius(lambda[itype][jtype], Ri, Rj);
-      h[H_SC0] = h[H_SC] = geomech::pbond::draw_strength(sc_mean[itype][jtype], sc_sd[itype][jtype], tag_i, tag_j, seed, kStreamTensile);
-      h[H_TC0] = h[H_TC] = geomech::pbond::draw_strength(tc_mean[itype][jtype], tc_sd[itype][jtype], tag_i, tag_j, seed, kStreamShear);
+      const int dist = has_strength_dist_ ? (int) strength_dist_[itype][jtype] : geomech::pbond::STRENGTH_NORMAL;
+      h[H_SC0] = h[H_SC] = geomech::pbond::draw_strength(dist, sc_mean[itype][jtype], sc_sd[itype][jtype], tag_i, tag_j, seed, kStreamTensile);
+      h[H_TC0] = h[H_TC] = geomech::pbond::draw_strength(dist, tc_mean[itype][jtype], tc_sd[itype][jtype], tag_i, tag_j, seed, kStreamShear);
       h[H_G] = 0.0;
       for (int c = H_FN; c < H_N; ++c) h[c] = 0.0;
     }
@@ -452,6 +478,9 @@ namespace ContactModels {
     double **bondable, **degradation, **sigma_a;
     double **psc_rate, **psc_exponent;                           // psc: β1 [m/s], β2 [-]
     double **ageing_threshold, **ageing_exponent, **ageing_rate; // ageing: β1 [-], β2 [-], β3 [1/s]
+    double **corrosion_stress_;                                  // psc: 0 σ̄max, 1 axial (optional)
+    double **strength_dist_;                                     // 0 normal, 1 Weibull (optional)
+    bool has_corrosion_stress_ = false, has_strength_dist_ = false;
     std::string name_psc_rate_, name_psc_exponent_;              // the deck's names (old or new)
     std::string name_ageing_threshold_, name_ageing_exponent_, name_ageing_rate_;
     bool warned_deprecated_;

@@ -8,7 +8,8 @@
 //        dD̄/dt = 0                              σ̄ <  σ̄a
 //              = −β1·exp(β2·σ̄/σ̄c)              σ̄a ≤ σ̄ < σ̄c
 //              = −∞  (the bond breaks)          σ̄ ≥ σ̄c
-//    σ̄ = σ̄max, the bond's maximum tensile stress (parallel_bond_kernel.h), σ̄a the corrosion
+//    σ̄ = σ̄max, the bond's maximum tensile stress (parallel_bond_kernel.h; pbCorrosionStress 1:
+//    the axial stress −F̄n/Ā instead, geomech::pbond::corrosion_stress), σ̄a the corrosion
 //    (activation) threshold, σ̄c the bond's tensile strength, β1 [m/s] the rate (deck parameter
 //    pbPscRate), β2 [-] the stress exponent (pbPscExponent); σ̄a is pbCorrosionThreshold [Pa].
 //    Integration: explicit step with σ̄ frozen over dt_c, D̄ ← max(0, D̄ + (dD̄/dt)·dt_c).

@@ -211,6 +211,14 @@ PBOND_INLINE Stress max_stress(const State &s, const StressFactors &f) {
   return st;
 }
 
+// the stress that drives stress corrosion (pbCorrosionStress): Potyondy's (2007) maximum tensile
+// stress σ̄max = −F̄n/Ā + |M̄b|·R̄/Ī (bending included, the default), or the axial part −F̄n/Ā only
+// (issue 16's alternative: bending then breaks bonds but does not corrode them)
+enum CorrosionStress { CORROSION_MAX = 0, CORROSION_AXIAL = 1 };
+PBOND_INLINE double corrosion_stress(int mode, const State &s, const StressFactors &f, const Stress &st) {
+  return mode == CORROSION_AXIAL ? -s.Fn * f.invA : st.sigma;
+}
+
 PBOND_INLINE int break_mode(const Stress &st, double sigma_c, double tau_c) {
   if (st.sigma >= sigma_c) return BREAK_TENSILE;
   if (st.tau >= tau_c) return BREAK_SHEAR;
@@ -285,6 +293,37 @@ inline double draw_strength(double mean, double sd, long tag_a, long tag_b, long
   if (sd <= 0.0) return mean;
   const double v = mean + sd * bond_normal(tag_a, tag_b, seed, stream);
   return v > 0.0 ? v : 0.0;
+}
+
+// Weibull strength with a given mean and standard deviation (issue 16: a heavier weak tail than
+// the normal draw, no truncation). CDF F(s) = 1 − exp(−(s/λ)^m); mean = λ·Γ(1 + 1/m),
+// cv² = Γ(1 + 2/m)/Γ(1 + 1/m)² − 1, which falls monotonically with m: m is found by bisection on
+// ln m in [1e-2, 1e4] (cv from ~1e92 down to 1.3e-4; a smaller cv returns the largest m).
+inline double weibull_cv2(double m) {
+  const double a = std::lgamma(1.0 + 2.0 / m), b = std::lgamma(1.0 + 1.0 / m);
+  return std::expm1(a - 2.0 * b);
+}
+inline double weibull_modulus(double cv) {
+  double lo = std::log(1e-2), hi = std::log(1e4);
+  const double target = cv * cv;
+  for (int it = 0; it < 200 && hi - lo > 1e-13; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (weibull_cv2(std::exp(mid)) > target) lo = mid; else hi = mid;
+  }
+  return std::exp(0.5 * (lo + hi));
+}
+inline double draw_strength_weibull(double mean, double sd, long tag_a, long tag_b, long seed, int stream) {
+  if (sd <= 0.0 || mean <= 0.0) return mean;
+  const double m = weibull_modulus(sd / mean);
+  const double scale = mean / std::exp(std::lgamma(1.0 + 1.0 / m));
+  const double u = bond_uniform(tag_a, tag_b, seed, 2 * stream);   // the normal draw's first stream
+  return scale * std::pow(-std::log(u), 1.0 / m);
+}
+
+enum StrengthDistribution { STRENGTH_NORMAL = 0, STRENGTH_WEIBULL = 1 };
+inline double draw_strength(int dist, double mean, double sd, long tag_a, long tag_b, long seed, int stream) {
+  return dist == STRENGTH_WEIBULL ? draw_strength_weibull(mean, sd, tag_a, tag_b, seed, stream)
+                                  : draw_strength(mean, sd, tag_a, tag_b, seed, stream);
 }
 
 }  // namespace pbond

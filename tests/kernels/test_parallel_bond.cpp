@@ -1,6 +1,7 @@
 // Unit tests of src_ext/kernels/parallel_bond_kernel.h against closed forms (P&C 2004).
 #include "parallel_bond_kernel.h"
 #include "check.h"
+#include <algorithm>
 #include <vector>
 
 using namespace geomech::pbond;
@@ -134,6 +135,51 @@ int main() {
     m /= N; m2 = m2 / N - m * m;
     CHECK_ABS(m, 10.0, 0.01);
     CHECK_ABS(std::sqrt(m2), 1.0, 0.01);
+  }
+  // Weibull strengths (pbStrengthDistribution 1): modulus from the cv against closed forms
+  // (m = 1 exponential, cv = 1; m = 2 Rayleigh, cv² = 4/π − 1), mean/sd of many bonds, and the
+  // empirical CDF against 1 − exp(−(s/λ)^m) (Kolmogorov–Smirnov, 1.63/√N = the 1 % critical value)
+  {
+    CHECK_REL(weibull_modulus(1.0), 1.0, 1e-10);
+    CHECK_REL(weibull_modulus(std::sqrt(4.0 / kPi - 1.0)), 2.0, 1e-10);
+    CHECK_REL(std::sqrt(weibull_cv2(weibull_modulus(0.3))), 0.3, 1e-10);
+    CHECK(draw_strength_weibull(10e6, 0.0, 1, 2, 5, 0) == 10e6);
+    CHECK(draw_strength(STRENGTH_NORMAL, 10e6, 3e6, 17, 42, 5, 0) == draw_strength(10e6, 3e6, 17, 42, 5, 0));
+    CHECK(draw_strength(STRENGTH_WEIBULL, 10e6, 3e6, 17, 42, 5, 0) == draw_strength(STRENGTH_WEIBULL, 10e6, 3e6, 42, 17, 5, 0));
+    const double mean = 10.0, sd = 3.0;
+    const double mw = weibull_modulus(sd / mean), lam = mean / std::exp(std::lgamma(1.0 + 1.0 / mw));
+    const int N = 200000;
+    std::vector<double> x(N);
+    double m = 0, m2 = 0;
+    for (int a = 1; a <= N; ++a) {
+      x[a - 1] = draw_strength_weibull(mean, sd, a, a + 7, 12345, 0);
+      CHECK(x[a - 1] > 0.0);
+      m += x[a - 1]; m2 += x[a - 1] * x[a - 1];
+    }
+    m /= N; m2 = m2 / N - m * m;
+    CHECK_ABS(m, mean, 0.03);             // 4.5 standard errors (sd/√N = 0.0067)
+    CHECK_ABS(std::sqrt(m2), sd, 0.03);
+    std::sort(x.begin(), x.end());
+    double dmax = 0.0;
+    for (int i = 0; i < N; ++i) {
+      const double F = -std::expm1(-std::pow(x[i] / lam, mw));
+      dmax = std::max(dmax, std::max(std::fabs(F - (double) i / N), std::fabs(F - (double) (i + 1) / N)));
+    }
+    CHECK(dmax < 1.63 / std::sqrt((double) N));
+    // the weak tail: P(s < mean/2) is larger than the normal draw's with the same mean and sd
+    const double p_weibull = -std::expm1(-std::pow(0.5 * mean / lam, mw));
+    const double p_normal = 0.5 * std::erfc((mean - 0.5 * mean) / (sd * std::sqrt(2.0)));
+    CHECK(p_weibull > p_normal);
+  }
+  // the stress that drives corrosion (pbCorrosionStress): σ̄max with bending, or axial only
+  {
+    State s; zero_state(s);
+    s.Fn = -5.0; s.Mb[0] = 0.3; s.Mb[1] = -0.1;
+    const StressFactors f = stress_factors(g);
+    const Stress st = max_stress(s, f);
+    CHECK(corrosion_stress(CORROSION_MAX, s, f, st) == st.sigma);
+    CHECK_REL(corrosion_stress(CORROSION_AXIAL, s, f, st), 5.0 / g.A, 1e-14);
+    CHECK(corrosion_stress(CORROSION_AXIAL, s, f, st) < st.sigma);
   }
   // fast paths used per bond and step must agree with the direct formulas to round-off
   {
