@@ -1,13 +1,13 @@
 """Seed 004 (rockfill aggregates, bond-ageing creep): the enlarged specimen matrix and its statistics.
 
 The drivers of one test (compaction, 1D compression creep, direct-shear creep) are those of
-tools.bonded (prep_aggregates, run_oedometer, run_direct_shear); this module adds
+tools.aggregates (prep_aggregates, run_oedometer, run_direct_shear); this module adds
 
 * ``run_matrix``: the issue-8 sample, 8 angular and 6 rounded specimens (seed 004 section III:
   "8 angular and 6 rounded specimens"), each specimen one seed of the aggregate generator and of
   the bond strengths; 1D compression creep at the five vertical stresses and direct-shear creep
   at sigma_n = 1.14 MPa and the shear stresses tau, each to 10,000 s with 100 s ageing steps.
-  Runs already present (result.json in the folder of the name tools.bonded.seed004_sweep uses)
+  Runs already present (result.json in the folder of the name tools.seeds.seed004_creep.seed004_sweep uses)
   are reused, so the 3 + 3 specimens of the first matrix (seeds 101, 202, 303) are part of it.
 * ``collect``: all finished runs of a run root (equilibrium flags kept);
 * statistics of the shape effect with the specimen as the sampling unit: ``welch`` (Welch's
@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import bonded as B
+from . import aggregates as B
 from . import readers as R
 
 ANGULAR_SEEDS = (101, 202, 303, 404, 505, 606, 707, 808)     # 8 angular specimens (seed 004 sec. III)
@@ -111,7 +111,7 @@ def run_matrix(passes=(("1d", STRESSES_1D), ("shear", (2e5, 4e5, 6e5)), ("shear"
 # ----------------------------------------------------------------------------- collecting runs
 def _normalise(r, key):
     """A result.json record with its level key and the creep origin (records written before
-    tools.bonded.analyse_creep added the t = 0 row get it here, as in seed004_results)."""
+    tools.aggregates.analyse_creep added the t = 0 row get it here, as in seed004_results)."""
     r.setdefault(key, r.get("params", {}).get("sigma_v" if key == "sigma_v" else "tau_target"))
     if r["creep_time_s"]:
         prepend_origin(r)
@@ -119,7 +119,7 @@ def _normalise(r, key):
 
 
 def prepend_origin(r):
-    """Give a record written before tools.bonded.analyse_creep added the t = 0 row that row
+    """Give a record written before tools.aggregates.analyse_creep added the t = 0 row that row
     (time and displacements 0, the first measured stress and break count repeated)."""
     if r["creep_time_s"][0] > 0:
         for k in ("creep_time_s", "creep_disp_m", "creep_shear_disp_m"):
@@ -271,7 +271,7 @@ def _labels(cr, r_link, dt_link):
 
 
 def cascades(cr, r_link=R_LINK, dt_link=DT_LINK, cluster=None, primary=None):
-    """Break cascades of a crack log (rows of tools.bonded.read_cracks: step creep_time x y z mode
+    """Break cascades of a crack log (rows of tools.readers.read_cracks: step creep_time x y z mode
     id1 id2 ...; only breaks of the creep stage, creep_time > 0): single-linkage clusters of
     breaks that are within dt_link in creep time and within r_link of each other in the x-z
     plane (a chain: each break near at least one other of the same cascade). Per cascade:

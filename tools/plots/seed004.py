@@ -1,5 +1,5 @@
 """Seed 004 aggregate creep plots (matplotlib, Agg): creep curves, end values vs load level,
-crack maps, break cascades (tools.bonded / tools.seed004 compute them)."""
+crack maps, break cascades (tools.aggregates / tools.seed004 compute them)."""
 from __future__ import annotations
 
 import math
@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import bonded as B
+from .. import aggregates as B
 from .. import readers as R
-from ..bonded import group_runs, mean_curve
+from ..aggregates import group_runs, mean_curve
 from ..readers import read_cracks, read_frames
 from ..seed004 import DT_LINK, R_LINK, _labels, run_cascades
 from . import _finish, _plt
@@ -108,7 +108,7 @@ def plot_crack_map(run_dirs, titles, path):
 
 def plot_mean_bands(runs, key, ykey, path, ylabel, unit_scale=1e3):
     """One panel per load level: per shape the mean creep curve with a +-1 standard-error band
-    (tools.bonded.mean_curve on the 100 s grid) and the single specimens as thin lines."""
+    (tools.aggregates.mean_curve on the 100 s grid) and the single specimens as thin lines."""
     plt = _plt()
     levels = sorted({r[key] for r in runs})
     fig, axs = plt.subplots(1, len(levels), figsize=(3.3 * len(levels), 3.4), sharey=True)

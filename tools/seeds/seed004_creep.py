@@ -1,6 +1,6 @@
 """Seed 004 aggregate creep protocol: which runs (1D compression and direct-shear creep sweeps
 over load level, shape and packing seed), their summaries, the trend table, figures and JSON.
-The run drivers and analyses are tools.bonded's; the break-cascade analysis tools.seed004's.
+The run drivers and analyses are tools.aggregates'; the break-cascade analysis tools.seed004's.
 """
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..bonded import aggregate_of, group_runs, prep_aggregates, run_direct_shear, run_oedometer
+from ..aggregates import aggregate_of, group_runs, prep_aggregates, run_direct_shear, run_oedometer
 
 
 def seed004_sweep(out_root="runs/seed004", stresses=(4e5, 6e5, 8e5, 1.0e6, 1.14e6), seeds=(101, 202, 303),
