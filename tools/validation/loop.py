@@ -172,16 +172,17 @@ class Fit:
 
 
 def calibrate(case, simulate, switches, fixed: dict, free: dict, seeds, opts, rng_seed=0,
-              search=None, extra_starts=()) -> Fit:
+              search=None, extra_starts=(), meas=None) -> Fit:
     """Bounded least squares of the calibration z-scores over ``free`` (name -> ParamSpec).
 
     Starts from each parameter's default (its start value), then from the best points of a
     small quasi-random (Halton) pre-search over the bounds of the ``search`` parameters (default:
     all free ones; the others stay at their start), plus ``extra_starts`` (dicts of start
     values), and keeps the best result. Coordinates are scaled to [0, 1], log-scaled where
-    declared.
+    declared. ``meas``: the measured rows to use (default: the case's; a cross-validation fold
+    passes its own, with the fold's rows marked held out).
     """
-    meas = measured(case)
+    meas = measured(case) if meas is None else meas
     names = list(free)
     specs = [free[n] for n in names]
     nfev = [0]
@@ -286,6 +287,49 @@ def _undecidable_reason(chi2_base: float, n: int, ks: dict, threshold: float, ro
             f"-{threshold:g} (fix: hold out more conditions, compare whole curves, or add data)")
 
 
+# ------------------------------------------------------------------ cross-validation by condition
+def folds(meas: list) -> list:
+    """Cross-validation by condition: one fold per (dataset, value of its first condition) -- each
+    sigma3 of a triaxial dataset, each stage of a creep dataset -- holding those rows out.
+    Returns [(label, measured list of the fold)]."""
+    out = []
+    for ds in dict.fromkeys(m.key.split(".", 1)[0] for m in meas):
+        mine = [m for m in meas if m.key.split(".", 1)[0] == ds]
+        xname = next(iter(mine[0].conditions))
+        x = np.asarray(mine[0].conditions[xname], float)
+        for v in sorted({float(a) for a in x}):
+            rows = np.isclose(x, v, rtol=1e-9, atol=0.0)
+            fm = [replace(m, held_out=(rows & m.usable) if m.key.split(".", 1)[0] == ds
+                          else np.zeros_like(m.held_out)) for m in meas]
+            if any((f.held_out & f.usable).any() for f in fm):
+                out.append((f"{ds} {xname}={v:g}", fm))
+    return out
+
+
+def cross_validate(case, simulate, switches, fixed, free, cal_seeds, sd_full, opts, search=None,
+                   extra_starts=()):
+    """Held-out z of every usable row, each predicted by the fit that did not see its condition.
+
+    Per fold the free parameters are calibrated on the other conditions (the calibration
+    replicas) and the fold's rows predicted; sigma uses the replica sd ``sd_full`` of the fit on
+    all rows (the fold is not re-run on every replica). Returns (z, prediction, fold fits)."""
+    meas = measured(case)
+    z_all = {m.key: np.full(len(m.values), np.nan) for m in meas}
+    p_all = {m.key: np.full(len(m.values), np.nan) for m in meas}
+    fits = []
+    for label, fm in folds(meas):
+        fit = calibrate(case, simulate, switches, fixed, free, cal_seeds, opts, search=search,
+                        extra_starts=extra_starts, meas=fm)
+        mean, _, _ = predict(case, simulate, switches, fit.params, cal_seeds)
+        z = zscores(fm, mean, sd_full, "held_out")
+        for m in fm:
+            sel = np.isfinite(z[m.key])
+            z_all[m.key][sel] = z[m.key][sel]
+            p_all[m.key][m.held_out] = np.asarray(mean[m.key])[m.held_out]
+        fits.append({"fold": label, "params": {n: fit.params[n] for n in free}, "cost": fit.cost})
+    return z_all, p_all, fits
+
+
 # ------------------------------------------------------------------ the loop
 def _ic(c2, n, k):
     return {"chi2": c2, "n": n, "k_added": k, "aic": c2 + 2 * k,
@@ -367,6 +411,10 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
     compare_on = "held_out" if held_rows else "calibration"
     zb = zh if held_rows else zc
     ic_base = _ic(*chi2(zb), 0)
+    # [loop].split = "by_condition" (no held-out rows): the information criterion over all points,
+    # the gain on cross-validated predictions (each condition predicted by a fit without it)
+    cv = str(opts.get("split", "")) == "by_condition" and not held_rows
+    gain_on = "cross_validation" if cv else compare_on
 
     def per_replica_rms(per, rows):
         out = []
@@ -392,7 +440,12 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
                                        "x_name": next(iter(m.conditions)),
                                        "x": np.asarray(next(iter(m.conditions.values())), float).tolist()}
                                for m in meas},
-               "candidates": {}}
+               "candidates": {}, "gain_on": gain_on}
+    if cv:
+        zcv_b, pcv_b, fl_b = cross_validate(case, simulate, case.baseline_switches, fixed, free_b,
+                                            cal_seeds, bsd, opts)
+        results["baseline"].update({"rms_z_cv": _rms(zcv_b), "cv_folds": fl_b,
+                                    "prediction_cv": {k: v.tolist() for k, v in pcv_b.items()}})
     undecidable = _undecidable_reason(
         ic_base["chi2"], ic_base["n"],
         {c.name: sum(1 for s in c.params.values() if s.calibrate) for c in case.candidates},
@@ -431,6 +484,13 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
                       "rms_z_replicas": per_replica_rms(per, compare_on),
                       "prediction": {kk: v.tolist() for kk, v in mean.items()},
                       "remaining_signature": signature(meas, z, mean, opts["alpha"])[0]})
+        if cv:
+            zcv, pcv, fl = cross_validate(case, simulate, sw, fx, free, cal_seeds, sd, opts,
+                                          search=[n for n, s in cand.params.items() if s.calibrate],
+                                          extra_starts=[{n: s.default for n, s in free_b.items()}]
+                                          if opts["refit_baseline"] else [])
+            entry.update({"rms_z_cv": _rms(zcv), "cv_folds": fl,
+                          "prediction_cv": {kk: v.tolist() for kk, v in pcv.items()}})
         entry["delta_bic"] = entry["ic"]["bic"] - ic_base["bic"]
         entry["delta_aic"] = entry["ic"]["aic"] - ic_base["aic"]
         results["candidates"][cand.name] = entry
@@ -439,20 +499,26 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
     verdict = {"discrepancy": discrepancy, "cause": None, "ambiguous_with": [], "ambiguity": {},
                "statement": NO_DISCREPANCY}
     min_gain = float(opts["min_gain"])
-    brms = results["baseline"]["rms_z"]
-    gain_of = (lambda c: (brms - c["rms_z"]) / brms if brms > 0 else 0.0)
+    rz = "rms_z_cv" if cv else "rms_z"
+    brms = results["baseline"][rz]
+    gain_of = (lambda c: (brms - c[rz]) / brms if brms > 0 else 0.0)
+
+    def cond_gain(c):          # per condition in the data's units (cross-validated when cv)
+        if cv:
+            return per_condition(meas, {k: np.asarray(v) for k, v in results["baseline"]["prediction_cv"].items()},
+                                 {k: np.asarray(v) for k, v in c["prediction_cv"].items()}, "calibration")
+        return per_condition(meas, bmean, {k: np.asarray(v) for k, v in c["prediction"].items()}, compare_on)
     passing = [c for c in ranked if c["delta_bic"] < -float(opts["bic_threshold"])]
     if ranked:
         verdict["best_candidate"] = names[id(ranked[0])]
-        verdict["per_condition"] = per_condition(meas, bmean, {k: np.asarray(v) for k, v in
-                                                               ranked[0]["prediction"].items()}, compare_on)
+        verdict["per_condition"] = cond_gain(ranked[0])
     if undecidable:
         verdict["statement"] = undecidable
         verdict["undecidable"] = True
     elif discrepancy and passing and gain_of(passing[0]) < min_gain:
         best = passing[0]
         verdict["statement"] = (f"discrepancy not explained well enough: {names[id(best)]} passes dBIC "
-                                f"({best['delta_bic']:.1f}) but the {compare_on} RMS z falls by "
+                                f"({best['delta_bic']:.1f}) but the {gain_on.replace('_', '-')} RMS z falls by "
                                 f"{100 * gain_of(best):.0f} % only (minimum effect {100 * min_gain:.0f} %)")
         verdict.update({"delta_bic": best["delta_bic"], "gain": gain_of(best), "below_min_gain": True})
     elif discrepancy and passing:
@@ -460,16 +526,15 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
         verdict["cause"] = names[id(best)]
         verdict["ambiguity"] = _ambiguity(best, ranked[1:], names, opts)
         verdict["ambiguous_with"] = list(verdict["ambiguity"])
-        before, after = results["baseline"]["rms_z"], best["rms_z"]
+        before, after = results["baseline"][rz], best[rz]
         verdict.update({"rms_z_before": before, "rms_z_after": after,
                         "gain": (before - after) / before if before > 0 else 0.0,
                         "rms_z_after_replicas": best["rms_z_replicas"],
                         "delta_bic": best["delta_bic"], "delta_aic": best["delta_aic"]})
-        verdict["statement"] = (f"{verdict['cause']}: {compare_on} RMS z {before:.3g} -> {after:.3g}"
-                                f" (dBIC {best['delta_bic']:.1f})")
+        verdict["statement"] = (f"{verdict['cause']}: {gain_on.replace('_', '-')} RMS z {before:.3g} -> "
+                                f"{after:.3g} (dBIC {best['delta_bic']:.1f} on the {compare_on} points)")
         verdict["remaining_signature"] = best["remaining_signature"]
-        verdict["per_condition"] = per_condition(meas, bmean, {k: np.asarray(v) for k, v in
-                                                               best["prediction"].items()}, compare_on)
+        verdict["per_condition"] = cond_gain(best)
     elif discrepancy:
         why = (f" (best: {names[id(ranked[0])]}, dBIC {ranked[0]['delta_bic']:.1f} against the "
                f"threshold -{float(opts['bic_threshold']):g})") if ranked else " (no candidate ran)"

@@ -103,7 +103,7 @@ def answer(res) -> list:
         L.append(f"- What the baseline gets wrong: {', '.join(dict.fromkeys(sig))}.")
         if v.get("cause"):
             L.append(f"- What is missing: **{v['cause']}** ({res['candidates'][v['cause']]['title']}); "
-                     f"with it the {res['compare_on'].replace('_', '-')} RMS z falls "
+                     f"with it the {res.get('gain_on', res['compare_on']).replace('_', '-')} RMS z falls "
                      f"{_fmt(v['rms_z_before'])} → {_fmt(v['rms_z_after'])} ({100 * v['gain']:.0f} %).")
         elif v.get("undecidable"):
             L.append(f"- The data cannot decide: {v['statement']}.")
@@ -140,11 +140,14 @@ def case_markdown(res, pngs):
     L += [f"- simulator: `{res['simulator']}` {res.get('simulator_label', '')}",
           f"- scale: `{res['scale']}`, replicas (seeds): {res['replicas']}",
           f"- compared on: **{res['compare_on']}** ({res['held_out_points']} held-out points, "
-          f"{res['blind_points']} blind/withheld points)", "",
+          f"{res['blind_points']} blind/withheld points)"
+          + ("; gain on **cross-validated** predictions (each condition predicted by a fit "
+             "without it; [loop].split = \"by_condition\")" if res.get("gain_on") == "cross_validation" else ""),
+          "",
           "## Verdict", "", f"**{v['statement']}**", ""]
     if v.get("cause"):
         spread = v.get("rms_z_after_replicas") or []
-        L += [f"- {res['compare_on']} RMS z before → after: {_fmt(v['rms_z_before'])} → {_fmt(v['rms_z_after'])} "
+        L += [f"- {res.get('gain_on', res['compare_on'])} RMS z before → after: {_fmt(v['rms_z_before'])} → {_fmt(v['rms_z_after'])} "
               f"(gain {100 * v['gain']:.0f} %)",
               f"- spread over replicas (RMS z after): {', '.join(_fmt(x) for x in spread)}",
               f"- ΔBIC {_fmt(v['delta_bic'])}, ΔAIC {_fmt(v['delta_aic'])}"]
