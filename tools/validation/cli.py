@@ -71,7 +71,8 @@ def main_validate(argv=None) -> int:
                   f"{len(c.candidates)} candidates, simulator {c.simulator})")
             d = design(c)
             print(f"validate:   compared on {d['compare_on']} ({d['n']} points); a cause is named at "
-                  f"dBIC < -{d['bic_threshold']:g} and a gain >= {100 * d['min_gain']:.0f} %")
+                  f"dBIC < -{d['bic_threshold']:g} and a gain >= {100 * d['min_gain']:.0f} %"
+                  + (" of the cross-validated (by condition) RMS z" if d["gain_on"] == "cross_validation" else ""))
             for n, r in d["candidates"].items():
                 print(f"validate:   {n} (k = {r['k']}): reachable only if the baseline misses by "
                       f"chi2 > {r['required_chi2']:.3g} (RMS z > {r['required_rms_z']:.3g} per point)")

@@ -267,7 +267,8 @@ def design(case: Case) -> dict:
     rows, n = compared_points(case)
     T = float(opts["bic_threshold"])
     out = {"compare_on": rows, "n": n, "bic_threshold": T, "min_gain": float(opts["min_gain"]),
-           "candidates": {}}
+           "gain_on": "cross_validation" if str(opts.get("split", "")) == "by_condition"
+           and rows == "calibration" else rows, "candidates": {}}
     for c in case.candidates:
         k = sum(1 for s in c.params.values() if s.calibrate)
         need = required_chi2(n, k, T)

@@ -416,6 +416,10 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
             spec = next(cd.params[p] for cd in cands if p in cd.params)
             if not spec.vmin <= float(v) <= spec.vmax:
                 raise SchemaError(path, where, f"{v!r} outside the range [{spec.vmin:g}, {spec.vmax:g}]")
+    sp = data.get("loop", {}).get("split")
+    if sp is not None and sp not in ("fixed", "by_condition"):
+        col.errors.append(SchemaError(path, "loop.split", f"{sp!r}: must be \"fixed\" (the held-out rows of "
+                                      "the data) or \"by_condition\" (each condition held out in turn)"))
     col.raise_any()
     cands = _map_params(cands, lambda s: replace(s, default=float(values[s.name])) if s.name in values else s)
     cands = _map_params(cands, lambda s: replace(s, calibrate=False) if s.name in held else s)
