@@ -194,11 +194,11 @@ def split(res: dict) -> dict:
 
 def _steps_to_end(case: str, scale: str):
     """Steps of the deck's whole experiment (all its runs) from the log of a finished cached run
-    of the deck at its defaults (no '# overrides:' line in its deck): runs/<case>/ or one level
-    deeper (runs/<study>/<case>/); the newest such run counts."""
+    of the deck at its defaults (no '# overrides:' line in its deck): runs/<case>/ or deeper
+    (runs/<study>/.../<case>/); the newest such run counts."""
     from . import RUNS
     found = []
-    for d in list(Path(RUNS, case).glob(f"{scale}-*")) + list(Path(RUNS).glob(f"*/{case}/{scale}-*")):
+    for d in list(Path(RUNS).glob(f"**/{case}/{scale}-*")):
         if not (d / "done").exists() or not (d / "log.liggghts").exists():
             continue
         decks = list(d.glob("in.*"))
