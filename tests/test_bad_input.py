@@ -113,6 +113,6 @@ def test_outcome_summary():
     n = sum(len(v) for v in OUTCOMES.values())
     if n == 0:
         pytest.skip("no corpus case ran in this session")
-    print(f"\nbad-input corpus: {n} cases run: {len(OUTCOMES['named'])} named error, "
+    print(f"\nbad-input corpus: {n} cases run: {len(OUTCOMES['named'])} named (ERROR, or the expected WARNING of a rate case), "
           f"{len(OUTCOMES['crash'])} crash, {len(OUTCOMES['accepted'])} accepted")
     assert not OUTCOMES["crash"] and not OUTCOMES["accepted"], OUTCOMES
