@@ -37,7 +37,7 @@ from typing import Callable
 import numpy as np
 
 from . import LIGGGHTS_BIN
-from .decklib import granular_preamble
+from . import scripted
 from .runner import mpi_env, run_liggghts
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -135,64 +135,25 @@ def write_data_lammps(path, x, v, margin):
     Path(path).write_text("\n".join(lines) + "\n")
 
 
-def liggghts_block_deck(data, nsteps, bondable=1, extra_props="", body="", strength=STRONG, sd=0.0):
-    return f"""{granular_preamble("sphere")}read_data {data}
-neighbor {SKIN} bin
-neigh_modify delay 0
-fix m1 all property/global youngsModulus peratomtype {YOUNG}
-fix m2 all property/global poissonsRatio peratomtype {POISSON}
-fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
-fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
-fix p1 all property/global pbRadiusMultiplier peratomtypepair 1 1.0
-fix p2 all property/global pbNormalStiffness peratomtypepair 1 {KN}
-fix p3 all property/global pbShearStiffness peratomtypepair 1 {KS}
-fix p4 all property/global pbTensileStrength peratomtypepair 1 {strength}
-fix p5 all property/global pbTensileStrengthSD peratomtypepair 1 {sd * strength}
-fix p6 all property/global pbShearStrength peratomtypepair 1 {strength}
-fix p7 all property/global pbShearStrengthSD peratomtypepair 1 {sd * strength}
-fix p13 all property/global pbBondable peratomtypepair 1 {bondable}
-{extra_props}
-pair_style gran model hertz tangential history cohesion parallel/bond
-pair_coeff * *
-timestep {DT}
-fix pb all parallel/bond seed 7 gap {BOND_GAP}
-{body}
-"""
+def liggghts_block_deck(data, nsteps, bondable=1, variant="cost", strength=STRONG, sd=0.0, **extra):
+    """templates/scripted/bench_bond_block.in.j2: the bonded block in LIGGGHTS; ``variant`` cost |
+    clock | creep, ``extra`` the variant's values (see the template)."""
+    return scripted.render("bench_bond_block", variant=variant, data=data, nsteps=nsteps, bondable=bondable,
+                           strength=strength, sd=sd, skin=SKIN, young=YOUNG, poisson=POISSON, kn=KN, ks=KS,
+                           dt=DT, bond_gap=BOND_GAP, **extra)
 
 
 def lammps_block_deck(data, nsteps, bonds=True):
-    """bonds=False: the same bonds under bond_style zero (no bond forces): the CPU-time baseline."""
+    """templates/scripted/bench_bpm_block.in.j2: the same block in LAMMPS (bond_style
+    bpm/rotational); bonds=False: the same bonds under bond_style zero (no bond forces): the
+    CPU-time baseline."""
     A = np.pi * R**2
     I = np.pi * R**4 / 4
     J = np.pi * R**4 / 2
-    kr, ks, kt, kb = KN * A, KS * A, KS * J, KN * I
     big = STRONG * A          # critical force / torque: nothing breaks
-    bpm = f"""special_bonds lj 0 1 1 coul 1 1 1
-bond_style bpm/rotational
-bond_coeff 1 {kr} {ks} {kt} {kb} {big} {big} {big * R} {big * R} 0 0 0 0
-"""
-    return f"""units si
-atom_style bpm/sphere
-boundary f f f
-newton on off
-comm_modify vel yes
-special_bonds lj 0 1 1 coul 0 1 1
-read_data {data} extra/bond/per/atom 10 extra/special/per/atom 50
-neighbor {SKIN} bin
-neigh_modify delay 0
-pair_style bpm/spring
-pair_coeff * * {kr} {2*R} 0
-# bonds are created under bond_style zero (create_bonds needs 1-2 weights 0), then BPM with
-# its required special weights (lj 0 1 1, coul 1 1 1) takes over; r0 is taken at the first setup
-bond_style zero
-bond_coeff *
-create_bonds many all all 1 0.0 {2*R + BOND_GAP}
-{bpm if bonds else ""}timestep {DT}
-fix nve all nve/bpm/sphere
-thermo_style custom step ke
-thermo {nsteps}
-run {nsteps}
-"""
+    return scripted.render("bench_bpm_block", data=data, nsteps=nsteps, bonds=bonds, skin=SKIN, diameter=2 * R,
+                           bond_cutoff=2 * R + BOND_GAP, kr=KN * A, ks=KS * A, kt=KS * J, kb=KN * I,
+                           fcrit=big, tcrit=big * R, dt=DT)
 
 
 _LIGG_TIME = re.compile(r"^(\w+)\s+time \(%\) = ([0-9.eE+-]+)", re.M)
@@ -340,24 +301,13 @@ def bench_parallel_bond_cost(ctx: BenchContext) -> dict:
     margin = 5 * R
     write_data_liggghts(d / "block.liggghts.data", x, v, margin)
     write_data_lammps(d / "block.lammps.data", x, v, margin)
-    body = f"""fix nve all nve/sphere
-thermo_style custom step f_pb[3] f_pb[6]
-thermo {nsteps}
-run {nsteps}
-"""
     # the clock variant: PSC bonds that never corrode (threshold far above every stress) and a
     # creep/clock: measures what the clock costs per step (pair gran's contact-force store)
-    clock_props = f"""fix p8 all property/global pbDegradation peratomtypepair 1 1
-fix p9 all property/global pbCorrosionThreshold peratomtypepair 1 {0.5 * STRONG}
-fix p10 all property/global pbPscRate peratomtypepair 1 1e-9
-fix p11 all property/global pbPscExponent peratomtypepair 1 4"""
-    clock_body = "fix cc all creep/clock bond pb duration 1 hours\n" + body
-
     def liggghts(tag, bondable, rep):
         rd = d / f"liggghts_{tag}_{rep}"
         clock = tag == "clock"
         deck = liggghts_block_deck("../block.liggghts.data", nsteps, bondable=bondable,
-                                   extra_props=clock_props if clock else "", body=clock_body if clock else body)
+                                   variant="clock" if clock else "cost", threshold=0.5 * STRONG)
         c0 = _children_cpu_s()
         with _unbound_mpi():
             r = run_liggghts(deck, rd, np=1, timeout=600)
@@ -494,37 +444,10 @@ def bench_creep_throughput(ctx: BenchContext) -> dict:
     mass = DENSITY * 4 / 3 * np.pi * R**3
     gamma = DAMP_RATIO * 2 * np.sqrt(KN * A * mass)
     F = CREEP_LOAD_FRAC * CREEP_STRENGTH * A
-    props = f"""fix p8 all property/global pbDegradation peratomtypepair 1 1
-fix p9 all property/global pbCorrosionThreshold peratomtypepair 1 {PSC_SIGMA_A_FRAC * CREEP_STRENGTH}
-fix p10 all property/global pbPscRate peratomtypepair 1 {PSC_BETA1}
-fix p11 all property/global pbPscExponent peratomtypepair 1 {PSC_BETA2}"""
-    body = f"""region bot block INF INF INF INF INF {zb} units box
-region top block INF INF INF INF {zt} INF units box
-group bot region bot
-group top region top
-group free subtract all bot
-fix nve free nve/sphere
-fix visc free viscous {gamma}
-fix load top addforce 0 0 {F}
-thermo_style custom step f_pb[3]
-thermo 1000
-run 3000
-fix cc free creep/clock bond pb duration {CREEP_STAGE_HOURS} hours tol 1e-3 every 10 max_steps 2000 progress 100
-variable done equal f_cc
-thermo_style custom step f_cc[2] f_cc[4] f_cc[8] f_cc[9] f_cc[10] f_pb[3] v_done
-thermo_modify format float %.10g
-thermo {CREEP_CHUNK}
-run 0
-variable k loop {CREEP_MAX_CHUNKS}
-label stage
-run {CREEP_CHUNK} pre no post no
-if "${{done}} > 0" then "jump SELF finished"
-next k
-jump SELF stage
-label finished
-print "CREEP_DONE ${{done}}"
-"""
-    deck = liggghts_block_deck("../block.data", 0, extra_props=props, body=body, strength=CREEP_STRENGTH, sd=CREEP_SD)
+    deck = liggghts_block_deck("../block.data", 0, variant="creep", strength=CREEP_STRENGTH, sd=CREEP_SD,
+                               psc_threshold=PSC_SIGMA_A_FRAC * CREEP_STRENGTH, psc_rate=PSC_BETA1,
+                               psc_exponent=PSC_BETA2, zb=zb, zt=zt, gamma=gamma, force=F,
+                               stage_hours=CREEP_STAGE_HOURS, chunk=CREEP_CHUNK, max_chunks=CREEP_MAX_CHUNKS)
     with _unbound_mpi():
         r = run_liggghts(deck, d / "run", np=1, timeout=600)
     log = r.log.read_text(errors="replace")
@@ -557,33 +480,9 @@ MEMBRANE_STEPS = 400
 
 
 def _membrane_specimen_deck(d_particle, with_membrane, steps):
-    R, hz = 0.5 * MEMBRANE_D, 0.5 * MEMBRANE_H
-    a = d_particle                             # simple-cubic lattice of touching spheres
-    mem = (f"fix mem all membrane/flexible radius {R} nseg {MEMBRANE_NSEG} platens zlo zhi "
-           f"pressure 3.0e5 density 1.0e4\n") if with_membrane else ""
-    return f"""{granular_preamble()}region domain block -{1.5*R} {1.5*R} -{1.5*R} {1.5*R} -{hz+a} {hz+a} units box
-create_box 2 domain
-neighbor {0.1*a} bin
-neigh_modify delay 0
-fix m1 all property/global youngsModulus peratomtype 5e8 5e8
-fix m2 all property/global poissonsRatio peratomtype 0.25 0.25
-fix m3 all property/global coefficientRestitution peratomtypepair 2 0.3 0.3 0.3 0.3
-fix m4 all property/global coefficientFriction peratomtypepair 2 0.5 0.0 0.0 0.0
-pair_style gran model hertz tangential history
-pair_coeff * *
-lattice sc {a}
-region cyl cylinder z 0 0 {R - 0.5*a} {-hz + 0.5*a} {hz - 0.5*a} units box
-create_atoms 1 region cyl
-set group all diameter {1.01*a} density 2650
-timestep 2e-5
-fix zlo all mesh/surface file unit_plate.stl type 2 scale {3*R} move 0 0 {-hz}
-fix zhi all mesh/surface file unit_plate.stl type 2 scale {3*R} move 0 0 {hz}
-fix walls all wall/gran model hertz tangential history mesh n_meshes 2 meshes zlo zhi
-fix integr all nve/sphere
-{mem}thermo 100
-run 20
-run {steps}
-"""
+    """templates/scripted/bench_membrane.in.j2 (simple-cubic lattice of touching spheres)."""
+    return scripted.render("bench_membrane", R=0.5 * MEMBRANE_D, hz=0.5 * MEMBRANE_H, a=d_particle,
+                           nseg=MEMBRANE_NSEG, with_membrane=with_membrane, steps=steps)
 
 
 @benchmark("membrane_cost", "Flexible membrane cost vs specimen contact cost (paper resolution)")

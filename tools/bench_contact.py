@@ -20,7 +20,7 @@ from __future__ import annotations
 import re
 import statistics
 
-from .decklib import granular_preamble
+from . import scripted
 from .runner import run_liggghts
 
 try:
@@ -47,53 +47,8 @@ def contact_bench_deck(n: int, steps: int, settle: int = 3000, repeats: int = RE
     rmin = 0.5 * A
     tr = 3.14159265 * rmin * (RHO / G) ** 0.5 / (0.1631 * NU + 0.8766)
     dt = 0.15 * tr
-    lines = [f"""{granular_preamble()}region box block 0 {L} 0 {L} 0 {L} units box
-create_box 1 box
-lattice sc {A} origin 0.5 0.5 0.5
-create_atoms 1 region box
-variable dd atom {A}*(1.0+0.01*random(0,1,15485867))
-set group all diameter v_dd
-set group all density {RHO}
-neighbor {0.2 * A} bin
-neigh_modify delay 0
-fix m1 all property/global youngsModulus peratomtype {E}
-fix m2 all property/global poissonsRatio peratomtype {NU}
-fix m3 all property/global coefficientRestitution peratomtypepair 1 0.3
-fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
-fix m5 all property/global burgersViscosityMaxwell peratomtypepair 1 1.3e4
-fix m6 all property/global burgersViscosityKelvin peratomtypepair 1 1.3e3
-fix m7 all property/global coefficientRollingJn peratomtypepair 1 0.8
-fix m8 all property/global coefficientRotationalSliding peratomtypepair 1 0.15
-fix creep all property/global burgersCreep scalar 0
-{LAWS['history']}
-pair_coeff * *
-timestep {dt}
-fix w1 all wall/gran model hertz tangential history primitive type 1 xplane 0.0
-fix w2 all wall/gran model hertz tangential history primitive type 1 xplane {L}
-fix w3 all wall/gran model hertz tangential history primitive type 1 yplane 0.0
-fix w4 all wall/gran model hertz tangential history primitive type 1 yplane {L}
-fix w5 all wall/gran model hertz tangential history primitive type 1 zplane 0.0
-fix w6 all wall/gran model hertz tangential history primitive type 1 zplane {L}
-fix integr all nve/sphere
-fix visc all viscous 0.2
-compute cn all contact/atom
-compute zc all reduce ave c_cn
-thermo_style custom step atoms ke c_zc
-thermo 1000
-run {settle}
-unfix visc
-print "BENCH_SETTLED"
-"""]
-    for rep in range(repeats):
-        for law in ("history", "burgers", "burgers_creep"):
-            lines.append(f"fix creep all property/global burgersCreep scalar {1 if law == 'burgers_creep' else 0}")
-            lines.append(LAWS[law])
-            lines.append("pair_coeff * *")
-            lines.append("run 100")
-            lines.append(f'print "BENCH_BEGIN {law} {rep}"')
-            lines.append(f"run {steps}")
-            lines.append(f'print "BENCH_END {law} {rep}"')
-    return "\n".join(lines) + "\n"
+    return scripted.render("bench_contact", L=L, a=A, E=E, NU=NU, RHO=RHO, dt=dt, settle=settle, steps=steps,
+                           repeats=repeats, laws=LAWS)
 
 
 _LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
