@@ -112,27 +112,28 @@ def _box(x, margin):
     return lo, hi
 
 
-def write_data_liggghts(path, x, v, margin):
+def write_data(path, x, v, margin, code="liggghts"):
+    """Data file of the block for ``code`` liggghts (atom_style sphere: id type diameter density
+    x y z) or lammps (bpm/sphere: id molecule type diameter density x y z, one bond type)."""
     lo, hi = _box(x, margin)
-    lines = [f"LIGGGHTS bonded block ({len(x)} atoms)", "", f"{len(x)} atoms", "1 atom types", ""]
+    lmp = code == "lammps"
+    lines = [f"{'LAMMPS' if lmp else 'LIGGGHTS'} bonded block ({len(x)} atoms)", "", f"{len(x)} atoms",
+             "1 atom types"] + (["0 bonds", "1 bond types", ""] if lmp else [""])
     lines += [f"{lo[c]:.10g} {hi[c]:.10g} {a}lo {a}hi" for c, a in enumerate("xyz")]
-    lines += ["", "Atoms", ""]
-    lines += [f"{i+1} 1 {2*R:.10g} {DENSITY:.10g} {p[0]:.12g} {p[1]:.12g} {p[2]:.12g}" for i, p in enumerate(x)]
+    lines += ["", "Atoms # bpm/sphere" if lmp else "Atoms", ""]
+    mol = "1 " if lmp else ""
+    lines += [f"{i+1} 1 {mol}{2*R:.10g} {DENSITY:.10g} {p[0]:.12g} {p[1]:.12g} {p[2]:.12g}" for i, p in enumerate(x)]
     lines += ["", "Velocities", ""]
     lines += [f"{i+1} {q[0]:.12g} {q[1]:.12g} {q[2]:.12g} 0 0 0" for i, q in enumerate(v)]
     Path(path).write_text("\n".join(lines) + "\n")
+
+
+def write_data_liggghts(path, x, v, margin):
+    write_data(path, x, v, margin, "liggghts")
 
 
 def write_data_lammps(path, x, v, margin):
-    lo, hi = _box(x, margin)
-    lines = [f"LAMMPS bonded block ({len(x)} atoms)", "", f"{len(x)} atoms", "1 atom types",
-             "0 bonds", "1 bond types", ""]
-    lines += [f"{lo[c]:.10g} {hi[c]:.10g} {a}lo {a}hi" for c, a in enumerate("xyz")]
-    lines += ["", "Atoms # bpm/sphere", ""]
-    lines += [f"{i+1} 1 1 {2*R:.10g} {DENSITY:.10g} {p[0]:.12g} {p[1]:.12g} {p[2]:.12g}" for i, p in enumerate(x)]
-    lines += ["", "Velocities", ""]
-    lines += [f"{i+1} {q[0]:.12g} {q[1]:.12g} {q[2]:.12g} 0 0 0" for i, q in enumerate(v)]
-    Path(path).write_text("\n".join(lines) + "\n")
+    write_data(path, x, v, margin, "lammps")
 
 
 def liggghts_block_deck(data, nsteps, bondable=1, variant="cost", strength=STRONG, sd=0.0, **extra):

@@ -14,6 +14,22 @@ from ..direct_shear_micro import STRAINS
 from . import _finish, _plt
 
 
+def _label(ax, xlabel, ylabel, title=None, legend=False):
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    if legend:
+        ax.legend(fontsize=7)
+
+
+def _save_as(fig, out, default_name):
+    """_finish into ``out`` or validation/results/<default_name>; returns the path."""
+    o = Path(out or ROOT / "validation" / "results" / default_name)
+    _finish(fig, o, 120)
+    return o
+
+
 def plot_quick(final_json=None, out=None):
     """tau-strain curves of the five quick shears and tau_peak vs sigma_n with Table 1."""
     plt = _plt()
@@ -22,21 +38,15 @@ def plot_quick(final_json=None, out=None):
     for s, rd in zip(d["sigma_n_Pa"], d["runs"]):
         r = quick_record(ROOT / rd)
         a1.plot(100 * r["strain"], r["stress"] / 1e6, label=f"sigma_n {s/1e6:.1f} MPa")
-    a1.set_xlabel("shear strain (%)")
-    a1.set_ylabel("shear stress (MPa)")
-    a1.legend(fontsize=7)
+    _label(a1, "shear strain (%)", "shear stress (MPa)", legend=True)
     sig, tau = table1()
     x = np.linspace(0, 1.1e6, 10)
     a2.plot(sig / 1e6, tau / 1e6, "ko", label="Table 1 (measured)")
     a2.plot(x / 1e6, (d["table1_refit"]["tan_phi"] * x + d["table1_refit"]["c"]) / 1e6, "k--", lw=0.8)
     a2.plot(np.array(d["sigma_n_Pa"]) / 1e6, np.array(d["tau_peak_Pa"]) / 1e6, "rs", label="DEM (CI)")
     a2.plot(x / 1e6, (d["fit"]["tan_phi"] * x + d["fit"]["c"]) / 1e6, "r--", lw=0.8)
-    a2.set_xlabel("normal stress (MPa)")
-    a2.set_ylabel("peak shear stress (MPa)")
-    a2.legend(fontsize=7)
-    o = Path(out or ROOT / "validation" / "results" / "seed000_quick_shear.png")
-    _finish(fig, o, 120)
-    return o
+    _label(a2, "normal stress (MPa)", "peak shear stress (MPa)", legend=True)
+    return _save_as(fig, out, "seed000_quick_shear.png")
 
 
 def plot_creep(run_dir, out=None):
@@ -45,19 +55,12 @@ def plot_creep(run_dir, out=None):
     recs, raw = creep_records(run_dir)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     a1.plot(raw["t"] / 3600.0, 100 * raw["strain"], "k-")
-    a1.set_xlabel("creep time (h)")
-    a1.set_ylabel("shear strain (%)")
-    a1.set_title("stepwise creep (sigma_n = 200 kPa)")
+    _label(a1, "creep time (h)", "shear strain (%)", "stepwise creep (sigma_n = 200 kPa)")
     for r in recs:
         if r["metrics"] is not None:
             a2.plot(r["t"] / 3600.0, 100 * r["strain"], label=f"tau {r['tau']/1e3:.0f} kPa")
-    a2.set_xlabel("time from load application (h)")
-    a2.set_ylabel("shear strain (%)")
-    a2.set_title("Chen's superposition")
-    a2.legend(fontsize=7)
-    o = Path(out or ROOT / "validation" / "results" / "seed000_creep.png")
-    _finish(fig, o, 120)
-    return o
+    _label(a2, "time from load application (h)", "shear strain (%)", "Chen's superposition", legend=True)
+    return _save_as(fig, out, "seed000_creep.png")
 
 
 def plot_micro(run_dir, out, sp, disp, cr, eps_c, test, zb, L):

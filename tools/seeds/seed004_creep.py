@@ -12,38 +12,53 @@ import numpy as np
 from ..aggregates import aggregate_of, group_runs, prep_aggregates, run_direct_shear, run_oedometer
 
 
-def seed004_sweep(out_root="runs/seed004", stresses=(4e5, 6e5, 8e5, 1.0e6, 1.14e6), seeds=(101, 202, 303),
-                  shapes=("angular", "rounded"), side=0.06, d_sub=1.6e-3, np_=1, log=print, overrides=None,
-                  prep_root=None):
-    """CI matrix of seed 004 1D compression creep: per shape and seed one compaction (the seed
-    also seeds the bond strengths), then one creep test per stress from its restart. Finished
-    runs (result.json) are reused; summary.json collects them. overrides apply to the tests (not
-    to the compaction, which prep_root's folders may share between sweeps)."""
+def _sweep(kind, out_root, levels, seeds, shapes, side, d_sub, np_, log, overrides, prep_root):
+    """One CI matrix: per shape and seed the compacted specimen of prep_root (the seed also seeds
+    the bond strengths), then one creep test per load level from its restart (kind "1d":
+    run_oedometer at sigma_v, "shear": run_direct_shear at tau). Finished runs (result.json) are
+    reused; summary.json collects them."""
     out_root = Path(out_root)
     out_root.mkdir(parents=True, exist_ok=True)
     summary = {"side_m": side, "d_sub_m": d_sub, "runs": []}
     for shape in shapes:
         for sd in seeds:
             asm = aggregate_of(shape, sd, side, d_sub)
-            ov = {"seed_bonds": sd, **(overrides or {})}
             prep_dir = Path(prep_root or out_root) / f"{shape}_seed{sd}_prep"
             prep = prep_aggregates(asm, prep_dir, overrides={"seed_bonds": sd}, np_=np_)
-            log(f"{shape} seed {sd}: prep converged {prep['converged']:.0f} in {prep['chunks']:.0f} chunks, "
-                f"porosity {prep['porosity_discs']:.3f}, R {prep['R']:.2e}")
-            for s in stresses:
-                wd = out_root / f"{shape}_seed{sd}_{s / 1e3:g}kPa"
+            if kind == "1d":
+                log(f"{shape} seed {sd}: prep converged {prep['converged']:.0f} in {prep['chunks']:.0f} chunks, "
+                    f"porosity {prep['porosity_discs']:.3f}, R {prep['R']:.2e}")
+            ov = {"seed_bonds": sd, **(overrides or {})}
+            for lv in levels:
+                wd = out_root / f"{shape}_seed{sd}_{'' if kind == '1d' else 'tau'}{lv / 1e3:g}kPa"
                 if (wd / "result.json").exists():
                     r = json.loads((wd / "result.json").read_text())
                 else:
-                    r = run_oedometer(asm, s, wd, prep_dir, np_=np_, overrides=ov)
-                    r.update(shape=shape, seed=sd)
+                    run = run_oedometer if kind == "1d" else run_direct_shear
+                    r = run(asm, lv, wd, prep_dir, np_=np_, overrides=ov)
+                    r.update(shape=shape, seed=sd, **({} if kind == "1d" else {"tau": lv}))
                     (wd / "result.json").write_text(json.dumps(r, indent=1))
-                log(f"{shape} seed {sd} {s / 1e3:g} kPa: creep disp {r['creep_disp_end_m'] * 1e3:.4f} mm, "
-                    f"breaks in creep {r['breaks_creep']} (loading {r['breaks_before_creep']}), "
-                    f"equilibrium {r['equilibrium_ok']}, {r['wall_s']:.0f} s")
+                if kind == "1d":
+                    log(f"{shape} seed {sd} {lv / 1e3:g} kPa: creep disp {r['creep_disp_end_m'] * 1e3:.4f} mm, "
+                        f"breaks in creep {r['breaks_creep']} (loading {r['breaks_before_creep']}), "
+                        f"equilibrium {r['equilibrium_ok']}, {r['wall_s']:.0f} s")
+                else:
+                    log(f"{shape} seed {sd} tau {lv / 1e3:g} kPa: creep shear {r['creep_shear_disp_end_m'] * 1e3:.4f} mm, "
+                        f"normal {r['creep_disp_end_m'] * 1e3:.4f} mm, breaks in creep {r['breaks_creep']} "
+                        f"(loading {r['breaks_before_creep']}), equilibrium {r['equilibrium_ok']}, failed {r['failed']}, "
+                        f"{r['wall_s']:.0f} s")
                 summary["runs"].append(r)
                 (out_root / "summary.json").write_text(json.dumps(summary, indent=1))
     return summary
+
+
+def seed004_sweep(out_root="runs/seed004", stresses=(4e5, 6e5, 8e5, 1.0e6, 1.14e6), seeds=(101, 202, 303),
+                  shapes=("angular", "rounded"), side=0.06, d_sub=1.6e-3, np_=1, log=print, overrides=None,
+                  prep_root=None):
+    """CI matrix of seed 004 1D compression creep: per shape and seed one compaction, then one
+    creep test per vertical stress (:func:`_sweep`). overrides apply to the tests (not to the
+    compaction, which prep_root's folders may share between sweeps)."""
+    return _sweep("1d", out_root, stresses, seeds, shapes, side, d_sub, np_, log, overrides, prep_root)
 
 
 def seed004_shear_sweep(out_root="runs/seed004_shear", taus=(2e5, 3e5, 4e5, 5e5, 6e5), seeds=(101, 202, 303),
@@ -51,30 +66,7 @@ def seed004_shear_sweep(out_root="runs/seed004_shear", taus=(2e5, 3e5, 4e5, 5e5,
                         overrides=None, prep_root="runs/seed004"):
     """CI matrix of seed 004 direct-shear creep (sigma_n 1.14 MPa): per shape and seed the
     compacted specimen of prep_root (shared with the 1D sweep), one test per shear stress."""
-    out_root = Path(out_root)
-    out_root.mkdir(parents=True, exist_ok=True)
-    summary = {"side_m": side, "d_sub_m": d_sub, "runs": []}
-    for shape in shapes:
-        for sd in seeds:
-            asm = aggregate_of(shape, sd, side, d_sub)
-            prep_dir = Path(prep_root) / f"{shape}_seed{sd}_prep"
-            prep_aggregates(asm, prep_dir, overrides={"seed_bonds": sd}, np_=np_)
-            ov = {"seed_bonds": sd, **(overrides or {})}
-            for tau in taus:
-                wd = out_root / f"{shape}_seed{sd}_tau{tau / 1e3:g}kPa"
-                if (wd / "result.json").exists():
-                    r = json.loads((wd / "result.json").read_text())
-                else:
-                    r = run_direct_shear(asm, tau, wd, prep_dir, np_=np_, overrides=ov)
-                    r.update(shape=shape, seed=sd, tau=tau)
-                    (wd / "result.json").write_text(json.dumps(r, indent=1))
-                log(f"{shape} seed {sd} tau {tau / 1e3:g} kPa: creep shear {r['creep_shear_disp_end_m'] * 1e3:.4f} mm, "
-                    f"normal {r['creep_disp_end_m'] * 1e3:.4f} mm, breaks in creep {r['breaks_creep']} "
-                    f"(loading {r['breaks_before_creep']}), equilibrium {r['equilibrium_ok']}, failed {r['failed']}, "
-                    f"{r['wall_s']:.0f} s")
-                summary["runs"].append(r)
-                (out_root / "summary.json").write_text(json.dumps(summary, indent=1))
-    return summary
+    return _sweep("shear", out_root, taus, seeds, shapes, side, d_sub, np_, log, overrides, prep_root)
 
 
 def trend_table(runs, key):
