@@ -186,12 +186,13 @@ void FixCreepClock::init()
     for (int a = 0; a < nt; ++a)
       for (int b = 0; b < nt; ++b)
         if (deg->compute_array(a, b) > 0.0) any = true;
-  if (!any)
-    error->fix_error(FLERR, this, msg("keyword bond: the bonds of fix %s are not time-dependent "
-                                      "(pbDegradation missing or 0 for every type pair)", bond_id_).c_str());
-
   pair_ = static_cast<PairGran *>(force->pair_match("gran", 0));
   if (!pair_) error->fix_error(FLERR, this, "needs pair_style gran");
+  // contact creep in creep time: tangential_model burgers moves its dashpots by the increments
+  if (!any && !pair_->contact_match("tangential", "burgers"))
+    error->fix_error(FLERR, this, msg("keyword bond: nothing creeps in creep time: the bonds of fix %s "
+                                      "are not time-dependent (pbDegradation missing or 0 for every "
+                                      "type pair) and the pair style has no tangential burgers", bond_id_).c_str());
   pair_->do_store_contact_forces_every(every_);
   if (!pair_->fix_contact_forces())
     error->fix_error(FLERR, this, "pair gran did not create its contact-force store (define this fix before the first run)");

@@ -59,6 +59,10 @@ class FixParallelBond : public Fix {
     if (max_creep_dt < pass_min_dt_) pass_min_dt_ = max_creep_dt;
   }
   void note_intact() { ++pass_intact_; }   // the same for a bond that does not degrade
+  // a creep law other than a bond's (tangential_model burgers) bounds the safe increment too
+  void note_creep_limit(double max_creep_dt) {
+    if (max_creep_dt < pass_min_dt_) pass_min_dt_ = max_creep_dt;
+  }
   void note_created() { ++pass_created_; }
   // a break, counted once over all ranks: mode 1 tensile, 2 shear
   void record_break(int mode, int tag_i, int tag_j, const double *xc, double sigma, double tau,

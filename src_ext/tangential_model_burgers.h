@@ -27,6 +27,12 @@
    on it). dt/Cm and dt/Ck are kept per type pair (refreshed when dt changes); the Kelvin factor
    1 - exp(-Kk*dt/Ck) is per contact (Kk is) and is a polynomial, not exp(), for Kk*dt/Ck < 1e-2.
 
+   Creep time (with a fix parallel/bond, pair_style gran only): the dashpots of a step move over
+   dt + dt_c, dt_c the creep increment the bond fix applies to that force evaluation (its keyword
+   creep_dt or fix creep/clock), so physical viscosities creep in creep time while the mechanical
+   cycling between increments finds equilibrium; each contact bounds the safe increment (f_pb[5])
+   by creep_fraction/(Km/Cm + Km/Ck). Wall contacts creep in mechanical time only (WARNING).
+
    Units: LIGGGHTS units (SI: Km, Kk in N/m; Cm, Ck in N*s/m).
 
    Parameters (fix property/global ... peratomtypepair n ...):
@@ -75,6 +81,7 @@ TANGENTIAL_MODEL(TANGENTIAL_BURGERS,burgers,12)
 #include "fix_property_global.h"
 #include "pair_gran.h"
 #include "fix_wall_gran.h"
+#include "fix_parallel_bond.h"
 #include "burgers_kernel.h"
 
 namespace LIGGGHTS {
@@ -102,6 +109,7 @@ namespace ContactModels
     bool creep_;
     bool creep_checked_;
     long n_creep_contacts_;
+    LAMMPS_NS::FixParallelBond * pb_fix_;   // its creep increments also move the dashpots (pairs)
 
     // optional peratomtypepair property: values > 0 required; default used when absent (or error)
     void read_positive_pair_property(const char *name, std::vector<double> &out, double default_value,
@@ -163,7 +171,8 @@ namespace ContactModels
         dt_tables_(-1.0),
         creep_(false),
         creep_checked_(false),
-        n_creep_contacts_(0)
+        n_creep_contacts_(0),
+        pb_fix_(NULL)
     {
         history_offset = hsetup->add_history_value("shearx", "1");
         hsetup->add_history_value("sheary", "1");
@@ -215,6 +224,31 @@ namespace ContactModels
         creep_checked_ = false;
         n_creep_contacts_ = 0;
         dt_tables_ = -1.0;   // viscosities may have changed: tables rebuilt at the first creep step
+
+        // creep time beside the mechanical time: a fix parallel/bond's creep increments (keyword
+        // creep_dt, fix creep/clock) advance the dashpots of particle-particle contacts as well
+        LAMMPS_NS::Fix * f = modify->find_fix_style("parallel/bond", 0);
+        const bool wall = dynamic_cast<FixWallGran*>(hsetup_) != NULL;
+        pb_fix_ = wall ? NULL : static_cast<LAMMPS_NS::FixParallelBond*>(f);
+        if (wall && f && comm->me == 0)
+          error->warning(FLERR, "tangential_model burgers in fix wall/gran: the wall contacts' dashpots "
+                         "move in the mechanical time only, not in the creep time of fix parallel/bond");
+    }
+
+    // Coefficients of a creep-phase step at a particle pair. The dashpots move over dt plus the
+    // creep increment fix parallel/bond applies to this force evaluation (0 without one); the
+    // contact reports the largest increment that changes its force by at most the fix's
+    // creep_fraction f at fixed displacement: f / (Km/Cm + Km/Ck) (Maxwell flow F/Cm and Kelvin
+    // flow <= F/Ck per unit time, each through the spring Km).
+    inline geomech::burgers::StepCoeffs creepCoeffs(double Km, double Kk, int ij, double dt)
+    {
+        if (dt != dt_tables_) refresh_dt_tables(dt);
+        if (!pb_fix_) return geomech::burgers::step_coeffs(Km, Kk, dtCm_[ij], dtCk_[ij]);
+        pb_fix_->note_creep_limit(pb_fix_->creep_fraction() / (Km / Cm_[ij] + Km / Ck_[ij]));
+        const double cdt = pb_fix_->creep_dt_now();
+        if (!(cdt > 0.0)) return geomech::burgers::step_coeffs(Km, Kk, dtCm_[ij], dtCk_[ij]);
+        const double t = dt + cdt;
+        return geomech::burgers::step_coeffs(Km, Kk, t / Cm_[ij], t / Ck_[ij]);
     }
 
     // dt/Cm and dt/Ck per type pair, rebuilt when dt changes (fix creep/clock, a new timestep command)
@@ -330,9 +364,8 @@ namespace ContactModels
             *sidata.contact_flags |= CONTACT_TANGENTIAL_MODEL;
         n_creep_contacts_++;
         const double dt = update->dt;
-        if (dt != dt_tables_) refresh_dt_tables(dt);
         const int ij = sidata.itype*(ntypes_+1) + sidata.jtype;
-        const StepCoeffs c = step_coeffs(hist[SLOT_KM], hist[SLOT_KK], dtCm_[ij], dtCk_[ij]);
+        const StepCoeffs c = creepCoeffs(hist[SLOT_KM], hist[SLOT_KK], ij, dt);
         State st;
         for (int d = 0; d < 3; d++) { st.a[d] = hist[SLOT_SHEAR+d]; st.k[d] = hist[SLOT_KELVIN+d]; }
         const double du[3] = { sidata.vtr1 * dt, sidata.vtr2 * dt, sidata.vtr3 * dt };
@@ -414,8 +447,7 @@ namespace ContactModels
               for (int d = 0; d < 3; d++) { shear[d] = st.a[d]; kel[d] = st.k[d]; }
               Km_c = p.Km; Kk_c = p.Kk;
             }
-            if (dt != dt_tables_) refresh_dt_tables(dt);
-            const StepCoeffs c = step_coeffs(Km_c, Kk_c, dtCm_[ij], dtCk_[ij]);
+            const StepCoeffs c = creepCoeffs(Km_c, Kk_c, ij, dt);   // walls: pb_fix_ is NULL
             State st;
             for (int d = 0; d < 3; d++) { st.a[d] = shear[d]; st.k[d] = kel[d]; }
             sliding = step_force(st, c, en, du, Fmax, F);

@@ -55,7 +55,7 @@ def params(rolling=False):
     return dict(box=0.01, mu=0.5, kn=KN, kt=KT, gamman=GAMMAN, gammat=GAMMAT,
                 cm=CM, ck=CK, pbkn=PBKN, pbks=PBKS, rolling=rolling, dt=DT, rad=RAD,
                 density=DENSITY, z2=2 * RAD - 2e-6, n_load=N_LOAD, t_load=T_LOAD,
-                n_before=N_BEFORE, n_after=N_AFTER, every=EVERY)
+                n_before=N_BEFORE, n_after=N_AFTER, every=EVERY, creep_dt=0.0, clock=False)
 
 
 def deck(**kw):
@@ -109,3 +109,60 @@ def test_bond_arrests_burgers_creep(run_deck, rolling):
     assert u[-1] < 0.2 * T_LOAD * t[-1] / CM + T_LOAD / KM + T_LOAD / KK
     # the bond took the load: the normal equilibrium was not disturbed
     assert abs(d[-1, 2] - before[-1, 2]) < 0.01 * u_inf
+
+
+def test_creep_time_of_the_bond_fix_moves_the_dashpots(run_deck):
+    """With fix parallel/bond creep_dt s per step, the dashpots move over dt + s per step: a deck
+    with viscosities (1 + S) x larger and s = S dt follows the same path step for step as the
+    deck without creep time (dashpot coefficients (dt + S dt)/((1 + S) C) = dt/C: equal to
+    round-off). Without the coupling the slow deck would creep (1 + S) = 1001 times slower."""
+    S = 1000.0
+    plain = params()
+    plain.update(n_after=60_000)
+    slow = dict(plain, cm=CM * (1 + S), ck=CK * (1 + S), creep_dt=S * DT)
+    a = run_deck(deck(**plain), subdir="plain")
+    b = run_deck(deck(**slow), subdir="creep_time")
+    ua, ub = (np.atleast_2d(np.loadtxt(r.workdir / "creep.txt"))[:, 1] for r in (a, b))
+    span = np.ptp(ua)
+    print(f"max |u_creep_time - u_plain| = {np.max(np.abs(ua - ub)):.3e} m of a creep span {span:.3e} m")
+    assert len(ua) == len(ub) and span > 0.3 * T_LOAD / (PBKS * AREA)
+    # 1e-6 of the span: the two coefficient products differ in the last bits only; the print
+    # keeps 6 digits (relative 1e-6 of u ~ 1e-6 m)
+    assert np.max(np.abs(ua - ub)) < 1e-6 * span + 1e-12
+
+
+Q = 1.0e7                      # viscosities x Q: the Kelvin time 2 ms -> 5.6 h, slowest 16 h
+
+
+def test_creep_clock_stage_follows_the_quasi_static_closed_form(run_deck):
+    """fix creep/clock on the bonded Burgers contact with physical viscosities: u against the
+    creep time follows the quasi-static closed form (g -> 0: no inertia or dashpot in creep time)
+    to the arrest; the increments are bounded by the contact's creep_fraction/(Km/Cm + Km/Ck)."""
+    frac = 1e-3
+    p = params()
+    p.update(cm=CM * Q, ck=CK * Q, clock=True, duration=3.0e5, fraction=frac, tol=1e-4, every=200)
+    res = run_deck(deck(**p), subdir="clock", timeout=900)
+    d = np.atleast_2d(np.loadtxt(res.workdir / "creep.txt"))
+    before = np.atleast_2d(np.loadtxt(res.workdir / "before.txt"))
+    # from the third increment on: before it the mechanical response to the step in T (at creep
+    # time 0, and its ringing into the first increment: +0.7 % of the span at 7.7 s) is not
+    # creep; the increments are equal here (the contact's bound f/(Km/Cm + Km/Ck) = 7.7 s)
+    inc = np.min(np.diff(np.unique(d[:, 4])))
+    d = d[d[:, 4] > 2.5 * inc]
+    tc, u = d[:, 4], d[:, 1] - before[-1, 1]
+    dist = before[-1, 2]
+    u_model, taus = closed_form_u(tc, dist, Cm=CM * Q, Ck=CK * Q, g=1e-6 * GAMMAT * M_EFF)
+    kg = PBKS * AREA - N_LOAD / dist
+    u0, u_inf = T_LOAD / (KM + kg), T_LOAD / kg
+    err = np.max(np.abs(u - u_model)) / (u_inf - u0)
+    print(f"creep clock: creep time {tc[-1]:.4g} s (slowest relaxation {taus[-1]:.4g} s), "
+          f"u(end) {u[-1]:.6e} model {u_model[-1]:.6e}, max err / creep span {err:.2e}")
+    f_bound = frac / (KM / (CM * Q) + KM / (CK * Q))
+    print(f"increment {inc:.4g} s, contact bound {f_bound:.4g} s")
+    assert inc == pytest.approx(f_bound, rel=1e-6)
+    assert tc[-1] == pytest.approx(3.0e5, rel=1e-6)
+    assert tc[-1] > 4 * taus[-1]
+    # first order in the increment: each one moves the force by <= frac, the path lags by 1-2
+    # frac of the span (measured 1.8e-3 at frac 1e-3); 3 frac, for the equilibrium tolerance too
+    assert err < 3 * frac
+    assert u[-1] == pytest.approx(u_inf, rel=0.01)

@@ -116,7 +116,6 @@ def test_creep_constant_force_eq7(run_deck):
     """Force applied after switch-on: u(t) = T/Km + T t/Cm + T/Kk (1 - exp(-Kk t/Ck)) (Eq 7)."""
     T = 0.3
     res = run_deck(creep_deck(0.0, T))
-    assert res.wall_s < 20
     d = read_table(res.workdir / "creep.txt")
     delta = 2 * RAD - d[0, 2]
     kt = hertz_mindlin_kt(RAD / 2, delta)
@@ -172,7 +171,6 @@ fix out all print {every} "$(step) ${{fx1}} ${{fz1}}" file relax.txt screen no
 run {n_hold}
 """
     res = run_deck(deck)
-    assert res.wall_s < 20
     d = read_table(res.workdir / "relax.txt")
     kt = hertz_mindlin_kt(RAD / 2, delta)
     Km = Kk = 2 * kt
@@ -356,7 +354,6 @@ def read_dump(path):
 def test_assembly_mpi_ranks_agree(run_deck):
     a = run_deck(assembly_deck(), np=1, subdir="np1")
     b = run_deck(assembly_deck(), np=2, subdir="np2")
-    assert a.wall_s < 20 and b.wall_s < 20
     da, db = read_dump(a.workdir / "final.dump"), read_dump(b.workdir / "final.dump")
     assert da.shape == db.shape and len(da) > 50
     dx = np.abs(da[:, 1:4] - db[:, 1:4]).max()

@@ -194,7 +194,9 @@ def test_168_hour_stage_of_bonded_block(run_deck):
     assert done == 1
     assert ct == pytest.approx(STAGE_HOURS * SECONDS_PER_HOUR, rel=1e-12)
     assert ct_pb == pytest.approx(ct, rel=1e-9)
-    assert res.wall_s < 30
+    # affordability in mechanical steps, not wall time (a timed test fails on a loaded machine):
+    # the 168 h stage takes a few thousand steps of the block, not the 1e14 of real time
+    assert nmech < 200_000
 
 
 # ---------------------------------------------------------------- bad input
