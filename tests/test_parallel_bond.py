@@ -10,7 +10,7 @@ import subprocess
 
 import pytest
 
-from tools.decklib import granular_preamble
+from tools import scripted
 from tools.runner import mpi_env
 
 pytestmark = pytest.mark.slow
@@ -26,51 +26,14 @@ DT = 1e-7
 
 
 def header(ntypes=1, extra_props="", box=0.01, boundary="f f f", procs=""):
-    return f"""
-{granular_preamble("sphere", boundary, hard_particles=False)}{procs}
-region box block -{box} {box} -{box} {box} -{box} {box} units box
-create_box {ntypes} box
-neighbor 0.0002 bin
-neigh_modify delay 0 every 1 check no
-fix m1 all property/global youngsModulus peratomtype 1e8
-fix m2 all property/global poissonsRatio peratomtype 0.25
-fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
-fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
-fix p1 all property/global pbRadiusMultiplier peratomtypepair 1 1.0
-fix p2 all property/global pbNormalStiffness peratomtypepair 1 {KN}
-fix p3 all property/global pbShearStiffness peratomtypepair 1 {KS}
-fix p4 all property/global pbTensileStrength peratomtypepair 1 {SC}
-fix p5 all property/global pbTensileStrengthSD peratomtypepair 1 0
-fix p6 all property/global pbShearStrength peratomtypepair 1 {TC}
-fix p7 all property/global pbShearStrengthSD peratomtypepair 1 0
-{extra_props}
-pair_style gran model hertz tangential history cohesion parallel/bond
-pair_coeff * *
-timestep {DT}
-"""
+    return scripted.render("test_bond_header", ntypes=ntypes, extra_props=extra_props, box=box,
+                           boundary=boundary, procs=procs, kn=KN, ks=KS, sc=SC, tc=TC, dt=DT)
 
 
 def pair_deck(moves, nsteps, extra="", fixpb="fix pb all parallel/bond seed 1 gap 1e-5 file cracks.txt"):
     """Two atoms along x: 1 at the origin (not integrated), 2 at 2R+GAP; `moves` = fix move lines."""
-    return header() + f"""
-create_atoms 1 single 0 0 0 units box
-create_atoms 1 single {2*R+GAP} 0 0 units box
-set atom * diameter {2*R} density 2500
-group a1 id 1
-group a2 id 2
-{fixpb}
-{moves}
-compute pa all property/atom fx fy fz tqx tqy tqz
-variable f2x equal c_pa[2][1]
-variable f2y equal c_pa[2][2]
-variable t2x equal c_pa[2][4]
-variable t2y equal c_pa[2][5]
-{extra}
-thermo_style custom step v_f2x v_f2y v_t2x v_t2y f_pb[1] f_pb[2] f_pb[3] f_pb[4] f_pb[6]
-thermo_modify format float %.12g
-thermo {nsteps}
-run {nsteps}
-"""
+    return header() + scripted.render("test_bond_pair", x2=2 * R + GAP, diameter=2 * R, fixpb=fixpb,
+                                      moves=moves, extra=extra, nsteps=nsteps)
 
 
 def last_thermo(log_text, ncols=None):
@@ -201,33 +164,13 @@ def creep_deck(load_frac, degr_props, n_load=4000, n_creep=6000, creep_fraction=
     F = load_frac * SC * A
     mass = 2500 * 4 / 3 * math.pi * R**3
     gamma = 3 * 2 * math.sqrt(KN * A * mass)       # overdamped loading (3x critical): no overshoot
-    return header(extra_props=degr_props) + f"""
-create_atoms 1 single 0 0 0 units box
-create_atoms 1 single {2*R+GAP} 0 0 units box
-set atom * diameter {2*R} density 2500
-group a2 id 2
-variable on equal 0
-fix pb all parallel/bond seed 1 gap 1e-5 file cracks.txt creep_dt v_cdt creep_fraction {creep_fraction}
-variable cdt equal v_on*f_pb[5]
-fix nve a2 nve/sphere
-fix visc a2 viscous {gamma}
-fix load a2 addforce {F} 0 0
-compute pa all property/atom fx fy
-variable f2x equal c_pa[2][1]
-thermo_style custom step v_f2x f_pb[1] f_pb[3] f_pb[4] f_pb[5]
-thermo_modify format float %.12g
-thermo 1000
-run {n_load}
-variable on equal 1
-run {n_creep}
-""", F
+    return header(extra_props=degr_props) + scripted.render(
+        "test_bond_creep", x2=2 * R + GAP, diameter=2 * R, creep_fraction=creep_fraction, gamma=gamma,
+        force=F, n_load=n_load, n_creep=n_creep), F
 
 
 def psc_props(sigma_a, beta1, beta2):
-    return f"""fix p8 all property/global pbDegradation peratomtypepair 1 1
-fix p9 all property/global pbCorrosionThreshold peratomtypepair 1 {sigma_a}
-fix p10 all property/global pbBeta1 peratomtypepair 1 {beta1}
-fix p11 all property/global pbBeta2 peratomtypepair 1 {beta2}"""
+    return scripted.render("test_bond_psc_props", sigma_a=sigma_a, beta1=beta1, beta2=beta2)
 
 
 def test_psc_time_to_failure_matches_integral(run_deck):
