@@ -1,5 +1,8 @@
 """Tiny decks for fix servo/wall/stress (tests/test_servo.py and the doc-page comparison).
 
+The decks are templates/scripted/servo_*.in.j2 (rendered by tools.scripted with the constants
+below); this module names the constants and writes the plates.
+
 All SI. A box specimen of ~500 Hertz spheres (r = 1.0/1.2 mm), compressed by mesh plates
 (fix mesh/surface/stress) that are larger than the specimen so that the faces never open a gap.
 """
@@ -7,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tools.decklib import granular_preamble
+from tools import scripted
 from tools.meshgen import axis_plate
 
 # specimen and material (named so the decks carry no bare numbers)
@@ -45,37 +48,13 @@ def write_box_plates(folder: Path, half: float = HALF_START, faces=FACES):
         write_plate(folder / f"{name}.stl", axis, sign * half, PLATE_HALF)
 
 
+def _constants() -> dict:
+    """The module's named constants (the decks carry no bare numbers), for the templates."""
+    return {k: v for k, v in globals().items() if k.isupper()}
+
+
 def header(dom=((-DOMAIN_HALF, DOMAIN_HALF),) * 3) -> str:
-    (x0, x1), (y0, y1), (z0, z1) = dom
-    return f"""{granular_preamble(hard_particles=False)}region dom block {x0} {x1} {y0} {y1} {z0} {z1} units box
-create_box 1 dom
-neighbor {SKIN} bin
-neigh_modify delay 0
-fix m1 all property/global youngsModulus peratomtype {YOUNG}
-fix m2 all property/global poissonsRatio peratomtype {POISSON}
-fix m3 all property/global coefficientRestitution peratomtypepair 1 {RESTITUTION}
-fix m4 all property/global coefficientFriction peratomtypepair 1 {FRICTION}
-pair_style gran model hertz tangential history
-pair_coeff * *
-timestep {DT}
-fix integr all nve/sphere
-"""
-
-
-def insert_block(half_x: float, half_y: float, half_z: float, z0: float = 0.0, n=N_PARTICLES) -> str:
-    return f"""region ins block -{half_x} {half_x} -{half_y} {half_y} {z0 - half_z} {z0 + half_z} units box
-fix pts1 all particletemplate/sphere 15485863 atom_type 1 density constant {DENSITY} radius constant {R_SMALL}
-fix pts2 all particletemplate/sphere 15485867 atom_type 1 density constant {DENSITY} radius constant {R_LARGE}
-fix pdd all particledistribution/discrete 32452843 2 pts1 0.5 pts2 0.5
-fix ins all insert/pack seed 49979687 distributiontemplate pdd insert_every once overlapcheck yes all_in yes particles_in_region {n} region ins
-"""
-
-
-def mesh_block(faces=FACES) -> str:
-    lines = [f"fix {name} all mesh/surface/stress file {name}.stl type 1" for name, _ in faces]
-    ids = " ".join(name for name, _ in faces)
-    lines.append(f"fix walls all wall/gran model hertz tangential history mesh n_meshes {len(faces)} meshes {ids}")
-    return "\n".join(lines) + "\n"
+    return scripted.render("servo_header", dom=dom, c=_constants())
 
 
 def wall_index(iw: int, k: int) -> int:
@@ -87,35 +66,10 @@ def box_servo_deck(target: str = "v_sig", alpha: float = 0.5, extra: str = "",
                    stages=((1.0e5, 14000),)) -> str:
     """Six servo walls compress a box of N_PARTICLES isotropically; stages = ((sigma, steps), ...)."""
     pos = {name: f"f_sv[{wall_index(i, 4)}]" for i, (name, _) in enumerate(FACES)}
-    walls = []
-    area_of = {"x": "v_Ax", "y": "v_Ay", "z": "v_Az"}
-    for i, (name, n) in enumerate(FACES):
-        walls.append(f"wall {name} axis {n[0]} {n[1]} {n[2]} target {target} area {area_of[name[0]]}")
-    deck = header() + insert_block(HALF_START - R_LARGE, HALF_START - R_LARGE, HALF_START - R_LARGE)
-    deck += mesh_block()
-    deck += f"""variable sig equal {stages[0][0]}
-variable Lx equal {pos['xhi']}-{pos['xlo']}
-variable Ly equal {pos['yhi']}-{pos['ylo']}
-variable Lz equal {pos['zhi']}-{pos['zlo']}
-variable Ax equal v_Ly*v_Lz
-variable Ay equal v_Lx*v_Lz
-variable Az equal v_Lx*v_Ly
-fix sv all servo/wall/stress {' '.join(walls)} vmax {VMAX} alpha {alpha} {extra}
-"""
-    cols = []
-    for i in range(len(FACES)):
-        cols += [f"f_sv[{wall_index(i, k)}]" for k in range(N_OUT)]
-    deck += "variable tm equal time\n"
-    for j, c in enumerate(cols):
-        deck += f"variable c{j} equal {c}\n"
-    deck += ("fix out all print " + str(PRINT_EVERY) + ' "${tm} ' +
-             " ".join(f"${{c{j}}}" for j in range(len(cols))) + '" file servo.txt screen no title none\n')
-    deck += "thermo 1000\nthermo_style custom step atoms ke f_sv[1] f_sv[3] f_sv[4]\n"
-    for k, (sig, steps) in enumerate(stages):
-        if k > 0:
-            deck += f"variable sig equal {sig}\n"
-        deck += f"run {steps}\n"
-    return deck
+    cols = [f"f_sv[{wall_index(i, k)}]" for i in range(len(FACES)) for k in range(N_OUT)]
+    return scripted.render("servo_box", dom=((-DOMAIN_HALF, DOMAIN_HALF),) * 3, c=_constants(),
+                           half=HALF_START - R_LARGE, n=N_PARTICLES, faces=FACES, target=target, alpha=alpha,
+                           extra=extra, stages=stages, pos=pos, cols=cols)
 
 
 # ---- one platen on a bed (oedometer: primitive side walls and bottom, top mesh platen) ----
@@ -136,53 +90,12 @@ def platen_bed_deck(servo: str, target: float, steps: int, n=N_PARTICLES, stages
     servo: 'own' (fix servo/wall/stress) or 'pid' (LIGGGHTS fix mesh/surface/stress/servo with a
     force target sigma*A). stages = ((sigma, steps), ...) change the target (own servo only)."""
     margin = 2 * R_LARGE
-    deck = header(((-OED_HALF - margin, OED_HALF + margin), (-OED_HALF - margin, OED_HALF + margin),
-                   (-margin, OED_HEIGHT + 2 * margin)))
-    deck += f"""fix side all wall/gran model hertz tangential history primitive type 1 xplane -{OED_HALF}
-fix side2 all wall/gran model hertz tangential history primitive type 1 xplane {OED_HALF}
-fix side3 all wall/gran model hertz tangential history primitive type 1 yplane -{OED_HALF}
-fix side4 all wall/gran model hertz tangential history primitive type 1 yplane {OED_HALF}
-fix bottom all wall/gran model hertz tangential history primitive type 1 zplane 0.0
-"""
+    dom = ((-OED_HALF - margin, OED_HALF + margin), (-OED_HALF - margin, OED_HALF + margin),
+           (-margin, OED_HEIGHT + 2 * margin))
     hz = 0.5 * OED_HEIGHT - R_LARGE
-    deck += insert_block(OED_HALF - R_LARGE, OED_HALF - R_LARGE, hz, z0=R_LARGE + hz, n=n)
-    deck += f"""fix grav all gravity {SETTLE_GRAVITY} vector 0.0 0.0 -1.0
-compute zmax all reduce max z
-thermo_style custom step atoms ke c_zmax
-thermo 1000
-run {settle_steps}
-variable ztop equal c_zmax+{R_LARGE + gap}
-variable z0 equal ${{ztop}}
-"""
-    if servo == "own":
-        deck += "fix top all mesh/surface/stress file top.stl type 1 move 0. 0. ${z0}\n"
-        deck += "fix wtop all wall/gran model hertz tangential history mesh n_meshes 1 meshes top\n"
-        deck += f"variable sig equal {target}\n"
-        deck += (f"fix sv all servo/wall/stress wall top axis 0 0 -1 target v_sig area {OED_AREA} "
-                 f"vmax {VMAX} alpha {alpha} {extra}\n")
-        deck += ("variable tm equal time\nvariable s equal f_sv[1]\nvariable v equal f_sv[3]\n"
-                 "variable nc equal f_sv[4]\nvariable z equal f_sv[5]\n")
-    else:
-        force = target * OED_AREA
-        deck += (f"fix top all mesh/surface/stress/servo file top.stl type 1 move 0. 0. ${{z0}} com 0. 0. ${{z0}} "
-                 f"ctrlPV force axis 0. 0. 1. target_val -{force} vel_max {VMAX} kp {kp}\n")
-        deck += "fix wtop all wall/gran model hertz tangential history mesh n_meshes 1 meshes top\n"
-        deck += ("variable tm equal time\nvariable s equal f_top[3]/" + f"{OED_AREA}\n"
-                 "variable v equal 0\nvariable nc equal 0\nvariable z equal f_top[12]\n")
-    deck += (f'fix out all print {PRINT_EVERY} "${{tm}} ${{s}} ${{v}} ${{nc}} ${{z}}" '
-             "file servo.txt screen no title none\n")
-    deck += "thermo_style custom step atoms ke v_s v_z\n"
-    if stages:
-        for k, (sig, st) in enumerate(stages):
-            if k > 0:
-                if servo == "own":
-                    deck += f"variable sig equal {sig}\n"
-                else:
-                    deck += f"fix_modify top servo/target_val -{sig * OED_AREA}\n"
-            deck += f"run {st}\n"
-    else:
-        deck += f"run {steps}\n"
-    return deck
+    return scripted.render("servo_platen", dom=dom, c=_constants(), hx=OED_HALF - R_LARGE, hz=hz, z0=R_LARGE + hz,
+                           n=n, settle_steps=settle_steps, zgap=R_LARGE + gap, servo=servo, target=target,
+                           alpha=alpha, extra=extra, kp=kp, force=target * OED_AREA, stages=stages, steps=steps)
 
 
 def write_platen(folder: Path):
@@ -225,26 +138,4 @@ def restart_deck(target: float, steps: int) -> str:
     h = header().splitlines()
     keep = [ln for ln in h if not ln.startswith(("atom_style", "atom_modify", "boundary", "region dom",
                                                  "create_box", "units"))]
-    deck = "atom_style granular\natom_modify map array\nboundary f f f\nunits si\nread_restart servo.restart\n"
-    deck += "\n".join(keep) + "\n"
-    deck += f"""fix side all wall/gran model hertz tangential history primitive type 1 xplane -{OED_HALF}
-fix side2 all wall/gran model hertz tangential history primitive type 1 xplane {OED_HALF}
-fix side3 all wall/gran model hertz tangential history primitive type 1 yplane -{OED_HALF}
-fix side4 all wall/gran model hertz tangential history primitive type 1 yplane {OED_HALF}
-fix bottom all wall/gran model hertz tangential history primitive type 1 zplane 0.0
-fix grav all gravity {SETTLE_GRAVITY} vector 0.0 0.0 -1.0
-fix top all mesh/surface/stress file top.stl type 1
-fix wtop all wall/gran model hertz tangential history mesh n_meshes 1 meshes top
-variable sig equal {target}
-fix sv all servo/wall/stress wall top axis 0 0 -1 target v_sig area {OED_AREA} vmax {VMAX}
-variable tm equal time
-variable s equal f_sv[1]
-variable v equal f_sv[3]
-variable nc equal f_sv[4]
-variable z equal f_sv[5]
-fix out all print {PRINT_EVERY} "${{tm}} ${{s}} ${{v}} ${{nc}} ${{z}}" file servo_b.txt screen no title none
-thermo_style custom step atoms ke v_s v_z
-thermo 1000
-run {steps}
-"""
-    return deck
+    return scripted.render("servo_restart", keep="\n".join(keep), c=_constants(), target=target, steps=steps)
