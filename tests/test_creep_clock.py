@@ -12,6 +12,8 @@ import re
 
 import pytest
 
+from tools import scripted
+
 from test_parallel_bond import A, DT, GAP, KN, R, SC, error_lines, header, psc_props, thermo_rows
 
 pytestmark = pytest.mark.slow
@@ -30,34 +32,15 @@ NCOLS = len(CLOCK_COLS.split())
 
 def clock_loop(clock_line, chunk=CHUNK):
     """The stage: define the clock, then run chunks until its scalar (done) is 1."""
-    return f"""
-{clock_line}
-variable done equal f_cc
-thermo_style custom {CLOCK_COLS}
-thermo_modify format float %.12g
-thermo {chunk}
-run 0
-label stage
-run {chunk} pre no post no
-if "${{done}} < 1" then "jump SELF stage"
-"""
+    return scripted.render("test_clock_loop", clock_line=clock_line, cols=CLOCK_COLS, chunk=chunk)
 
 
 def single_bond_deck(load_frac, clock_line, props=None, creep_fraction=1e-3):
     F = load_frac * SC * A
     props = props if props is not None else psc_props(PSC["sigma_a"], PSC["beta1"], PSC["beta2"])
-    return header(extra_props=props) + f"""
-create_atoms 1 single 0 0 0 units box
-create_atoms 1 single {2*R+GAP} 0 0 units box
-set atom * diameter {2*R} density {DENSITY}
-group a2 id 2
-fix pb all parallel/bond seed 1 gap 1e-5 file cracks.txt creep_fraction {creep_fraction}
-fix nve a2 nve/sphere
-fix visc a2 viscous {GAMMA}
-fix load a2 addforce {F} 0 0
-thermo_style custom step f_pb[3]
-run {N_LOAD}
-""" + clock_line, F
+    return header(extra_props=props) + scripted.render(
+        "test_clock_single_bond", x2=2 * R + GAP, diameter=2 * R, density=DENSITY, creep_fraction=creep_fraction,
+        gamma=GAMMA, force=F, n_load=N_LOAD, clock=clock_line), F
 
 
 def psc_failure_time(F):
@@ -157,28 +140,15 @@ BLOCK_BETA1 = 1e-10     # [m/s]: a few bonds of the block fail within the 168 h 
 
 def block_deck(load_frac, clock_line):
     L = 2 * R + GAP
-    atoms = "\n".join(f"create_atoms 1 single {(i - NB/2)*L} {(j - NB/2)*L} {(k - NB/2)*L} units box"
-                      for k in range(NB) for j in range(NB) for i in range(NB))
+    sites = [((i - NB/2)*L, (j - NB/2)*L, (k - NB/2)*L) for k in range(NB) for j in range(NB) for i in range(NB)]
     zb, zt = (-NB/2) * L, (NB/2 - 1) * L
     F_atom = load_frac * SC * A          # tension carried by each vertical column of bonds
     props = psc_props(PSC["sigma_a"], BLOCK_BETA1, PSC["beta2"])
     deck = header(extra_props=props, box=0.02)
     deck = deck.replace("pbTensileStrengthSD peratomtypepair 1 0", f"pbTensileStrengthSD peratomtypepair 1 {0.15*SC}")
-    return deck + f"""
-{atoms}
-set atom * diameter {2*R} density {DENSITY}
-region bot block INF INF INF INF INF {zb + 0.5*L} units box
-region top block INF INF INF INF {zt - 0.5*L} INF units box
-group bot region bot
-group top region top
-group free subtract all bot
-fix pb all parallel/bond seed 11 gap 1e-5 file cracks.txt creep_fraction 0.01
-fix nve free nve/sphere
-fix visc free viscous {GAMMA}
-fix load top addforce 0 0 {F_atom}
-thermo_style custom step f_pb[3]
-run {N_LOAD}
-""" + clock_line
+    return deck + scripted.render("test_clock_block", sites=sites, diameter=2 * R, density=DENSITY,
+                                  zbot=zb + 0.5*L, ztop=zt - 0.5*L, gamma=GAMMA, force=F_atom, n_load=N_LOAD,
+                                  clock=clock_line)
 
 
 def test_168_hour_stage_of_bonded_block(run_deck):

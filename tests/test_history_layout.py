@@ -8,7 +8,7 @@ cohesion, tangential, rolling. A column past the last one must be refused (the c
 import numpy as np
 import pytest
 
-from tools.decklib import granular_preamble
+from tools import scripted
 from tools.meshgen import axis_plate
 
 pytestmark = pytest.mark.slow
@@ -16,71 +16,15 @@ pytestmark = pytest.mark.slow
 R = 1e-3
 SC, TC = 1e9, 1.5e9
 N_ID_FORCE = 6
-PROPS = f"""fix m1 all property/global youngsModulus peratomtype 1e8
-fix m2 all property/global poissonsRatio peratomtype 0.25
-fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
-fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
-fix p1 all property/global pbRadiusMultiplier peratomtypepair 1 1.0
-fix p2 all property/global pbNormalStiffness peratomtypepair 1 1e12
-fix p3 all property/global pbShearStiffness peratomtypepair 1 4e11
-fix p4 all property/global pbTensileStrength peratomtypepair 1 {SC}
-fix p5 all property/global pbTensileStrengthSD peratomtypepair 1 0
-fix p6 all property/global pbShearStrength peratomtypepair 1 {TC}
-fix p7 all property/global pbShearStrengthSD peratomtypepair 1 0
-fix r1 all property/global coefficientRollingJn peratomtypepair 1 0.8
-fix r2 all property/global coefficientRotationalSliding peratomtypepair 1 0.15
-fix k1 all property/global kn peratomtypepair 1 1e5
-fix k2 all property/global kt peratomtypepair 1 1e5
-fix k3 all property/global gamman peratomtypepair 1 0
-fix k4 all property/global gammat peratomtypepair 1 0
-fix b1 all property/global burgersViscosityMaxwell peratomtypepair 1 1e9
-fix b2 all property/global burgersViscosityKelvin peratomtypepair 1 1e8
-"""
-
-
-def head():
-    return f"""{granular_preamble()}region box block -0.01 0.01 -0.01 0.01 -0.01 0.01 units box
-create_box 1 box
-neighbor 0.0002 bin
-neigh_modify delay 0 every 1 check no
-{PROPS}"""
-
-
 def pair_deck(model, ncols):
     """Bonded (or touching) pair; sphere 2 moves in x and y, so the bond and the shear load."""
-    cols = " ".join(f"c_cl[{i}]" for i in range(1, ncols + 1))
-    return head() + f"""pair_style gran model {model}
-pair_coeff * *
-timestep 1e-7
-create_atoms 1 single 0 0 0 units box
-create_atoms 1 single {2 * R - 1e-6} 0 0 units box
-set atom * diameter {2 * R} density 2500
-set atom 1 omegaz 5
-group a2 id 2
-fix pb all parallel/bond seed 1 gap 1e-5
-fix mv a2 move linear 0.01 0.02 0.0
-compute cl all pair/gran/local id force history
-dump d all local 10 dump.local {cols}
-run 10
-"""
+    return scripted.render("test_history_layout", kind="pair", sc=SC, tc=TC, r=R, model=model, tangential=None,
+                           ncols=ncols)
 
 
 def wall_deck(tangential, ncols):
-    cols = " ".join(f"c_cw[{i}]" for i in range(1, ncols + 1))
-    return head() + f"""pair_style gran model hertz tangential history
-pair_coeff * *
-timestep 1e-7
-fix top all mesh/surface file plate.stl type 1
-fix w all wall/gran model hertz tangential {tangential} rolling_friction iwashita_oda mesh n_meshes 1 meshes top
-create_atoms 1 single 0 0 {0.005 + R - 1e-6} units box
-set atom * diameter {2 * R} density 2500
-set atom 1 omegax 10 omegaz 3
-fix hold all setforce 0 0 0
-fix int all nve/sphere
-compute cw all wall/gran/local id force history
-dump d all local 10 dump.wall {cols}
-run 10
-"""
+    return scripted.render("test_history_layout", kind="wall", sc=SC, tc=TC, r=R, model=None, tangential=tangential,
+                           ncols=ncols)
 
 
 def last_row(path):

@@ -98,27 +98,9 @@ def _restart_deck(restart, pairs, F, n, creep_fraction):
     hdr = tpb.header(extra_props=_props(pairs))
     keep = "\n".join(ln for ln in hdr.splitlines()
                      if ln.startswith("fix ") or ln.startswith("pair_") or ln.startswith("timestep"))
-    return f"""atom_modify map array
-read_restart {restart}
-newton off
-communicate single vel yes
-neighbor 0.0002 bin
-neigh_modify delay 0 every 1 check no
-{keep}
-group a2 id 2
-variable on equal 1
-fix pb all parallel/bond seed 1 gap 1e-5 create_at none file cracks.txt creep_dt v_cdt creep_fraction {creep_fraction}
-variable cdt equal v_on*f_pb[5]
-fix nve a2 nve/sphere
-fix visc a2 viscous {gamma}
-fix load a2 addforce {F} 0 0
-compute pa all property/atom fx fy
-variable f2x equal c_pa[2][1]
-thermo_style custom step v_f2x f_pb[1] f_pb[3] f_pb[4] f_pb[5]
-thermo_modify format float %.12g
-thermo 1000
-run {n}
-"""
+    from tools import scripted
+    return scripted.render("test_bond_creep_restart", restart=restart, keep=keep, creep_fraction=creep_fraction,
+                           gamma=gamma, force=F, n=n)
 
 
 @pytest.mark.parametrize("law,old,new,split", [("psc", PSC_OLD, PSC_NEW, 1000), ("ageing", AGE_OLD, AGE_NEW, 100)],

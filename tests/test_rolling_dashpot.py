@@ -15,7 +15,7 @@ import math
 import numpy as np
 import pytest
 
-from tools.decklib import granular_preamble
+from tools import scripted
 
 pytestmark = pytest.mark.slow
 
@@ -34,36 +34,8 @@ def hertz_force(reff, delta):
 
 
 def deck(damping: str, beta: float | None) -> str:
-    roll_props = ""
-    if beta is not None:
-        roll_props = f"fix m7 all property/global coefficientRollingDamping peratomtypepair 1 {beta!r}\n"
-    model = "" if damping == "default" else f" rollingDamping {damping}"
-    return f"""{granular_preamble()}region reg block -0.01 0.01 -0.01 0.01 -0.01 0.01 units box
-create_box 1 reg
-neighbor 0.0002 bin
-neigh_modify delay 0
-fix m1 all property/global youngsModulus peratomtype {YOUNG}
-fix m2 all property/global poissonsRatio peratomtype {NU}
-fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
-fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
-fix m5 all property/global coefficientRollingJn peratomtypepair 1 {JN}
-fix m6 all property/global coefficientRotationalSliding peratomtypepair 1 {ETA}
-{roll_props}pair_style gran model hertz tangential history rolling_friction iwashita_oda{model}
-pair_coeff * *
-timestep {DT}
-create_atoms 1 single 0 0 0
-create_atoms 1 single 0 0 {2 * R - DELTA}
-set atom * diameter {2 * R} density {DENSITY}
-set atom 1 omegay {W0_SPIN}
-set atom 2 omegay {-W0_SPIN}
-fix hold all setforce 0.0 0.0 0.0
-fix int all nve/sphere
-variable w1 equal omegay[1]
-variable w2 equal omegay[2]
-variable wx equal omegax[1]
-fix out all print 10 "$(step) ${{w1}} ${{w2}} ${{wx}}" file rock.txt screen no
-run {STEPS}
-"""
+    return scripted.render("test_rolling_dashpot", young=YOUNG, nu=NU, jn=JN, eta=ETA, beta=beta, damping=damping,
+                           dt=DT, r=R, delta=DELTA, density=DENSITY, w0=W0_SPIN, steps=STEPS)
 
 
 def closed_form():

@@ -219,34 +219,9 @@ FF_TAU_I = 1.0e-4         # s, integral time of the PI variant (100 steps >> dt/
 
 
 def _ff_deck(feedforward: str, integral: str = "off") -> str:
-    from tools.decklib import granular_preamble
-    return f"""{granular_preamble(hard_particles=False)}region dom block -0.005 0.005 -0.005 0.005 -0.01 0.005 units box
-create_box 1 dom
-neighbor 0.0005 bin
-neigh_modify delay 0
-fix m1 all property/global kn peratomtypepair 1 {FF_KN}
-fix m2 all property/global kt peratomtypepair 1 {FF_KN}
-fix m3 all property/global gamman peratomtypepair 1 0.0
-fix m4 all property/global gammat peratomtypepair 1 0.0
-fix m5 all property/global coefficientFriction peratomtypepair 1 0.0
-pair_style gran model hooke/stiffness tangential history
-pair_coeff * *
-timestep {FF_DT}
-create_atoms 1 single 0.002 -0.002 0.0 units box
-set atom 1 diameter {2 * FF_R} density 2500
-fix top all mesh/surface/stress file top.stl type 1 move 0. 0. {FF_R + FF_GAP}
-fix wtop all wall/gran model hooke/stiffness tangential history mesh n_meshes 1 meshes top
-fix mv all move linear 0.0 0.0 -{FF_U}
-fix sv all servo/wall/stress wall top axis 0 0 -1 target {FF_TARGET} area {FF_AREA} vmax {FF_VMAX} alpha {FF_ALPHA} kn {FF_KN} damping off feedforward {feedforward} integral {integral}
-variable tm equal time
-variable s equal f_sv[1]
-variable v equal f_sv[3]
-variable nc equal f_sv[4]
-variable vff equal {"f_sv[9]" if feedforward == "contacts" else "0"}
-fix out all print 50 "${{tm}} ${{s}} ${{v}} ${{nc}} ${{vff}}" file servo.txt screen no title none
-thermo 1000
-run {FF_STEPS}
-"""
+    from tools import scripted
+    c = {k[3:]: v for k, v in globals().items() if k.startswith("FF_")}
+    return scripted.render("test_servo_feedforward", c=c, feedforward=feedforward, integral=integral)
 
 
 @pytest.mark.slow
@@ -288,26 +263,11 @@ CYL_STEPS = 400
 
 def _cyl_deck(lat_extra="", plat_area="disc lat", tail="") -> str:
     import math as m
-    sectors = "\n".join(
-        f"fix s{k} all mesh/surface/stress file sector.stl type 1 scale {CYL_R0} "
-        f"rotate axis 0 0 1 angle {360.0 * k / CYL_N} reference_point 0 0 0" for k in range(CYL_N))
-    walls = " ".join(
-        f"wall s{k} axis {-m.cos(2 * m.pi * k / CYL_N):.17g} {-m.sin(2 * m.pi * k / CYL_N):.17g} 0 "
-        f"target 1e5 area sector" for k in range(CYL_N))
-    h = 0.5 * CYL_H0
-    return f"""{sd.header(((-0.03, 0.03),) * 3)}create_atoms 1 single 0.0 0.0 0.0 units box
-set atom 1 diameter 0.001 density 2500
-fix pzlo all mesh/surface/stress file plate.stl type 1 scale 0.03 move 0 0 {-h} reference_point 0 0 {-h}
-fix pzhi all mesh/surface/stress file plate.stl type 1 scale 0.03 move 0 0 {h} reference_point 0 0 {h}
-{sectors}
-fix walls all wall/gran model hertz tangential history mesh n_meshes {CYL_N + 2} meshes pzlo pzhi {" ".join(f"s{k}" for k in range(CYL_N))}
-fix lat all servo/wall/stress {walls} cylinder {CYL_R0} pzlo pzhi vmax {CYL_V} {lat_extra}
-fix plat all servo/wall/stress wall pzlo axis 0 0 1 target 1e5 area {plat_area} wall pzhi axis 0 0 -1 target 1e5 area {plat_area} vmax {CYL_V}
-thermo_style custom step f_lat[7] f_lat[15] f_plat[7] f_plat[15] f_lat[2] f_lat[10]
-thermo_modify format float %.17g
-thermo {CYL_STEPS}
-run {CYL_STEPS}
-{tail}"""
+    from tools import scripted
+    normals = [(f"{-m.cos(2 * m.pi * k / CYL_N):.17g}", f"{-m.sin(2 * m.pi * k / CYL_N):.17g}") for k in range(CYL_N)]
+    return sd.header(((-0.03, 0.03),) * 3) + scripted.render(
+        "test_servo_cylinder", r0=CYL_R0, h=0.5 * CYL_H0, n=CYL_N, v=CYL_V, steps=CYL_STEPS, lat_extra=lat_extra,
+        plat_area=plat_area, tail=tail, normals=normals)
 
 
 def _write_cyl_meshes(folder):
