@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from tools.decklib import granular_preamble
+from tools import scripted
 from tools.runner import LiggghtsError
 
 pytestmark = pytest.mark.slow
@@ -59,26 +59,9 @@ def header(tangential="burgers", rolling="off", extra_model="", ntypes=1, creep=
            cm=CM_TEST, ck=CK_TEST, box=0.01):
     """Deck head; extra_model: model keywords appended to pair_style (e.g. tangential_damping off)."""
     roll = "" if rolling == "off" else f"rolling_friction {rolling}"
-    lines = f"""
-{granular_preamble()}region reg block -{box} {box} -{box} {box} -{box} {box} units box
-create_box {ntypes} reg
-neighbor 0.0002 bin
-neigh_modify delay 0
-fix m1 all property/global youngsModulus peratomtype {' '.join([str(YOUNG)] * ntypes)}
-fix m2 all property/global poissonsRatio peratomtype {' '.join([str(NU)] * ntypes)}
-fix m3 all property/global coefficientRestitution peratomtypepair {ntypes} {' '.join(['0.3'] * ntypes ** 2)}
-fix m4 all property/global coefficientFriction peratomtypepair {ntypes} {' '.join([str(MU)] * ntypes ** 2)}
-fix m5 all property/global burgersViscosityMaxwell peratomtypepair {ntypes} {' '.join([str(cm)] * ntypes ** 2)}
-fix m6 all property/global burgersViscosityKelvin peratomtypepair {ntypes} {' '.join([str(ck)] * ntypes ** 2)}
-fix m7 all property/global coefficientRollingJn peratomtypepair {ntypes} {' '.join([str(JN)] * ntypes ** 2)}
-fix m8 all property/global coefficientRotationalSliding peratomtypepair {ntypes} {' '.join([str(ETA)] * ntypes ** 2)}
-pair_style gran model hertz tangential {tangential} {roll} {extra_model}
-pair_coeff * *
-timestep {DT}
-"""
-    if creep is not None:
-        lines += f"fix creep all property/global burgersCreep scalar {creep}\n"
-    return lines
+    return scripted.render("test_contact_header", box=box, ntypes=ntypes, young=YOUNG, nu=NU, mu=MU, cm=cm, ck=ck,
+                           jn=JN, eta=ETA, tangential=tangential, roll=roll, extra_model=extra_model, dt=DT,
+                           creep=creep)
 
 
 def read_table(path):
@@ -90,26 +73,9 @@ CREEP_DELTA0 = 4.31e-6   # close to the Hertz overlap under N_LOAD, so that stag
 
 
 def creep_deck(T_before, T_after, n_before=20000, n_after=100000, every=1000):
-    return header() + f"""
-create_atoms 1 single 0 0 0
-create_atoms 1 single 0 0 {2 * RAD - CREEP_DELTA0}
-set atom * diameter {2 * RAD} density {DENSITY}
-group p2 id 2
-fix int p2 nve
-fix load p2 addforce {T_before} 0 -{N_LOAD}
-variable x2 equal x[2]
-variable z2 equal z[2]
-variable fx1 equal fx[1]
-variable fz1 equal fz[1]
-fix out0 all print {every} "$(step) ${{x2}} ${{z2}} ${{fx1}} ${{fz1}}" file before.txt screen no
-run {n_before}
-unfix out0
-fix creep all property/global burgersCreep scalar 1
-unfix load
-fix load p2 addforce {T_after} 0 -{N_LOAD}
-fix out all print {every} "$(step) ${{x2}} ${{z2}} ${{fx1}} ${{fz1}}" file creep.txt screen no
-run {n_after}
-"""
+    return header() + scripted.render("test_contact_creep", z2=2 * RAD - CREEP_DELTA0, diameter=2 * RAD,
+                                      density=DENSITY, t_before=T_before, t_after=T_after, n_load=N_LOAD,
+                                      every=every, n_before=n_before, n_after=n_after)
 
 
 def test_creep_constant_force_eq7(run_deck):
