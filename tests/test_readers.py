@@ -5,6 +5,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from tools import scripted
+
 from tools.readers import (AtomDump, ReaderError, pair_local_columns, read_atom_dump,
                            read_pair_local, read_print, read_thermo, read_wall_local,
                            scan_dump_headers, universe)
@@ -236,47 +238,7 @@ def test_read_print_default_title_needs_names(tmp_path):
 
 # ---------------------------------------------------------------- real LIGGGHTS output
 
-SETTLE_DECK = """
-atom_style      granular
-atom_modify     map array
-boundary        f f f
-newton          off
-communicate     single vel yes
-units           si
-region          reg block -0.0039 0.0039 -0.0039 0.0039 0.0 0.01 units box
-create_box      1 reg
-neighbor        0.0005 bin
-neigh_modify    delay 0
-fix m1 all property/global youngsModulus peratomtype 5.e6
-fix m2 all property/global poissonsRatio peratomtype 0.3
-fix m3 all property/global coefficientRestitution peratomtypepair 1 0.3
-fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
-pair_style gran model hertz tangential history
-pair_coeff * *
-timestep 1e-6
-fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
-fix floor all mesh/surface file floor.stl type 1
-fix wz all wall/gran model hertz tangential history mesh n_meshes 1 meshes floor
-fix wx1 all wall/gran model hertz tangential history primitive type 1 xplane -0.0039
-fix wx2 all wall/gran model hertz tangential history primitive type 1 xplane 0.0039
-fix wy1 all wall/gran model hertz tangential history primitive type 1 yplane -0.0039
-fix wy2 all wall/gran model hertz tangential history primitive type 1 yplane 0.0039
-create_atoms 1 single  0.00195  0.00195 0.0025 units box
-create_atoms 1 single -0.00195  0.00195 0.0025 units box
-create_atoms 1 single  0.00195 -0.00195 0.0025 units box
-create_atoms 1 single -0.00195 -0.00195 0.0025 units box
-set atom * diameter 0.004 density 2500
-fix integr all nve/sphere
-compute cpgl all pair/gran/local id force history delta
-compute cwgl all wall/gran/local id delta
-thermo_style custom step atoms ke
-thermo 5000
-dump d1 all custom 10000 atoms.dump id type x y z vx vy vz radius
-dump_modify d1 format "%d %d %.12g %.12g %.12g %.12g %.12g %.12g %.12g"
-dump d2 all local 10000 pairs.dump c_cpgl[1] c_cpgl[2] c_cpgl[3] c_cpgl[4] c_cpgl[5] c_cpgl[6] c_cpgl[7] c_cpgl[8] c_cpgl[9] c_cpgl[10]
-dump d3 all local 10000 walls.dump c_cwgl[1] c_cwgl[2] c_cwgl[3] c_cwgl[4]
-run 50000
-"""
+SETTLE_DECK = scripted.render("test_readers_settle")
 
 FLOOR_STL = """solid floor
  facet normal 0 0 1

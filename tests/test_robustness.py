@@ -28,6 +28,8 @@ from pathlib import Path
 
 import pytest
 
+from tools import scripted
+
 sys.path.insert(0, str(Path(__file__).resolve().parent / "robustness"))
 import overload as O  # noqa: E402
 
@@ -200,28 +202,6 @@ def test_lost_atom_guard_names_the_loss(root):
 
 
 # ------------------------------------------------------------------ the guard expression itself
-GUARD_DECK = """atom_style      granular
-atom_modify     map array
-boundary        f f f
-newton          off
-communicate     single vel yes
-units           si
-region          box block -1 1 -1 1 -1 1 units box
-create_box      1 box
-create_atoms    1 single 0 0 0 units box
-create_atoms    1 single 0.5 0 0 units box
-set             group all density 1000 diameter 0.01
-variable  vx index 1
-variable  s  index 1
-variable  z  index 1
-velocity  all set ${vx} 0 0 units box
-variable  g_vlim equal 50.0
-variable  g_vrms equal sqrt(2.0*ke(all)/mass(all))
-variable  g_s    equal ${s}*${z}
-variable  g_sn   equal v_g_s
-GBAD
-print     "RESULT ${g_bad}"
-"""
 
 
 @pytest.mark.slow
@@ -236,7 +216,7 @@ def test_guard_expression_flags_nan_inf_and_runaway(template, run_deck, tmp_path
     assert len(gbad) == 1, gbad
     n_checks = sum(1 for ln in deck.splitlines() if ln.startswith('if "${g_bad} == 1" then'))
     assert n_checks >= 1
-    text = GUARD_DECK.replace("GBAD", gbad[0])
+    text = scripted.render("test_guard", gbad=gbad[0])
     cases = {("1", "1", "1"): "0", ("60", "1", "1"): "1", ("1", "1e400", "1"): "1",
              ("1", "-1e400", "1"): "1", ("1", "1e400", "0"): "1"}
     for (vx, s, z), want in cases.items():
