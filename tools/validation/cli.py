@@ -39,6 +39,8 @@ def main_validate(argv=None) -> int:
     ap.add_argument("--np", type=int, default=1, help="MPI ranks per DEM run")
     ap.add_argument("--jobs", type=int, default=None, help="concurrent DEM runs (default: [dem].jobs, else 1)")
     ap.add_argument("--runs", default=None, help="DEM run cache root (default: [dem].runs, else runs/)")
+    ap.add_argument("--binary", default=None,
+                    help="LIGGGHTS binary (default build/bin/liggghts; its build id keys the run cache)")
     ap.add_argument("--simulator", choices=("surrogate", "dem"), default=None)
     ap.add_argument("--out", default=None,
                     help="report folder (default: validation/report for the shipped cases; "
@@ -56,6 +58,7 @@ def main_validate(argv=None) -> int:
     from ..experiment import Progress
     ctx = Context(scale=args.scale, np=args.np, runs_root=Path(args.runs).resolve() if args.runs else None,
                   jobs=args.jobs, out_dir=Path(args.out),
+                  binary=Path(args.binary).resolve() if args.binary else None,
                   progress=Progress("validate", jobs=args.jobs or 1))
     cases = []
     for c in args.case:
@@ -92,6 +95,11 @@ def main_validate(argv=None) -> int:
         except RuntimeError as exc:
             print(f"validate: ERROR: {c.path}: {exc}", file=sys.stderr)
             return 3
+        if c.simulator == "dem":
+            from . import dem as _dem
+            label = _dem.label(c)
+        # --scale sets the replica count (ci: at most [loop].ci_replicas); the decks run at the
+        # case's [dem].scale, which the label states
         res = run_case(c, sim, scale=args.scale, label=label)
         print(f"validate: {c.name}: {res['verdict']['statement']}")
         results.append(res)

@@ -35,7 +35,15 @@ from .adaptors.direct_shear import overrides as _overrides  # noqa: F401  (tests
 from .adaptors.triaxial import (ALIASES, CREEP_ONLY, CYLINDER, TEMPLATE_ALIASES,  # noqa: F401
                                 TRIAX_CREEP, TRIAX_SHEAR, aliased)
 
-LABEL = "DEM (LIGGGHTS direct shear box, seed 000 decks)"
+LABEL = "DEM (LIGGGHTS)"
+
+
+def label(case) -> str:
+    """The simulator label of a case's report: the deck family it runs and its specimen size."""
+    ov = dict(K.cfg(case).get("overrides", {}))
+    n = ov.get("n_particles")
+    return (f"DEM (LIGGGHTS, deck {case.deck_template}, {K.cfg(case).get('scale', 'ci')} scale"
+            + (f", {n} particles" if n else "") + ")")
 CALLS = []                  # every evaluation (switches, params, seed, run folders, outputs)
 _MEMO: dict = {}
 _LOCKS: dict = {}           # evaluation key -> lock (one thread evaluates it, the others wait)

@@ -138,7 +138,7 @@ def case_markdown(res, pngs):
               "these numbers test the loop, not the physics.", ""]
     L += answer(res)
     L += [f"- simulator: `{res['simulator']}` {res.get('simulator_label', '')}",
-          f"- scale: `{res['scale']}`, replicas (seeds): {res['replicas']}",
+          f"- loop scale: `{res['scale']}` (replica count), replicas (seeds): {res['replicas']}",
           f"- compared on: **{res['compare_on']}** ({res['held_out_points']} held-out points, "
           f"{res['blind_points']} blind/withheld points)"
           + ("; gain on **cross-validated** predictions (each condition predicted by a fit "
@@ -156,8 +156,12 @@ def case_markdown(res, pngs):
             L.append(f"- not distinguishable from `{n}`: {reason}")
         L.append("")
     b = res["baseline"]
-    L += ["## Baseline", "", "Calibrated parameters (SI): " +
-          ", ".join(f"`{k}` = {_fmt(x, 4)}" for k, x in b["params"].items()), "",
+    cal = b.get("calibrated", list(b["params"]))
+    L += ["## Baseline", "",
+          "Calibrated parameters (SI): " + (", ".join(f"`{k}` = {_fmt(b['params'][k], 4)}" for k in cal)
+                                            or "none (every baseline value is fixed)"),
+          "", "Fixed (SI, as the case gives them): " +
+          (", ".join(f"`{k}` = {_fmt(x, 4)}" for k, x in b["params"].items() if k not in cal) or "none"), "",
           f"- residual signature (calibration): {', '.join(b['signature_calibration'])}",
           f"- residual signature (held out): {', '.join(b['signature_held_out'])}",
           f"- {res['compare_on']} χ² = {_fmt(b['ic']['chi2'])} over n = {b['ic']['n']}, RMS z = {_fmt(b['rms_z'])}",

@@ -276,13 +276,17 @@ def _curve_dataset(path, where, d, ds) -> DatasetSpec:
         for name in OBS.CURVE_SCALARS:
             if name in OBS.NEEDS_EPS_V and "eps_v" not in rec:
                 continue
-            row[name] = OBS.compute(name, dict(rec))
+            row[name] = OBS.compute(name, dict(rec)) * (180.0 / math.pi if OBS.REGISTRY[name].unit == "rad" else 1.0)
         rows.append(row)
         curves.append(rec)
     raw = pd.DataFrame(rows)
     units = {c: ds.units[c] for c in ccols}
     units.update({c: None for c in ("seed", "source", "kind", "note") if c in raw.columns})
-    units.update({n: OBS.REGISTRY[n].unit for n in OBS.CURVE_SCALARS if n in raw.columns})
+    # angles derived from a curve are written in degrees, as labs give them: a case's noise_abs
+    # of an angle observable is in degrees (it is in "the column's unit", and the user never
+    # sees the derived column; with radians noise_abs = 0.5 meant 28.6 degrees)
+    units.update({n: ("deg" if OBS.REGISTRY[n].unit == "rad" else OBS.REGISTRY[n].unit)
+                  for n in OBS.CURVE_SCALARS if n in raw.columns})
     derived = Dataset(ds.path, raw, dict(ds.meta), units)
     conds = {k: derived.si(col) for k, col in d["conditions"].items()}
     return DatasetSpec(d["id"], "triaxial_shear", derived, conds, np.zeros(len(raw), dtype=bool), curves)

@@ -53,7 +53,8 @@ def applicable_candidates(template: str) -> tuple:
     return yes, no
 
 
-def run_sets(paths, jobs=None, runs=None, reports=REPORTS, budget_s=math.inf, stream=sys.stdout):
+def run_sets(paths, jobs=None, runs=None, reports=REPORTS, budget_s=math.inf, stream=sys.stdout,
+             binary=None):
     """Run the loop on each case file; one summary dict per set that ran to the end."""
     from ..experiment import Progress
     from .adaptors import periodic
@@ -73,7 +74,7 @@ def run_sets(paths, jobs=None, runs=None, reports=REPORTS, budget_s=math.inf, st
         name = case.name.rsplit("_", 1)[-1]
         r = Path(runs) if runs else Path(case.raw.get("dem", {}).get("runs", "runs"))
         ctx = Context(runs_root=r if r.is_absolute() else Path(path).resolve().parent / r, jobs=jobs,
-                      out_dir=Path(reports) / case.name,
+                      out_dir=Path(reports) / case.name, binary=binary,
                       progress=Progress(f"hidden-study {name}", jobs=jobs or 1, stream=stream))
         sim, label = get_simulator(case.simulator, ctx)
         nflags = len(periodic.FLAGS)
@@ -240,6 +241,7 @@ def main(argv=None) -> int:
     ap.add_argument("--budget-min", type=float, default=math.inf,
                     help="start no new set after this many minutes")
     ap.add_argument("--out", default=str(OUT_MD))
+    ap.add_argument("--binary", default=None, help="LIGGGHTS binary (default build/bin/liggghts)")
     ap.add_argument("--reports", default=str(REPORTS))
     a = ap.parse_args(argv)
     paths = sorted(Path(a.cases).glob("lammps_beads_S*.toml"))
@@ -256,7 +258,8 @@ def main(argv=None) -> int:
     if offered != set(yes):
         print(f"hidden-study: WARNING: the cases offer {sorted(offered)}, the deck can express {yes}",
               flush=True)
-    done = run_sets(paths, jobs=a.jobs, runs=a.runs, reports=a.reports, budget_s=60 * a.budget_min)
+    done = run_sets(paths, jobs=a.jobs, runs=a.runs, reports=a.reports, budget_s=60 * a.budget_min,
+                    binary=Path(a.binary).resolve() if a.binary else None)
     truth = load_truth()                # only now: every loop above has finished
     sc = score(done, truth)
     md = write_md(done, sc, len(sorted(Path(a.cases).glob('lammps_beads_S*.toml'))), yes, no, a.out)

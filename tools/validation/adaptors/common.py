@@ -30,6 +30,8 @@ class Context:
     jobs: int | None = None
     out_dir: Path | None = None
     progress: object | None = None      # tools.experiment.Progress: one line per finished run
+    binary: Path | None = None          # LIGGGHTS binary (default build/bin/liggghts); a pinned copy
+                                        # keeps a long study on one build while others rebuild
 
 
 DEFAULT = Context()
@@ -70,7 +72,7 @@ def run(ctx, case, template, ov, upstream=None, upstream_files=()):
     """tools.experiment.run of ``template`` at the case's scale, ranks, cache root and run slots."""
     return X.run(template, scale(ctx, case), ov, ctx.np, upstream, runs_root=run_root(ctx, case),
                  upstream_files=upstream_files, slots=X.slots(jobs(ctx, case)), timeout=3600,
-                 progress=ctx.progress)
+                 progress=ctx.progress, binary=ctx.binary)
 
 
 def declared(template) -> set:
