@@ -28,6 +28,7 @@ import numpy as np
 import pytest
 
 import servo_decks as sd
+from tools import scripted
 from test_contact_creep import assembly_deck
 from test_parallel_bond import A, GAP, R, SC, header, thermo_rows
 from tools.runner import mpi_env
@@ -46,12 +47,7 @@ FMT17 = "%.17g"
 def state_dump(pair_cols: int) -> str:
     """write_dump of every atom and every pair history, full precision, sorted by atom id."""
     atom_cols = "x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz radius"
-    n = len(atom_cols.split())
-    pcols = " ".join(f"c_pgl[{k}]" for k in range(1, pair_cols + 1))
-    return f"""
-write_dump all custom atoms.dump id {atom_cols} modify sort id format "%d{(' ' + FMT17) * n}"
-write_dump all local pairs.dump {pcols} modify format "{' '.join([FMT17] * pair_cols)}"
-"""
+    return scripted.render("test_restart_state_dump", atom_cols=atom_cols, pair_cols=pair_cols, fmt=FMT17)
 
 
 def read_atoms(workdir):
@@ -103,47 +99,29 @@ def assert_identical(a, b, what):
 
 # ---------------------------------------------------------------- bonded block decks
 def psc_props(sigma_a, rate, exponent):
-    return f"""fix p8 all property/global pbDegradation peratomtypepair 1 1
-fix p9 all property/global pbCorrosionThreshold peratomtypepair 1 {sigma_a}
-fix p10 all property/global pbPscRate peratomtypepair 1 {rate}
-fix p11 all property/global pbPscExponent peratomtypepair 1 {exponent}"""
+    return scripted.render("test_bond_degradation", law="psc", sigma_a=sigma_a, rate=rate, exponent=exponent)
 
 
 def block_props(degradation):
     if degradation == "psc":
         return psc_props(0.2 * SC, 1e-9, 4.0)
-    return """fix p8 all property/global pbDegradation peratomtypepair 1 2
-fix p10 all property/global pbAgeingThreshold peratomtypepair 1 0.2
-fix p11 all property/global pbAgeingExponent peratomtypepair 1 10.0
-fix p12 all property/global pbAgeingRate peratomtypepair 1 5e-5"""
+    return scripted.render("test_bond_degradation", law="ageing", threshold="0.2", exponent="10.0", rate="5e-5")
 
 
 def block_setup(degradation, procs="", strength_sd=0.15):
     """NB^3 bonded atoms, bottom layer held, top layer pulled: the model lines of the deck."""
     L = 2 * R + GAP
-    atoms = "\n".join(f"create_atoms 1 single {(i - NB/2)*L} {(j - NB/2)*L} {(k - NB/2)*L} units box"
-                      for k in range(NB) for j in range(NB) for i in range(NB))
+    sites = [((i - NB/2)*L, (j - NB/2)*L, (k - NB/2)*L) for k in range(NB) for j in range(NB) for i in range(NB)]
     zb, zt = (-NB/2) * L, (NB/2 - 1) * L
     deck = header(extra_props=block_props(degradation), box=0.02, procs=procs)
     deck = deck.replace("pbTensileStrengthSD peratomtypepair 1 0",
                         f"pbTensileStrengthSD peratomtypepair 1 {strength_sd*SC}")
-    return deck + f"""
-{atoms}
-set atom * diameter {2*R} density {DENSITY}
-region bot block INF INF INF INF INF {zb + 0.5*L} units box
-region top block INF INF INF INF {zt - 0.5*L} INF units box
-group bot region bot
-group top region top
-group free subtract all bot
-"""
+    return deck + scripted.render("test_restart_block", sites=sites, diameter=2 * R, density=DENSITY,
+                                  zbot=zb + 0.5*L, ztop=zt - 0.5*L)
 
 
 def block_dynamics(load_frac):
-    return f"""fix nve free nve/sphere
-fix visc free viscous {GAMMA}
-fix load top addforce 0 0 {load_frac * SC * A}
-compute pgl all pair/gran/local id history
-"""
+    return scripted.render("test_restart_dynamics", gamma=GAMMA, force=load_frac * SC * A)
 
 
 def restart_head(procs=""):
