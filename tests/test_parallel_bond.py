@@ -221,23 +221,9 @@ fix p12 all property/global pbBeta3 peratomtypepair 1 {b3}"""
 def moving_chain_deck(nsteps, procs="", restart_write=None):
     n = 5
     L = 2 * R + GAP
-    atoms = "\n".join(f"create_atoms 1 single {-0.006 + k*L} 0 0 units box" for k in range(n))
-    return header(procs=procs, box=0.012) + f"""
-{atoms}
-set atom * diameter {2*R} density 2500
-fix pb all parallel/bond seed 7 gap 1e-5 file cracks.txt
-velocity all set 3.0 0 0 units box
-set atom 1 vy -0.3
-set atom 5 vy 0.5 omegaz 200
-fix nve all nve/sphere
-variable out equal x[1]
-thermo_style custom step f_pb[1] f_pb[2] f_pb[3] v_out
-thermo_modify format float %.15g
-thermo 1000
-run {nsteps}
-{'write_restart ' + restart_write if restart_write else ''}
-write_dump all custom final.dump id x y z vx vy vz omegax omegay omegaz modify format "%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
-"""
+    return header(procs=procs, box=0.012) + scripted.render(
+        "test_bond_chain", xs=[-0.006 + k*L for k in range(n)], diameter=2 * R, nsteps=nsteps,
+        restart_write=restart_write)
 
 
 def read_dump(res):
@@ -431,25 +417,14 @@ def dimers_deck(nsteps, procs=""):
     for k in range(N_DIMERS):
         xc, y0 = dimer_centre(k)
         x0 = xc - L / 2
-        atoms += [f"create_atoms 1 single {x0:.10g} {y0:.10g} 0 units box",
-                  f"create_atoms 1 single {x0 + L:.10g} {y0:.10g} 0 units box"]
+        atoms += [(f"{x0:.10g}", f"{y0:.10g}"), (f"{x0 + L:.10g}", f"{y0:.10g}")]
         v = dimer_speed(k)
         vel = {"tension": (v, 0.0), "shear": (0.0, v), "rest": (0.0, 0.0)}[dimer_kind(k)]
-        for a, sgn in ((2 * k + 1, -1), (2 * k + 2, 1)):
-            moves += [f"group g{a} id {a}",
-                      f"fix mv{a} g{a} move linear {sgn * vel[0]:.10g} {sgn * vel[1]:.10g} 0"]
+        moves += [(a, f"{sgn * vel[0]:.10g}", f"{sgn * vel[1]:.10g}") for a, sgn in ((2 * k + 1, -1), (2 * k + 2, 1))]
     cols = " ".join(f"f_pb[{c + 1}]" for c in range(len(LOCAL_COLS)))
-    return header(box=0.03, procs=procs) + "\n".join(atoms) + f"""
-set atom * diameter {2*R} density 2500
-fix pb all parallel/bond seed 5 gap 1e-5 file cracks.txt local_every {LOCAL_EVERY}
-""" + "\n".join(moves) + f"""
-dump brk all local {LOCAL_EVERY} breaks.local {cols}
-dump_modify brk format "%.0f %g %.12g %.12g %.12g %.0f %.0f %.0f %.8g %.8g %.8g %.8g"
-thermo_style custom step f_pb[1] f_pb[2] f_pb[3] f_pb[6]
-thermo_modify format float %.12g
-thermo {LOCAL_EVERY}
-run {nsteps}
-"""
+    return header(box=0.03, procs=procs) + scripted.render(
+        "test_bond_dimers", atoms=atoms, moves=moves, diameter=2 * R, local_every=LOCAL_EVERY, cols=cols,
+        nsteps=nsteps)
 
 
 def read_dump_local(path):
