@@ -88,10 +88,7 @@ def test_fixed_step_increments(run_deck):
     every thermo value of the clock and the bond fix, and every atom value (%.17g). One bond per
     atom: no sum whose order the decomposition could change."""
     # ageing bond well below failure within the stage (seed 004 Table I parameters)
-    props = """fix p8 all property/global pbDegradation peratomtypepair 1 2
-fix p10 all property/global pbAgeingThreshold peratomtypepair 1 0.4
-fix p11 all property/global pbAgeingExponent peratomtypepair 1 40.0
-fix p12 all property/global pbAgeingRate peratomtypepair 1 5e-11"""
+    props = scripted.render("test_bond_degradation", law="ageing", threshold="0.4", exponent="40.0", rate="5e-11")
     duration, step = 10000.0, 100.0                  # seed 004: 100 s degradation step
     clock = clock_loop(f"fix cc a2 creep/clock bond pb duration {duration} seconds step {step} every 10")
     dump = ('write_dump all custom final.dump id x y z vx vy vz omegax omegay omegaz fx fy fz '

@@ -132,23 +132,8 @@ def test_cantilever_tip_deflection(run_deck):
     mass = 2500 * 4 / 3 * math.pi * R**3
     omega1 = 1.875**2 * math.sqrt(EI / (mass / L * Ltot**4))
     gamma = 2 * omega1 * mass           # viscous damping ~ critical for mode 1
-    atoms = "\n".join(f"create_atoms 1 single {k*L} 0 0 units box" for k in range(nb + 1))
-    deck = header(box=0.03) + f"""
-{atoms}
-set atom * diameter {2*R} density 2500
-group clamp id 1
-group free subtract all clamp
-group tip id {nb+1}
-fix pb all parallel/bond seed 1 gap 1e-5
-fix nve free nve/sphere
-fix visc free viscous {gamma}
-fix load tip addforce 0 {F} 0
-variable dy equal y[{nb+1}]
-thermo_style custom step v_dy f_pb[3]
-thermo_modify format float %.12g
-thermo 10000
-run 60000
-"""
+    deck = header(box=0.03) + scripted.render("test_bond_cantilever", xs=[k*L for k in range(nb + 1)], diameter=2 * R,
+                                             tip=nb + 1, gamma=gamma, force=F)
     res = run_deck(deck, subdir="cantilever")
     rows = thermo_rows(res, 3)
     step, dy, nbond = rows[-1]
@@ -203,10 +188,7 @@ def test_psc_nothing_below_threshold(run_deck):
 
 def test_ageing_time_to_failure_matches_integral(run_deck):
     b1, b2, b3, s = 0.4, 40.0, 5e-11, 0.73          # seed 004 Table I
-    props = f"""fix p8 all property/global pbDegradation peratomtypepair 1 2
-fix p10 all property/global pbBeta1 peratomtypepair 1 {b1}
-fix p11 all property/global pbBeta2 peratomtypepair 1 {b2}
-fix p12 all property/global pbBeta3 peratomtypepair 1 {b3}"""
+    props = scripted.render("test_bond_ageing_old_names", b1=b1, b2=b2, b3=b3)
     deck, F = creep_deck(s, props, n_creep=3000, creep_fraction=1e-3)
     res = run_deck(deck, subdir="ageing")
     rec = cracks(res)
@@ -248,20 +230,9 @@ def test_one_vs_two_ranks(run_deck):
 def test_restart_continues_identically(run_deck):
     full = run_deck(moving_chain_deck(20000), subdir="full")
     first = run_deck(moving_chain_deck(10000, restart_write="pb.restart"), subdir="part")
-    cont = f"""
-read_restart {first.workdir / 'pb.restart'}
-newton off
-communicate single vel yes
-neighbor 0.0002 bin
-neigh_modify delay 0 every 1 check no
-""" + "\n".join(l for l in header().splitlines() if l.startswith("fix ") or l.startswith("pair_")
-               or l.startswith("timestep")) + """
-fix pb all parallel/bond seed 7 gap 1e-5 create_at none file cracks.txt
-fix nve all nve/sphere
-thermo_style custom step f_pb[1] f_pb[2] f_pb[3]
-run 10000
-write_dump all custom final.dump id x y z vx vy vz omegax omegay omegaz modify format "%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
-"""
+    keep = "\n".join(l for l in header().splitlines() if l.startswith("fix ") or l.startswith("pair_")
+                     or l.startswith("timestep"))
+    cont = scripted.render("test_bond_chain_resume", restart=first.workdir / "pb.restart", keep=keep)
     second = run_deck(cont, subdir="cont")
     d1, d2 = read_dump(full), read_dump(second)
     assert d2 == d1              # bit-identical: every bond history value is in the restart file
@@ -271,33 +242,7 @@ def test_broken_bonds_never_reform_and_log_counts(run_deck):
     # pull a 4-atom chain apart at both ends, then push it back into contact, then pull again
     n = 4
     L = 2 * R + GAP
-    atoms = "\n".join(f"create_atoms 1 single {k*L} 0 0 units box" for k in range(n))
-    deck = header(box=0.02) + f"""
-{atoms}
-set atom * diameter {2*R} density 2500
-group left id 1
-group right id {n}
-group mid id 2 3
-fix pb all parallel/bond seed 3 gap 1e-5 file cracks.txt
-fix nve mid nve/sphere
-fix visc mid viscous 0.05
-fix ml left move linear -0.5 0 0
-fix mr right move linear 0.5 0 0
-thermo_style custom step f_pb[1] f_pb[2] f_pb[3] f_pb[6]
-thermo_modify format float %.12g
-thermo 500
-run 3000
-unfix ml
-unfix mr
-fix ml left move linear 0.5 0 0
-fix mr right move linear -0.5 0 0
-run 3000
-unfix ml
-unfix mr
-fix ml left move linear -0.5 0 0
-fix mr right move linear 0.5 0 0
-run 3000
-"""
+    deck = header(box=0.02) + scripted.render("test_bond_reform", xs=[k*L for k in range(n)], diameter=2 * R, last=n)
     res = run_deck(deck, subdir="reform")
     rows = thermo_rows(res, 5)
     created = rows[-1][4]
@@ -366,14 +311,7 @@ def test_creation_restricted_by_type_pair_and_group(run_deck):
     deck = deck.replace("peratomtype 1e8", "peratomtype 1e8 1e8").replace("peratomtype 0.25", "peratomtype 0.25 0.25")
     # atoms 1(t1) 2(t2) 3(t2) 4(t1) 5(t1): 1-2 bond, 2-3 not (2-2 not bondable), 3-4 bond, 4-5 not (5 outside group)
     types = [1, 2, 2, 1, 1]
-    deck += "\n".join(f"create_atoms {t} single {k*L} 0 0 units box" for k, t in enumerate(types)) + f"""
-set atom * diameter {2*R} density 2500
-group bondable id 1 2 3 4
-fix pb bondable parallel/bond seed 1 gap 1e-5
-thermo_style custom step f_pb[3] f_pb[6]
-thermo 10
-run 10
-"""
+    deck += scripted.render("test_bond_restricted", types=types, spacing=L, diameter=2 * R)
     res = run_deck(deck, subdir="restrict")
     step, nb, nc = thermo_rows(res, 3)[-1]
     assert (nb, nc) == (2, 2)
