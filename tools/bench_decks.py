@@ -35,6 +35,10 @@ from . import LIGGGHTS_BIN
 from .runner import mpi_env
 
 STEPS = {"ci": 1000, "paper": 1000}
+# decks whose 1000 steps last under a second (perf would attach too late) or are not their loading:
+# rock_compaction's one run starts from the gas (the walls touch the discs late), so its whole
+# compaction is the bench leg
+CASE_STEPS = {"rock_compaction": 60000, "aggregate_oedometer": 5000, "aggregate_direct_shear": 5000}
 START_FLAG = "bench_start.flag"          # written by the cut deck ('shell touch') when the bench run starts
 QUICK_STEPS = 100
 
@@ -50,17 +54,70 @@ MARKERS = {
     "mudstone_shear_creep": (r"^label\s+chunk\b", None, ()),        # first creep stage
     "periodic_triaxial": (r"^run\s+\$\{nshear\}", None, ()),           # the drained shear (one run)
 }
-# templates whose decks need inputs written by their Python drivers (data files, meshes)
-NEEDS_DRIVER = {
-    "aggregate_direct_shear": "needs prep.restart of aggregate_oedometer and shear meshes (tools.bonded)",
-    "aggregate_oedometer": "needs specimen.data (tools.bonded)",
-    "clustered_biaxial": "needs specimen.data (tools.clusters)",
-    "rock_compaction": "needs specimen.data (tools.bonded)",
+# templates whose decks need inputs written by their Python drivers (data files, meshes, an
+# upstream restart): DRIVERS[case](workdir) -> (overrides, inputs(folder) or None, files to copy);
+# the CI specimens are those of the drivers (tools.bonded / tools.aggregates / tools.clusters) as
+# the robustness tests build them
+DRIVER_MARKERS = {
+    "rock_compaction": r"^run\s+\$\{steps\}",                      # the servo compaction (one run)
+    "clustered_biaxial": r"^label\s+loading\b",
+    "aggregate_oedometer": r"^label\s+load\b",                       # stage=test: the 1D loading
+    "aggregate_direct_shear": r"^label\s+shear\b",                   # the shear loading
 }
+NEEDS_DRIVER: dict = {}
+
+
+def _drv_rock_compaction(work: Path):
+    from . import bonded as B, clusters as C
+    mat = B.Material()
+    a = C.rsa_discs(760, 1e-3, 1.66e-3, 0.0254, 0.0254 * 2.0, seed=1)
+    ov = B.compaction_overrides(a, mat, 1e6, 60000)
+    xlo, xhi, zlo, zhi = a.box
+    ybox = B.PLATE_YBOX * B.PLATE_SPAN * max(xhi - xlo, zhi - zlo)
+    return ov, (lambda d: C.write_data(a, d / "specimen.data", mat.density, ntypes=2, ybox=ybox)), []
+
+
+def _drv_clustered_biaxial(work: Path):
+    from . import bonded as B, clusters as C
+    packing = B.rock_specimen(work / "_packing", steps=50000)
+    gap = 1e-3 * 2 * float(packing.r.mean())
+    row = B.SEED002["5U-4"]
+    mat = B.Material(young=row["E_b"], pb_modulus=row["E_b"])
+    intra, inter = B.strengths(row["sigma_inter"], 8.0)
+    asm = C.cluster_packing(packing, 3, seed=11, gap=gap)
+    ov = B.biaxial_overrides(asm, mat, 5e6, intra, inter, True, gap, strain_rate=2.0, eps_max=0.03)
+    return ov, (lambda d: B.write_biaxial_data(asm, mat, d)), []
+
+
+def _aggregates(work: Path):
+    from . import bonded as B
+    asm = B.aggregate_of("angular", 7)
+    prep_dir = work / "_aggregates_prep"
+    return B, asm, prep_dir, B.prep_aggregates(asm, prep_dir)
+
+
+def _drv_aggregate_oedometer(work: Path):
+    B, asm, prep_dir, prep = _aggregates(work)
+    ov = B.aggregate_overrides(asm)
+    ov.update(stage="test", prep_Lx=prep["Lx"], prep_ztop=prep["ztop"])
+    return ov, None, [prep_dir / "prep.restart"]
+
+
+def _drv_aggregate_direct_shear(work: Path):
+    B, asm, prep_dir, prep = _aggregates(work)
+    ov = B.aggregate_overrides(asm)
+    ov.update(prep_xlo=prep["xlo"], prep_Lx=prep["Lx"], prep_zlo=prep["zlo"], prep_ztop=prep["ztop"])
+    return ov, (lambda d: B.write_shear_box_meshes(d, prep, ov["box_half"])), [prep_dir / "prep.restart"]
+
+
+DRIVERS = {"rock_compaction": _drv_rock_compaction, "clustered_biaxial": _drv_clustered_biaxial,
+           "aggregate_oedometer": _drv_aggregate_oedometer, "aggregate_direct_shear": _drv_aggregate_direct_shear}
 
 # perf symbol classes, first match wins (order matters: wall before the generic Fix class)
 CLASSES = [
-    ("wall", re.compile(r"FixWallGran|TriMesh|MultiNodeMesh|SurfaceMesh|FixNeighlistMesh|"
+    # the flexible membrane (seed 001) is the specimen's lateral boundary: its sphere contacts and
+    # shell forces count as wall
+    ("wall", re.compile(r"FixWallGran|TriMesh|MultiNodeMesh|SurfaceMesh|FixNeighlistMesh|FixMembraneFlexible|"
                         r"FixContactHistoryMesh|MeshModule(?!Stress)|FixMeshSurface|"
                         r"resolveTriSphere|resolveEdge|resolveCorner")),
     ("pair", re.compile(r"Pair|ContactModels|geomech::(rolling|burgers)|Granular<")),
@@ -187,7 +244,13 @@ def split(res: dict) -> dict:
         var_other = out["whole"] * sh["variables_output"]
         out["variables_output"] = out["output"] + var_other
         out["rest"] = out["whole"] * sh["rest"]
-        out["wall"] = max(out["other"] - out["fixes"] - var_other - out["rest"], 0.0)
+        # pair work outside LIGGGHTS' Pair timer (fix creep/clock runs its mechanical cycles inside
+        # the fix: Pair reads ~0 there) is moved from Other to pair by its perf share
+        pair_perf = out["whole"] * sh["pair"]
+        hidden_pair = max(pair_perf - out["pair"], 0.0) if out["pair"] < 0.5 * pair_perf else 0.0
+        out["pair"] += hidden_pair
+        out["wall"] = max(out["other"] - out["fixes"] - var_other - out["rest"] - hidden_pair, 0.0)
+        out["pair_outside_timer"] = hidden_pair
         out["perf_shares"] = sh
     return out
 
@@ -221,13 +284,23 @@ def _contact_law_cost():
 def bench_case(case: str, scale: str, workdir: Path, steps: int, binary=None) -> dict:
     from . import experiment as X
     from .deck import render
-    marker, up, up_files = MARKERS[case]
     d = workdir / f"{case}_{scale}"
     if d.exists():
         shutil.rmtree(d)
     d.mkdir(parents=True)
-    deck = render(case, scale, {}, outdir=d / "render")
-    files = [p for p in (d / "render").iterdir() if p.is_file() and p != deck]
+    if case in DRIVERS:
+        if scale != "ci":
+            raise ValueError("driver-built specimens are CI scale only here")
+        marker, up = DRIVER_MARKERS[case], None
+        ov, inputs, extra = DRIVERS[case](workdir / "_drivers")
+        deck = render(case, scale, ov, outdir=d / "render")
+        if inputs is not None:
+            inputs(d / "render")
+    else:
+        marker, up, up_files = MARKERS[case]
+        deck = render(case, scale, {}, outdir=d / "render")
+        extra = []
+    files = [p for p in (d / "render").iterdir() if p.is_file() and p != deck] + list(extra)
     if up:
         r = X.run(up, scale, {}, 1, binary=binary)
         files += [r.folder / f for f in up_files]
@@ -235,7 +308,8 @@ def bench_case(case: str, scale: str, workdir: Path, steps: int, binary=None) ->
     res = run_bench_deck(text, d / "run", files, binary=binary)
     row = {"case": case, "scale": scale, "atoms": res["atoms"], "bench_steps": res["steps"],
            "breakdown_s": {k: res[k] for k in ("loop_s", "pair", "neigh", "comm", "outpt", "other")},
-           "us_per_particle_step": split(res), "steps_to_end": _steps_to_end(case, scale)}
+           "us_per_particle_step": split(res), "steps_to_end": _steps_to_end(case, scale),
+           "perf_top": sorted(res.get("perf", {}).items(), key=lambda kv: -kv[1])[:15]}
     u = row["us_per_particle_step"]
     if "wall" in u and u["pair"] + u["wall"] > 0:
         row["whole_over_pair_wall"] = u["whole"] / (u["pair"] + u["wall"])
@@ -265,20 +339,35 @@ def summary_rows(rows: dict, scale: str, law, law_pair) -> list:
                                     _fmt(r["steps_to_end"], "{:d}")])))
     for case, why in NEEDS_DRIVER.items():
         summary.append((f"{case} ({scale})", f"not benchmarked: {why}"))
+    summary += [
+        ("how to read the rows",
+         "1 rank; the loading phase of each deck (cut at its marker, everything before it run as in "
+         "the deck); wall-clock on a 2-core machine shared with other sessions (load average in the "
+         "header): the absolute µs move 2-3x between runs, the shares and whole:(pair+wall) much less"),
+        ("which parts are 'wall'", "fix wall/gran mesh contacts and their mesh neighbour lists; the "
+         "flexible membrane (rockfill_triaxial) is the lateral wall; periodic_triaxial has no wall "
+         "(its stress servo is equal-style variables evaluated every step: variables+output)"),
+        ("pair outside LIGGGHTS' Pair timer", "fix creep/clock (mudstone_shear_creep) cycles the "
+         "mechanics inside the fix: its pair work is taken from perf and moved from Other to pair"),
+        ("driver-built specimens (CI)", "rock_compaction, clustered_biaxial: tools.bonded / tools.clusters "
+         "specimens (760 discs); aggregate_*: tools.aggregates angular aggregates (seed 7) and their "
+         "stage=prep restart; as the robustness tests build them"),
+    ]
     return summary
 
 
 def bench_decks(ctx) -> dict:
     scale = getattr(ctx, "scale", "ci") or "ci"
     steps = QUICK_STEPS if ctx.quick else STEPS[scale]
-    cases = list(MARKERS)
+    cases = list(MARKERS) + (list(DRIVERS) if scale == "ci" else [])
     if os.environ.get("BENCH_DECKS_ONLY"):
         cases = [c for c in cases if c in os.environ["BENCH_DECKS_ONLY"].split(",")]
     law, law_pair = _contact_law_cost()
     rows = {}
     for case in cases:
         try:
-            rows[case] = bench_case(case, scale, ctx.workdir / "decks", steps)
+            n = steps if ctx.quick else CASE_STEPS.get(case, steps)
+            rows[case] = bench_case(case, scale, ctx.workdir / "decks", n)
         except Exception as exc:                       # one deck failing does not stop the others
             rows[case] = {"error": f"{type(exc).__name__}: {exc}"[:500]}
     summary = summary_rows(rows, scale, law, law_pair)
