@@ -1,0 +1,171 @@
+"""Seed 000, second turn (issue 16, item 1): discriminate the candidate causes by measurement.
+
+Each candidate is ONE controlled change of the calibrated model R' (the mudstone decks' defaults,
+``seed000_calibration.json``), run through the same five-stage creep schedule (100 ... 500 kPa,
+``templates/mudstone_shear_creep.params.toml``) on the same packings (``seed``/``seed_sizes``
+pairs below, >= 2), read with the seed 000 protocol's stage predictions (Chen's superposition,
+``tools.seeds.seed000_direct_shear.predict_stages``). The table gives per candidate and packing
+the calibration stages' creep strain after deceleration, t_d and creep share next to the lab's
+(validation/data/mudstone_creep_stages.csv: 100/200 kPa only; 300/400 kPa are withheld and
+never read), and the first stage whose stress is not held (the paper's text: every stage from 100
+to 400 kPa held, failure in the 500 kPa stage).
+
+    python -m tools.seeds.seed000_candidates [--only NAME ...] [--packings 2] [--scale ci]
+        [--jobs 1] [--out validation/results/seed000_candidates] [--from-json FILE ...]
+
+writes ``<out>.json`` (every number, the run folders, the command line) and ``<out>.md`` (the
+table). Runs go through tools.experiment (cached by deck text, ranks and binary), one progress
+line per run.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+from .. import ROOT
+from .. import experiment as X
+
+TEMPLATE = "mudstone_shear_creep"
+
+# one controlled change each, on R' (the template defaults); the reason is the issue's wording
+CANDIDATES = {
+    "baseline": ({}, "R' as calibrated (PFC linear + parallel bond + PSC on sigma_max + rolling)"),
+    "corrosion_axial": ({"psc_corrosion_stress": "axial"},
+                        "PSC driven by the axial bond stress only (bending breaks, does not corrode)"),
+    "strength_weibull": ({"bond_strength_distribution": "weibull", "bond_sd_ratio": 0.3},
+                         "bond strengths Weibull, SD 0.3 x mean (a weak tail of thresholds)"),
+    "strength_normal": ({"bond_sd_ratio": 0.3},
+                        "bond strengths normal, SD 0.3 x mean (the Weibull candidate's control)"),
+    "quasi_static_clock": ({"cc_tol": 1.0e-3, "cc_max_steps": 600},
+                           "creep clock equilibrium tolerance 1e-2 -> 1e-3 (a cascade a quasi-static "
+                           "process would not produce)"),
+    "damping_high": ({"restitution": 0.05},
+                     "contact damping: restitution 0.2 -> 0.05 (damping ratio 0.46 -> 0.69)"),
+    "contact_creep_burgers": ({"tangential_model": "burgers"},
+                              "Burgers contact creep with the bonds, in creep time (Km = ks, Kk = 2 ks, "
+                              "Kelvin time 40 h, Maxwell time 1e6 h)"),
+}
+# packings: (seed of the insertion, seed of the size draw); the first is the decks' default
+PACKINGS = [(15485863, 32452843), (49979687, 67867967), (86028121, 104395301)]
+
+CALIBRATION_STAGES_KPA = (100.0, 200.0)
+
+
+def lab_stages() -> dict:
+    """The lab's calibration-stage numbers (100/200 kPa rows of mudstone_creep_stages.csv)."""
+    from .seed000_direct_shear import stages_table
+    t = stages_table()
+    out = {}
+    for _, row in t.iterrows():
+        tau = float(row["tau_kPa"])
+        if tau in CALIBRATION_STAGES_KPA:
+            out[tau] = {k: row[k] for k in row.index if k not in ("tau_kPa",)}
+    return out
+
+
+def one(name: str, packing: int, scale: str, slots=None, progress=None) -> dict:
+    over, why = CANDIDATES[name]
+    seed, seed_sizes = PACKINGS[packing]
+    ov = dict(over)
+    ov.update(seed=seed, seed_sizes=seed_sizes)
+    t0 = time.time()
+    r = X.run(TEMPLATE, scale, ov, 1, slots=slots, timeout=4 * 3600, quiet=True, progress=progress)
+    from .seed000_direct_shear import predict_stages
+    doc = predict_stages(r.folder, calibration={"candidate": name, "overrides": ov})
+    rows = doc["predictions"]
+    failed = [p["tau_kPa"] for p in rows if not p["stress_held"]]
+    return {"candidate": name, "packing": packing, "overrides": ov, "why": why,
+            "run": str(r.folder.relative_to(ROOT)) if r.folder.is_relative_to(ROOT) else str(r.folder),
+            "wall_s": round(time.time() - t0, 1), "cached": r.cached,
+            "stages": rows, "first_failed_stage_kPa": min(failed) if failed else None}
+
+
+def _fmt(v, f="{:.2e}"):
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "—"
+    return f.format(v)
+
+
+def table(results: list, lab: dict) -> str:
+    head = ("| candidate | packing | ε_c 100 kPa | ε_c 200 kPa | t_d 100 / 200 (h) | share 100 / 200 | "
+            "median τ 200 kPa stage (kPa) | first stage not held (kPa) |")
+    lines = [head, "|" + "---|" * 8]
+    l1, l2 = lab.get(100.0, {}), lab.get(200.0, {})
+
+    def lab_v(d, k):
+        try:
+            return float(d[k])
+        except (KeyError, TypeError, ValueError):
+            return None
+    lines.append(f"| **lab** (mudstone_creep_stages.csv) | — | {_fmt(lab_v(l1, 'creep_strain_after_decel_1'))} | "
+                 f"{_fmt(lab_v(l2, 'creep_strain_after_decel_1'))} | "
+                 f"{_fmt(lab_v(l1, 'decel_duration_h'), '{:.0f}')} / {_fmt(lab_v(l2, 'decel_duration_h'), '{:.0f}')} | "
+                 f"{_fmt(lab_v(l1, 'creep_share_1'), '{:.2f}')} / {_fmt(lab_v(l2, 'creep_share_1'), '{:.2f}')} | — | "
+                 "500 (paper's text) |")
+    for r in results:
+        st = {round(p["tau_kPa"]): p for p in r["stages"]}
+        a, b = st.get(100, {}), st.get(200, {})
+        fs = r["first_failed_stage_kPa"]
+        lines.append(f"| {r['candidate']} | {r['packing']} | {_fmt(a.get('creep_strain_after_decel'))} | "
+                     f"{_fmt(b.get('creep_strain_after_decel'))} | "
+                     f"{_fmt(a.get('decel_duration_h'), '{:.0f}')} / {_fmt(b.get('decel_duration_h'), '{:.0f}')} | "
+                     f"{_fmt(a.get('creep_share'), '{:.2f}')} / {_fmt(b.get('creep_share'), '{:.2f}')} | "
+                     f"{_fmt(b.get('median_creep_stress_kPa'), '{:.1f}')} | "
+                     f"{'none (all held)' if fs is None else _fmt(fs, '{:.0f}')} |")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m tools.seeds.seed000_candidates", description=__doc__.split("\n")[0])
+    ap.add_argument("--only", nargs="*", choices=sorted(CANDIDATES), help="candidates to run (default: all)")
+    ap.add_argument("--packings", type=int, default=2, help="packings per candidate (1..%d, default 2)" % len(PACKINGS))
+    ap.add_argument("--scale", default="ci", choices=["ci", "paper"])
+    ap.add_argument("--jobs", type=int, default=1, help="runs at once (default 1)")
+    ap.add_argument("--out", default=str(ROOT / "validation" / "results" / "seed000_candidates"))
+    ap.add_argument("--from-json", nargs="*", default=[], metavar="FILE",
+                    help="results of earlier invocations (their .json) to include; a candidate and "
+                         "packing run now replaces the earlier result")
+    a = ap.parse_args(argv)
+    if not 1 <= a.packings <= len(PACKINGS):
+        ap.error(f"--packings must be 1..{len(PACKINGS)}")
+    earlier = []
+    for f in a.from_json:
+        try:
+            earlier += json.loads(Path(f).read_text())["results"]
+        except (OSError, ValueError, KeyError) as exc:
+            ap.error(f"--from-json {f}: not a results file of this command ({exc})")
+    names = a.only if a.only is not None else list(CANDIDATES)
+    items = [(n, k) for k in range(a.packings) for n in names]
+    prog = X.Progress("seed000 candidates", expected=len(items), jobs=a.jobs)
+    sl = X.slots(a.jobs)
+
+    def go(item):
+        res = one(item[0], item[1], a.scale, slots=sl, progress=prog)
+        print(f"seed000 candidates: {item[0]} packing {item[1]}: first stage not held "
+              f"{res['first_failed_stage_kPa'] or 'none'}", flush=True)
+        return res
+    results = X.pmap(go, items, workers=a.jobs) if items else []
+    done = {(r["candidate"], r["packing"]) for r in results}
+    results += [r for r in earlier if (r["candidate"], r["packing"]) not in done]
+    order = list(CANDIDATES)
+    results.sort(key=lambda r: (order.index(r["candidate"]) if r["candidate"] in order else len(order),
+                                r["packing"]))
+    lab = lab_stages()
+    doc = {"command": "python -m tools.seeds.seed000_candidates " + " ".join(argv if argv is not None else sys.argv[1:]),
+           "scale": a.scale, "template": TEMPLATE, "candidates": {n: CANDIDATES[n][1] for n in names},
+           "lab_calibration_stages": {str(k): {kk: (float(vv) if isinstance(vv, (int, float)) else str(vv))
+                                               for kk, vv in v.items()} for k, v in lab.items()},
+           "results": results}
+    out = Path(a.out)
+    out.with_suffix(".json").write_text(json.dumps(doc, indent=1, default=float))
+    out.with_suffix(".md").write_text("# Seed 000 candidate causes, one controlled change each (issue 16, item 1)\n\n"
+                                      f"Command: `{doc['command']}` (scale {a.scale}).\n\n" + table(results, lab) + "\n")
+    print(table(results, lab))
+
+
+if __name__ == "__main__":
+    main()
