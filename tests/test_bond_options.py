@@ -11,19 +11,17 @@
   equal it, and differ from the normal draw of the same tags.
 """
 import math
-from pathlib import Path
 
-import jinja2
 import numpy as np
 import pytest
 from scipy.optimize import brentq
 from scipy.special import gammaln
 
+from tools import scripted
 from tools.runner import LiggghtsError
 
 pytestmark = pytest.mark.slow
 
-DECKS = Path(__file__).parent / "decks"
 R = 1e-3
 KN, KS = 1e12, 4e11           # bond stiffness per area [Pa/m]
 SC, TC = 1e7, 1e9             # tensile strength [Pa]; shear strength out of reach
@@ -37,9 +35,7 @@ def render(**kw):
     base = dict(box=0.01, zbox=0.01, kn=KN, ks=KS, sc=SC, sc_sd=0.0, tc=TC, extra_props=[], dt=DT,
                 rad=R, x2=2 * R + GAP, creep_fraction=1e-4, cdt="v_on*f_pb[5]", n_pairs=1, seed=1)
     base.update(kw)
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(DECKS)),
-                             undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
-    return env.get_template("bond_options.in.j2").render(**base)
+    return scripted.render("test_bond_options", **base)
 
 
 def cracks(res):

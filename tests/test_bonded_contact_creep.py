@@ -19,15 +19,13 @@ and is arrested at T/(Kb − N/d), where the bond carries the whole load and the
 none (an unbonded Burgers contact creeps without bound at T/Cm).
 """
 import math
-from pathlib import Path
 
-import jinja2
 import numpy as np
 import pytest
 
-pytestmark = pytest.mark.slow
+from tools import scripted
 
-DECKS = Path(__file__).parent / "decks"
+pytestmark = pytest.mark.slow
 
 RAD, DENSITY = 1e-3, 2500.0
 MASS = 4.0 / 3.0 * math.pi * RAD**3 * DENSITY
@@ -59,9 +57,7 @@ def params(rolling=False):
 
 
 def deck(**kw):
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(DECKS)),
-                             undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
-    return env.get_template("bonded_contact_creep.in.j2").render(**kw)
+    return scripted.render("test_bonded_contact_creep", **kw)
 
 
 def closed_form_u(t, d, T=T_LOAD, N=N_LOAD, Kb=PBKS * AREA, Km=KM, Kk=KK, Cm=CM, Ck=CK,
