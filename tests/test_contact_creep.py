@@ -56,11 +56,11 @@ def burgers_relaxation_modulus(t, Km, Kk, Cm, Ck):
 
 
 def header(tangential="burgers", rolling="off", extra_model="", ntypes=1, creep=None,
-           cm=CM_TEST, ck=CK_TEST, box=0.01):
+           cm=CM_TEST, ck=CK_TEST, box=0.01, mu=MU, dt=DT):
     """Deck head; extra_model: model keywords appended to pair_style (e.g. tangential_damping off)."""
     roll = "" if rolling == "off" else f"rolling_friction {rolling}"
-    return scripted.render("test_contact_header", box=box, ntypes=ntypes, young=YOUNG, nu=NU, mu=MU, cm=cm, ck=ck,
-                           jn=JN, eta=ETA, tangential=tangential, roll=roll, extra_model=extra_model, dt=DT,
+    return scripted.render("test_contact_header", box=box, ntypes=ntypes, young=YOUNG, nu=NU, mu=mu, cm=cm, ck=ck,
+                           jn=JN, eta=ETA, tangential=tangential, roll=roll, extra_model=extra_model, dt=dt,
                            creep=creep)
 
 
@@ -124,18 +124,8 @@ def test_relaxation_closed_form(run_deck):
     """Kinematic ramp u0 = v*t0 (positions fixed, velocity drives the contact), then held."""
     v, n_load, n_hold, every = 1e-3, 100, 200000, 2000
     delta = 4.0e-6
-    deck = header(creep=1) + f"""
-create_atoms 1 single 0 0 0
-create_atoms 1 single 0 0 {2 * RAD - delta}
-set atom * diameter {2 * RAD} density {DENSITY}
-set atom 2 vx {v}
-variable fx1 equal fx[1]
-variable fz1 equal fz[1]
-run {n_load}
-set atom 2 vx 0
-fix out all print {every} "$(step) ${{fx1}} ${{fz1}}" file relax.txt screen no
-run {n_hold}
-"""
+    deck = header(creep=1) + scripted.render("test_contact_relaxation", z2=2 * RAD - delta, diameter=2 * RAD,
+                                             density=DENSITY, v=v, n_load=n_load, every=every, n_hold=n_hold)
     res = run_deck(deck)
     d = read_table(res.workdir / "relax.txt")
     kt = hertz_mindlin_kt(RAD / 2, delta)
@@ -156,24 +146,9 @@ run {n_hold}
 @pytest.mark.parametrize("creep", [0, 1])
 def test_sliding_cap(run_deck, creep):
     T = 0.8  # > mu N
-    deck = header(creep=creep) + f"""
-create_atoms 1 single 0 0 0
-create_atoms 1 single 0 0 {2 * RAD - CREEP_DELTA0}
-set atom * diameter {2 * RAD} density {DENSITY}
-group p2 id 2
-fix int p2 nve
-fix load p2 addforce 0 0 -{N_LOAD}
-run 20000
-unfix load
-fix load p2 addforce {T} 0 -{N_LOAD}
-variable x2 equal x[2]
-variable z2 equal z[2]
-variable fx1 equal fx[1]
-variable fy1 equal fy[1]
-variable fz1 equal fz[1]
-fix out all print 20 "$(step) ${{x2}} ${{z2}} ${{fx1}} ${{fy1}} ${{fz1}}" file slide.txt screen no
-run 400
-"""
+    deck = header(creep=creep) + scripted.render("test_contact_sliding", z2=2 * RAD - CREEP_DELTA0, diameter=2 * RAD,
+                                                 density=DENSITY, n_load=N_LOAD, t_load=T, n_settle=20000,
+                                                 every=20, n_slide=400)
     res = run_deck(deck)
     d = read_table(res.workdir / "slide.txt")[-5:]
     ratios = []
@@ -192,21 +167,9 @@ def test_rolling_stiffness_and_cap(run_deck):
     """Both spheres held; sphere 2 (R2) spins at w about y. M1 = 2 Jn N R2 w t until eta min(R1,R2) N."""
     R1, R2, delta, w, dt = 0.6e-3, 1.0e-3, 3e-6, 10.0, 1e-6
     # no friction and no tangential damping: the only torque is the rolling moment
-    deck = header(tangential="history", rolling="iwashita_oda", extra_model="tangential_damping off") \
-        .replace(f"timestep {DT}", f"timestep {dt}") \
-        .replace(f"coefficientFriction peratomtypepair 1 {MU}", "coefficientFriction peratomtypepair 1 0.0") + f"""
-create_atoms 1 single 0 0 0
-create_atoms 1 single 0 0 {R1 + R2 - delta}
-set atom 1 diameter {2 * R1} density {DENSITY}
-set atom 2 diameter {2 * R2} density {DENSITY}
-set atom 2 omegay {w}
-variable tq1 equal tqy[1]
-variable tq2 equal tqy[2]
-variable tx1 equal tqx[1]
-variable fz1 equal fz[1]
-fix out all print 100 "$(step) ${{tq1}} ${{tq2}} ${{tx1}} ${{fz1}}" file roll.txt screen no
-run 10000
-"""
+    deck = header(tangential="history", rolling="iwashita_oda", extra_model="tangential_damping off", mu=0.0,
+                  dt=dt) + scripted.render("test_contact_rolling", z2=R1 + R2 - delta, d1=2 * R1, d2=2 * R2,
+                                           density=DENSITY, w=w, every=100, n_run=10000)
     res = run_deck(deck)
     d = read_table(res.workdir / "roll.txt")
     reff = R1 * R2 / (R1 + R2)
@@ -232,20 +195,9 @@ def test_spinning_sphere_on_wall(run_deck, wall_rolling):
     (tangential_damping off: with mu = 0, `tangential history` applies its dashpot in the setup pass.)"""
     N, w0 = 0.01, 1000.0
     delta0 = (3 * N / (4 * YEFF * math.sqrt(RAD))) ** (2.0 / 3.0)
-    deck = header(tangential="history") \
-        .replace(f"coefficientFriction peratomtypepair 1 {MU}", "coefficientFriction peratomtypepair 1 0.0") + f"""
-create_atoms 1 single 0 0 {RAD - delta0}
-set atom * diameter {2 * RAD} density {DENSITY}
-fix wall all wall/gran model hertz tangential history rolling_friction {wall_rolling} primitive type 1 zplane 0.0 tangential_damping off
-fix int all nve/sphere
-fix load all addforce 0 0 -{N}
-run 20000
-set atom 1 omegay {w0}
-variable wy equal omegay[1]
-variable vx equal vx[1]
-fix out all print 1000 "$(step) ${{wy}} ${{vx}}" file spin.txt screen no
-run 20000
-"""
+    deck = header(tangential="history", mu=0.0) + scripted.render(
+        "test_contact_spinning", z=RAD - delta0, diameter=2 * RAD, density=DENSITY, wall_rolling=wall_rolling,
+        n_load=N, n_settle=20000, w0=w0, every=1000, n_spin=20000)
     res = run_deck(deck)
     d = read_table(res.workdir / "spin.txt")
     t = (d[:, 0] - 20000) * DT
@@ -265,50 +217,14 @@ run 20000
 def assembly_deck(tangential="burgers", rolling="iwashita_oda", n_hm=20000, n_creep=2000,
                   restart_out=None, restart_in=None):
     dt = 2e-7
-    if restart_in:
-        body = f"""
-hard_particles yes
-atom_modify map array
-read_restart {restart_in}
-newton off
-communicate single vel yes
-neighbor 0.0002 bin
-neigh_modify delay 0
-"""
-        body += "\n".join(ln for ln in header(tangential, rolling, ntypes=1).splitlines()
+    if restart_in:   # the restart file has the box, the atoms and their histories
+        head = "\n".join(ln for ln in header(tangential, rolling, ntypes=1, dt=dt).splitlines()
                           if ln.startswith("fix m") or ln.startswith("pair_") or ln.startswith("timestep"))
-        body = body.replace(f"timestep {DT}", f"timestep {dt}")
     else:
-        body = header(tangential, rolling, box=0.005).replace(f"timestep {DT}", f"timestep {dt}") + """
-lattice sc 0.0015999
-region fill block -0.0035 0.0035 -0.0035 0.0035 -0.0035 0.0008 units box
-create_atoms 1 region fill
-set atom * diameter 0.0016 density 2650
-velocity all ramp vx -0.005 0.005 z -0.0035 0.0005 units box
-velocity all ramp vy -0.003 0.003 x -0.0035 0.0035 sum yes units box
-"""
-    wall_t = "burgers" if tangential == "burgers" else "history"
-    body += f"""
-fix zlo all wall/gran model hertz tangential {wall_t} primitive type 1 zplane -0.00401
-fix xlo all wall/gran model hertz tangential {wall_t} primitive type 1 xplane -0.00401
-fix xhi all wall/gran model hertz tangential {wall_t} primitive type 1 xplane 0.00401
-fix ylo all wall/gran model hertz tangential {wall_t} primitive type 1 yplane -0.00401
-fix yhi all wall/gran model hertz tangential {wall_t} primitive type 1 yplane 0.00401
-fix grav all gravity 9.81 vector 0 0 -1
-fix int all nve/sphere
-compute rke all erotate/sphere
-thermo_style custom step atoms ke c_rke
-thermo 1000
-"""
-    if not restart_in:
-        body += f"fix creep all property/global burgersCreep scalar 0\nrun {n_hm}\n"
-    body += "fix creep all property/global burgersCreep scalar 1\n" if tangential == "burgers" else ""
-    if restart_out:
-        body += f"run {n_creep}\nwrite_restart {restart_out}\n"
-    body += f"""run {n_creep}
-write_dump all custom final.dump id x y z vx vy vz omegax omegay omegaz modify sort id format "%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
-"""
-    return body
+        head = header(tangential, rolling, box=0.005, dt=dt)
+    return scripted.render("test_contact_assembly", head=head, restart_in=restart_in, restart_out=restart_out,
+                           wall_t="burgers" if tangential == "burgers" else "history",
+                           burgers=tangential == "burgers", n_hm=n_hm, n_creep=n_creep)
 
 
 def read_dump(path):
@@ -355,12 +271,11 @@ def test_hertz_mindlin_phase_equals_tangential_history(run_deck):
 
 
 # ---------------------------------------------------------------- error messages
-TWO_SPHERES = f"""
-create_atoms 1 single 0 0 0
-create_atoms 1 single 0 0 {2 * RAD - 1e-6}
-set atom * diameter {2 * RAD} density {DENSITY}
-run 10
-"""
+def two_spheres(z2=2 * RAD - 1e-6):
+    return scripted.render("test_contact_two_spheres", z2=z2, diameter=2 * RAD, density=DENSITY)
+
+
+TWO_SPHERES = two_spheres()
 
 
 @pytest.mark.parametrize("deck, message", [
@@ -380,7 +295,7 @@ run 10
      # by pair_style gran naming the combination
      ("requires 'model hertz'", "combination 'model hooke tangential burgers")),
     (header(creep=2) + TWO_SPHERES, "burgersCreep must be 0"),
-    (header(creep=1) + TWO_SPHERES.replace(f"{2 * RAD - 1e-6}", f"{4 * RAD}"), "before any"),
+    (header(creep=1) + two_spheres(z2=4 * RAD), "before any"),
 ], ids=["Cm_negative", "Ck_zero", "fk_negative", "Jn_negative", "eta_negative", "normal_hooke",
         "burgersCreep_2", "creep_without_contacts"])
 def test_parameter_errors(run_deck, deck, message):
