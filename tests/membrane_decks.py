@@ -10,7 +10,6 @@ import re
 from pathlib import Path
 
 from tools import scripted
-from tools.decklib import granular_preamble
 from tools.meshgen import cylinder_quarter, unit_plate
 
 # seed 001 Table 1 membrane (the fix defaults)
@@ -200,64 +199,25 @@ def fcc_membrane_deck(p0=2.0e4, p1=1.0e5, n_ramp=2000, n_hold=3000, wrinkling="y
     kn3 = [FCC_KN] * 9
     for i, j in ((0, 2), (2, 0)):
         kn3[3 * i + j] = FCC_MEM_KN
-    kn3 = " ".join(str(v) for v in kn3)
-    lines = [granular_preamble(hard_particles=False) + "processors * * *",
-             f"region domain block -{box} {box} -{box} {box} -{boxz} {boxz} units box",
-             "create_box 3 domain", f"neighbor {0.1 * FCC_D} bin", "neigh_modify delay 0",
-             f"fix m1 all property/global kn peratomtypepair 3 {kn3}",
-             f"fix m2 all property/global kt peratomtypepair 3 {kn3}",
-             f"fix m3 all property/global gamman peratomtypepair 3 {' '.join([str(gn)] * 9)}",
-             f"fix m4 all property/global gammat peratomtypepair 3 {' '.join([str(gn)] * 9)}",
-             f"fix m5 all property/global coefficientFriction peratomtypepair 3 {' '.join(['0.0'] * 9)}",
-             "pair_style gran model hooke/stiffness tangential history", "pair_coeff * *",
-             f"timestep {FCC_DT}"]
     sx, sy = FCC_SHIFT
-    lines += [f"create_atoms 1 single {x + sx!r} {y + sy!r} {z!r} units box" for x, y, z in pts]
-    lines += [f"set group all diameter {FCC_D} density {FCC_RHO}",
-              f"fix zlo all mesh/surface file unit_plate.stl type 2 scale {2 * box} move 0 0 {-zp!r}",
-              f"fix zhi all mesh/surface file unit_plate.stl type 2 scale {2 * box} move 0 0 {zp!r}",
-              "fix integr all nve/sphere",
-              f"variable p equal {p0}*(step/{n_ramp}*(step<{n_ramp})+(step>={n_ramp}))"]
+    ctx = dict(box=box, boxz=boxz, skin=0.1 * FCC_D, kn3=kn3, gn=gn, dt=FCC_DT,
+               sites=[(x + sx, y + sy, z) for x, y, z in pts], diameter=FCC_D, density=FCC_RHO,
+               scale=2 * box, zp=zp, p0=p0, p1=p1, n_ramp=n_ramp, n1=n1, boundary=boundary,
+               natoms=len(pts), half_width=X, rm=rm, mem_kn=FCC_MEM_KN)
     if boundary == "membrane":
-        lines += ["fix walls all wall/gran model hooke/stiffness tangential history mesh n_meshes 2 meshes zlo zhi",
-                  f"fix mem all membrane/flexible radius {rm!r} nseg 4 nz 1 platens zlo zhi pressure v_p ends free "
-                  f"young {FCC_MEM_E} poisson {FCC_MEM_NU} thickness {FCC_MEM_T} density {FCC_MEM_RHO} "
-                  f"kn {FCC_MEM_KN} wrinkling {wrinkling}",
-                  "thermo_style custom step atoms ke f_mem[1] f_mem[5] f_mem[12] f_mem[13] f_mem[4] f_mem[17]"]
-        report = print_results
+        ctx.update(mem_e=FCC_MEM_E, mem_nu=FCC_MEM_NU, mem_t=FCC_MEM_T, mem_rho=FCC_MEM_RHO,
+                   wrinkling=wrinkling, results_p0=print_results("RESULT_P0").rstrip(),
+                   results=print_results().rstrip())
     else:
         s0 = X + r + FCC_MEM_GAP
-        ids = [f"w{k}" for k in range(4)]
-        for wid, ang in zip(ids, FCC_WALL_ANGLES):
-            c, sn = math.cos(math.radians(ang)), math.sin(math.radians(ang))
-            lines.append(f"fix {wid} all mesh/surface/stress file side_plate.stl type 3 rotate axis 0 0 1 "
-                         f"angle {ang} move {s0 * c!r} {s0 * sn!r} 0.0")
-        lines.append("fix walls all wall/gran model hooke/stiffness tangential history mesh n_meshes 6 meshes "
-                     "zlo zhi " + " ".join(ids))
-        # wall separations from the servo's position outputs (f_sv[8w+5], see its doc page)
-        lines += ["variable sa equal f_sv[5]-f_sv[21]", "variable sb equal f_sv[13]-f_sv[29]",
-                  f"variable Aa equal v_sb*{2 * zp!r}", f"variable Ab equal v_sa*{2 * zp!r}"]
         walls = []
-        for k, (wid, ang) in enumerate(zip(ids, FCC_WALL_ANGLES)):
+        for k, ang in enumerate(FCC_WALL_ANGLES):
             c, sn = math.cos(math.radians(ang)), math.sin(math.radians(ang))
-            walls.append(f"wall {wid} axis {-c!r} {-sn!r} 0 target v_pt area {'v_Aa' if k % 2 == 0 else 'v_Ab'}")
-        lines += ["variable pt equal v_p+1.0", "variable sa0 equal 0.0", "variable sb0 equal 0.0",
-                  # proportional law only: with 'feedforward contacts' a rigid-body drift of the
-                  # block between the walls would be a neutral mode (the walls follow it)
-                  f"fix sv all servo/wall/stress {' '.join(walls)} vmax {FCC_WALL_VMAX} kn {FCC_MEM_KN} "
-                  "damping off",
-                  "thermo_style custom step atoms ke v_sa v_sb f_sv[1] f_sv[4] f_sv[9] f_sv[17]"]
-
-        def report(tag="RESULT"):
-            return (f'print "{tag} sa ${{sa}} sb ${{sb}} sig0 ${{s0v}} sig1 ${{s1v}} sig2 ${{s2v}} sig3 ${{s3v}}"\n')
-        lines += [f"variable s{k}v equal f_sv[{8 * k + 1}]" for k in range(4)]
-    lines += ["thermo 500", "thermo_modify norm no",
-              f"run {n1}", report("RESULT_P0").rstrip(),
-              f"variable p equal {p0}+({p1}-{p0})*((step-{n1})/{n_ramp}*(step-{n1}<{n_ramp})"
-              f"+(step-{n1}>={n_ramp}))",
-              f"run {n1}", report().rstrip(),
-              f'print "RESULT natoms {len(pts)} half_width {X!r} rm {rm!r} zp {zp!r}"']
-    return "\n".join(lines) + "\n"
+            # outward normal at ang: the wall sits at s0 along it and is pushed along -normal
+            walls.append(dict(id=f"w{k}", angle=ang, mx=s0 * c, my=s0 * sn, ax=-c, ay=-sn,
+                              area="v_Aa" if k % 2 == 0 else "v_Ab"))
+        ctx.update(walls=walls, wall_vmax=FCC_WALL_VMAX)
+    return scripted.render("membrane_fcc", **ctx)
 
 
 def fcc_predicted_area_strain(dp, d=FCC_D):
