@@ -41,7 +41,8 @@ def test_matplotlib_is_used_only_under_tools_plots_and_the_report_writer():
 
 
 # run_liggghts outside the run layer: benchmarks (they time every run, a cache would be wrong)
-# and bonded.count_bonds (a Python-string deck, not a template yet)
+# and bonded.count_bonds (its deck is templates/scripted/bond_count.in.j2; it still calls
+# run_liggghts itself, in the caller's folder, outside the run layer's cache)
 RUN_LIGGGHTS_OUTSIDE_RUN_LAYER = {"bench.py", "bench_contact.py", "bonded.py"}
 
 
