@@ -313,7 +313,11 @@ def cross_validate(case, simulate, switches, fixed, free, cal_seeds, sd_full, op
 
     Per fold the free parameters are calibrated on the other conditions (the calibration
     replicas) and the fold's rows predicted; sigma uses the replica sd ``sd_full`` of the fit on
-    all rows (the fold is not re-run on every replica). Returns (z, prediction, fold fits)."""
+    all rows (the fold is not re-run on every replica). ``extra_starts`` should include the fit
+    on all rows: a fold's least squares also starts there (it still minimises the fold's own
+    cost; measured on lammps_beads_B: without it the 200 kPa fold stopped at eta 0.19 with cost
+    161 on the flat part of the response, the other folds at 0.08-0.10 with cost 8-25).
+    Returns (z, prediction, fold fits)."""
     meas = measured(case)
     z_all = {m.key: np.full(len(m.values), np.nan) for m in meas}
     p_all = {m.key: np.full(len(m.values), np.nan) for m in meas}
@@ -445,7 +449,8 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
                "candidates": {}, "gain_on": gain_on}
     if cv:
         zcv_b, pcv_b, fl_b = cross_validate(case, simulate, case.baseline_switches, fixed, free_b,
-                                            cal_seeds, bsd, opts)
+                                            cal_seeds, bsd, opts,
+                                            extra_starts=[{n: base_fit.params[n] for n in free_b}])
         results["baseline"].update({"rms_z_cv": _rms(zcv_b), "cv_folds": fl_b,
                                     "prediction_cv": {k: v.tolist() for k, v in pcv_b.items()}})
     undecidable = _undecidable_reason(
@@ -489,8 +494,9 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
         if cv:
             zcv, pcv, fl = cross_validate(case, simulate, sw, fx, free, cal_seeds, sd, opts,
                                           search=[n for n, s in cand.params.items() if s.calibrate],
-                                          extra_starts=[{n: s.default for n, s in free_b.items()}]
-                                          if opts["refit_baseline"] else [])
+                                          extra_starts=[{n: fit.params[n] for n in free}]
+                                          + ([{n: s.default for n, s in free_b.items()}]
+                                             if opts["refit_baseline"] else []))
             entry.update({"rms_z_cv": _rms(zcv), "cv_folds": fl,
                           "prediction_cv": {kk: v.tolist() for kk, v in pcv.items()}})
         entry["delta_bic"] = entry["ic"]["bic"] - ic_base["bic"]

@@ -73,9 +73,9 @@ def run_sets(paths, jobs=None, runs=None, reports=REPORTS, budget_s=math.inf, st
         case = load_case(Path(path))
         name = case.name.rsplit("_", 1)[-1]
         r = Path(runs) if runs else Path(case.raw.get("dem", {}).get("runs", "runs"))
+        prog = Progress(f"hidden-study {name}", jobs=jobs or 1, stream=stream)
         ctx = Context(runs_root=r if r.is_absolute() else Path(path).resolve().parent / r, jobs=jobs,
-                      out_dir=Path(reports) / case.name, binary=binary,
-                      progress=Progress(f"hidden-study {name}", jobs=jobs or 1, stream=stream))
+                      out_dir=Path(reports) / case.name, binary=binary, progress=prog)
         sim, label = get_simulator(case.simulator, ctx)
         nflags = len(periodic.FLAGS)
         ts = time.time()
@@ -95,7 +95,8 @@ def run_sets(paths, jobs=None, runs=None, reports=REPORTS, budget_s=math.inf, st
                      "rms_z_after": cand.get("rms_z"),
                      "params": cand.get("params", {}), "signature": res["baseline"]["signature_calibration"],
                      "per_condition": v.get("per_condition", []),
-                     "flags": periodic.FLAGS[nflags:], "wall_s": wall})
+                     "flags": periodic.FLAGS[nflags:], "wall_s": wall,
+                     "runs_made": prog.n, "runs_cached": prog.hits, "run_busy_s": prog.busy_s})
         el = time.time() - t0
         left = (len(paths) - i - 1) * el / (i + 1)
         print(f"hidden-study: set {i + 1} of {len(paths)} {name}: named {done[-1]['named']} "
@@ -165,6 +166,7 @@ def _f(x, nd=3):
 
 
 def write_md(done, sc, n_cases, applicable, not_applicable, path=OUT_MD, note=""):
+    """The study's markdown table; ``note``: a paragraph placed under the header."""
     L = ["# Hidden-effect study (issue 14, item 5): scored", "",
          f"**{len(done)} of {n_cases} sets scored** (only sets whose loop ran to the end; nothing "
          "extrapolated). Written by `make hidden-study` (`python -m tools.validation.study`); the "
@@ -208,13 +210,13 @@ def write_md(done, sc, n_cases, applicable, not_applicable, path=OUT_MD, note=""
     else:
         L.append("No effect set was named right: nothing to recover.")
     L += ["", "## Per set", "",
-          "| set | hidden | named | verdict | ΔBIC | RMS z before → after | gain | flagged runs | wall |",
-          "|---|---|---|---|---|---|---|---|---|"]
+          "| set | hidden | named | verdict | ΔBIC | RMS z before → after | gain | flagged runs | DEM runs made / cached | wall |",
+          "|---|---|---|---|---|---|---|---|---|---|"]
     for s in done:
         L.append(f"| {s['set']} | {s['hidden']} | {s['named']} | {s['statement']} | {_f(s['delta_bic'])} | "
                  f"{_f(s['rms_z_before'])} → {_f(s['rms_z_after'])} | "
                  f"{_pct(s['gain'])} | "
-                 f"{len(s['flags'])} | {_hms(s['wall_s'])} |")
+                 f"{len(s['flags'])} | {s.get('runs_made', '—')} / {s.get('runs_cached', '—')} | {_hms(s['wall_s'])} |")
     L += ["", "Gain per condition of the best candidate (data units; φ in degrees, q in kPa):", ""]
     for s in done:
         pc = [p for p in s["per_condition"] if p["name"] in ("q_peak", "phi_peak")]
@@ -225,6 +227,10 @@ def write_md(done, sc, n_cases, applicable, not_applicable, path=OUT_MD, note=""
             f = 180 / math.pi if p["name"].startswith("phi") else 1e-3
             parts.append(f"{p['name']}@{p['x'] / 1e3:g} kPa {p['error_before'] * f:.3g}→{p['error_after'] * f:.3g}")
         L.append(f"- {s['set']} ({s['hidden']}): |error| " + "; ".join(parts))
+    made = sum(s.get("runs_made", 0) for s in done)
+    busy = sum(s.get("run_busy_s", 0.0) for s in done)
+    L += ["", f"DEM runs made by this command: {made} ({_hms(busy)} of run wall time summed over runs); "
+          "the others were cache hits.", ""]
     L += ["", "Wall times: shared 2-core machine (other agents' jobs running); the DEM runs are cached "
           "by deck hash and every study case asks for the same decks (only the data differ), so the "
           "first set pays for most runs and later sets re-use them.", ""]
@@ -242,6 +248,7 @@ def main(argv=None) -> int:
                     help="start no new set after this many minutes")
     ap.add_argument("--out", default=str(OUT_MD))
     ap.add_argument("--binary", default=None, help="LIGGGHTS binary (default build/bin/liggghts)")
+    ap.add_argument("--note", default="", help="a paragraph for the report (e.g. how the cache was made)")
     ap.add_argument("--reports", default=str(REPORTS))
     a = ap.parse_args(argv)
     paths = sorted(Path(a.cases).glob("lammps_beads_S*.toml"))
@@ -262,7 +269,8 @@ def main(argv=None) -> int:
                     binary=Path(a.binary).resolve() if a.binary else None)
     truth = load_truth()                # only now: every loop above has finished
     sc = score(done, truth)
-    md = write_md(done, sc, len(sorted(Path(a.cases).glob('lammps_beads_S*.toml'))), yes, no, a.out)
+    md = write_md(done, sc, len(sorted(Path(a.cases).glob('lammps_beads_S*.toml'))), yes, no, a.out,
+                  note=a.note)
     (Path(a.reports) / "study_scored.json").write_text(json.dumps({"sets": done, "score": sc}, indent=1,
                                                                   default=float))
     print(f"hidden-study: {len(done)} sets scored; named right {100 * sc['named_right']:.0f} %, "
