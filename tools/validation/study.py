@@ -91,8 +91,11 @@ def run_sets(paths, jobs=None, runs=None, reports=REPORTS, budget_s=math.inf, st
                      "below_min_gain": bool(v.get("below_min_gain")),
                      "ambiguous_with": v.get("ambiguous_with", []),
                      "delta_bic": v.get("delta_bic", cand.get("delta_bic")),
-                     "gain": v.get("gain"), "rms_z_before": res["baseline"]["rms_z"],
-                     "rms_z_after": cand.get("rms_z"),
+                     "gain": v.get("gain"),
+                     # cross-validated RMS z where the case splits by condition, else the compared rows'
+                     "rms_z_before": res["baseline"].get("rms_z_cv", res["baseline"]["rms_z"]),
+                     "rms_z_after": cand.get("rms_z_cv", cand.get("rms_z")),
+                     "rms_on": res.get("gain_on", res.get("compare_on")),
                      "params": cand.get("params", {}), "signature": res["baseline"]["signature_calibration"],
                      "per_condition": v.get("per_condition", []),
                      "flags": periodic.FLAGS[nflags:], "wall_s": wall,
@@ -210,6 +213,9 @@ def write_md(done, sc, n_cases, applicable, not_applicable, path=OUT_MD, note=""
     else:
         L.append("No effect set was named right: nothing to recover.")
     L += ["", "## Per set", "",
+          "RMS z before → after: the baseline's and the best candidate's, on cross-validated predictions "
+          "(each σ3 predicted by a fit on the others) where the case splits by condition; gain only for a "
+          "named cause. A cause needs a significant baseline discrepancy, ΔBIC < −10 and a gain ≥ 30 %.", "",
           "| set | hidden | named | verdict | ΔBIC | RMS z before → after | gain | flagged runs | DEM runs made / cached | wall |",
           "|---|---|---|---|---|---|---|---|---|---|"]
     for s in done:
