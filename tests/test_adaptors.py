@@ -96,7 +96,7 @@ def test_periodic_triaxial_is_registered_and_maps_the_case_onto_its_deck():
     assert family_of("periodic_triaxial") == "periodic"
     ov = P.overrides(case, {"rolling_model": "iwashita_oda"}, {**case.fixed, "eta_r": 0.2}, 2.0e5, 2)
     assert ov["sigma3"] == 2.0e5 and ov["rolling_model"] == "iwashita_oda" and ov["eta_r"] == 0.2
-    assert ov["youngs_modulus"] == 1.0e9 and ov["n_particles"] == 3000
+    assert ov["youngs_modulus"] == 1.0e9 and ov["n_particles"] == 1000   # the case's [dem].overrides
     o1 = P.overrides(case, {}, case.fixed, 2.0e5, 1)
     assert (ov["seed"], ov["seed_sizes"]) != (o1["seed"], o1["seed_sizes"])     # replicas differ
     import pytest
