@@ -17,6 +17,11 @@ diameter, a corrosion clock, a creep-clock counter, a servo integral) changes di
 * 1 vs 2 MPI ranks for a creep-clock stage of a bonded block with bond breaks;
 * kill-and-resume of a creep-clock stage from its last restart file;
 * fix membrane/flexible in motion (all 18 global outputs).
+
+The decks are templates/scripted/test_restart_*.in.j2 (bond, clock with its straight / restart /
+pause / resume variants, head, block, dynamics, state_dump; burgers, servo and membrane on the
+decks of test_contact_creep, servo_decks and membrane_decks) rendered by tools.scripted; this
+module passes them the numbers and the choices.
 """
 import math
 import os
@@ -44,10 +49,13 @@ FMT17 = "%.17g"
 
 
 # ---------------------------------------------------------------- full-precision state output
-def state_dump(pair_cols: int) -> str:
-    """write_dump of every atom and every pair history, full precision, sorted by atom id."""
-    atom_cols = "x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz radius"
-    return scripted.render("test_restart_state_dump", atom_cols=atom_cols, pair_cols=pair_cols, fmt=FMT17)
+ATOM_COLS = "x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz radius"
+
+
+def dump_context(pair_cols: int) -> dict:
+    """The context of test_restart_state_dump (included at the end of every deck of this file):
+    write_dump of every atom and every pair history, full precision, sorted by atom id."""
+    return dict(atom_cols=ATOM_COLS, pair_cols=pair_cols, fmt=FMT17)
 
 
 def read_atoms(workdir):
@@ -108,32 +116,30 @@ def block_props(degradation):
     return scripted.render("test_bond_degradation", law="ageing", threshold="0.2", exponent="10.0", rate="5e-5")
 
 
-def block_setup(degradation, procs="", strength_sd=0.15):
-    """NB^3 bonded atoms, bottom layer held, top layer pulled: the model lines of the deck."""
+def block_setup(degradation, procs="", strength_sd=0.15, props=None):
+    """NB^3 bonded atoms, bottom layer held, top layer pulled: the model lines of the deck.
+    props: the degradation property lines (default block_props(degradation))."""
     L = 2 * R + GAP
     sites = [((i - NB/2)*L, (j - NB/2)*L, (k - NB/2)*L) for k in range(NB) for j in range(NB) for i in range(NB)]
     zb, zt = (-NB/2) * L, (NB/2 - 1) * L
-    deck = header(extra_props=block_props(degradation), box=0.02, procs=procs)
+    deck = header(extra_props=block_props(degradation) if props is None else props, box=0.02, procs=procs)
     deck = deck.replace("pbTensileStrengthSD peratomtypepair 1 0",
                         f"pbTensileStrengthSD peratomtypepair 1 {strength_sd*SC}")
     return deck + scripted.render("test_restart_block", sites=sites, diameter=2 * R, density=DENSITY,
                                   zbot=zb + 0.5*L, ztop=zt - 0.5*L)
 
 
-def block_dynamics(load_frac):
-    return scripted.render("test_restart_dynamics", gamma=GAMMA, force=load_frac * SC * A)
-
-
-def restart_head(procs=""):
-    """Opening lines of a deck that continues from rst.restart (model lines redefined after it)."""
-    return f"atom_style sphere\natom_modify map array\nboundary f f f\n{procs}\nread_restart rst.restart\n"
+def dynamics_context(load_frac):
+    """The context of test_restart_dynamics (viscous damping gamma, top-layer pull force)."""
+    return dict(gamma=GAMMA, force=load_frac * SC * A)
 
 
 def model_lines(deck):
-    """The fix property/global, pair and timestep lines of a header (redefined after read_restart)."""
+    """The fix property/global, pair, timestep, neighbour and group lines of a block setup: the
+    `keep` of test_restart_head (redefined after read_restart)."""
     keep = ("fix m", "fix p", "pair_", "timestep", "neighbor", "neigh_modify", "newton", "communicate",
             "group ", "region bot", "region top")
-    return "\n".join(ln for ln in deck.splitlines() if ln.startswith(keep)) + "\n"
+    return "\n".join(ln for ln in deck.splitlines() if ln.startswith(keep))
 
 
 # ---------------------------------------------------------------- (a) PSC / ageing bond state
@@ -148,20 +154,12 @@ PB_THERMO = "step f_pb[1] f_pb[2] f_pb[3] f_pb[4] f_pb[5] f_pb[6]"
 
 
 def bond_deck(degradation, runs, restart=False, resume=False):
-    """runs: the `run` lengths of this process; restart: write rst.restart after them."""
+    """runs: the `run` lengths of this process; restart: write rst.restart after them; resume:
+    continue from rst.restart (templates/scripted/test_restart_bond.in.j2)."""
     setup = block_setup(degradation)
-    pb = (f"fix pb all parallel/bond seed 11 gap 1e-5 file cracks.txt creep_dt {CREEP_DT[degradation]}"
-          " creep_fraction 0.01\n")
-    thermo = f"thermo_style custom {PB_THERMO}\nthermo_modify format float %.17g\nthermo 500\n"
-    if resume:
-        deck = restart_head() + model_lines(setup) + pb.replace("gap 1e-5", "gap 1e-5 create_at none")
-    else:
-        deck = setup + pb
-    deck += block_dynamics(LOAD_A) + thermo
-    deck += "".join(f"run {n}\n" for n in runs)
-    if restart:
-        deck += "write_restart rst.restart\n"
-    return deck + state_dump(BOND_PAIR_COLS)
+    return scripted.render("test_restart_bond", resume=resume, setup=setup, procs="", restart_file="rst.restart",
+                           keep=model_lines(setup), creep_dt=CREEP_DT[degradation], thermo_cols=PB_THERMO,
+                           runs=runs, restart=restart, **dynamics_context(LOAD_A), **dump_context(BOND_PAIR_COLS))
 
 
 # ---------------------------------------------------------------- (b) creep/clock mid-stage
@@ -169,7 +167,6 @@ CC_COLS = "step " + " ".join(f"f_cc[{k}]" for k in range(1, 11)) + " " + \
     " ".join(f"f_pb[{k}]" for k in range(1, 7))
 CHUNK = 500
 STAGE_H = 168.0
-CLOCK = f"fix cc free creep/clock bond pb duration {STAGE_H} hours tol 1e-3 every 10 max_steps 2000"
 BLOCK_BETA1 = 1e-10     # [m/s]: a few bonds of the block fail within the 168 h stage (as in test_creep_clock)
 LOAD_CC = 0.45
 N_LOAD = 4000
@@ -187,30 +184,12 @@ def clock_deck(chunks_first=0, restart=False, resume=False, procs="", save_chunk
     the end of the stage (0: straight to the end). resume: continue from `restart_file`.
     save_chunks: write_restart rst.<step>.restart after every chunk (a resumable schedule).
     pause: after the chunks_first chunks, print PAUSED and sleep (a process to kill)."""
-    setup = block_setup("psc", procs=procs).replace(block_props("psc"), clock_props())
-    pb = "fix pb all parallel/bond seed 11 gap 1e-5 file cracks.txt creep_fraction 0.01\n"
-    thermo = (f"thermo_style custom {CC_COLS}\nthermo_modify format float %.17g\nthermo {CHUNK}\n"
-              "variable done equal f_cc\n")
-    if resume:
-        deck = restart_head(procs).replace("rst.restart", restart_file) + model_lines(setup)
-        deck += pb.replace("gap 1e-5", "gap 1e-5 create_at none")
-        deck += block_dynamics(LOAD_CC) + CLOCK + "\n" + thermo + "run 0\nvariable s equal step\n"
-    else:
-        deck = setup + pb + block_dynamics(LOAD_CC) + f"thermo_style custom step f_pb[3]\nrun {N_LOAD}\n"
-        deck += CLOCK + "\n" + thermo + "run 0\n"
-        deck += "variable s equal step\n"
-    chunk = f"run {CHUNK} {chunk_run}\n" + ("write_restart rst.${s}.restart\n" if save_chunks else "")
-    if not resume:
-        deck += chunk * chunks_first
-        if restart:
-            return deck + "write_restart rst.restart\n"
-        if pause:                           # a process to kill: it waits here, mid-stage
-            deck += f'print "PAUSED"\nshell sleep {pause}\n'
-        elif chunks_first:
-            deck += "run 0\n"              # the run boundary the resumed deck has (its `run 0`)
-    deck += "label stage\n" + chunk + """if "${done} < 1" then "jump SELF stage"
-""" + state_dump(BOND_PAIR_COLS)
-    return deck
+    setup = block_setup("psc", procs=procs, props=clock_props())
+    return scripted.render("test_restart_clock", resume=resume, setup=setup, procs=procs, restart_file=restart_file,
+                           keep=model_lines(setup), n_load=N_LOAD, stage_h=STAGE_H, thermo_cols=CC_COLS,
+                           chunk=CHUNK, chunk_args=chunk_run, save_chunks=save_chunks,
+                           chunks_first=chunks_first, restart=restart, pause=pause,
+                           **dynamics_context(LOAD_CC), **dump_context(BOND_PAIR_COLS))
 
 
 # ================================================================= tests
@@ -320,18 +299,21 @@ def test_creep_clock_stage_one_vs_two_ranks(run_deck):
 BURGERS_PAIR_COLS = 3 + 8 + 4
 
 
+def burgers_deck(**kw):
+    """test_contact_creep.assembly_deck (n_creep 1000, restart_out / restart_in in kw) with the
+    history compute before its first run and the state dump (test_restart_burgers)."""
+    return scripted.render("test_restart_burgers", assembly=assembly_deck(n_creep=1000, **kw),
+                           **dump_context(BURGERS_PAIR_COLS))
+
+
 def test_burgers_and_rolling_history_survive_restart(run_deck, tmp_path):
     """(c) A settling assembly with Burgers contact creep and Iwashita-Oda rolling resistance
     (test_contact_creep.assembly_deck: 20000 Hertz-Mindlin steps, then creep): 1000 creep steps,
     write_restart, 1000 more, against the same deck continued from the restart file in a new
     process. Every atom value and every contact's 12 history values (shear, Kelvin and Maxwell
     slots, rolling moment) bit-identical."""
-    def deck(**kw):     # the compute must exist before the first run
-        return assembly_deck(n_creep=1000, **kw).replace(
-            "thermo 1000\n", "thermo 1000\ncompute pgl all pair/gran/local id history\n", 1) + \
-            state_dump(BURGERS_PAIR_COLS)
-    a = run_deck(deck(restart_out="mid.restart"), subdir="straight")
-    b = run_deck(deck(restart_in=str(a.workdir / "mid.restart")), subdir="resumed")
+    a = run_deck(burgers_deck(restart_out="mid.restart"), subdir="straight")
+    b = run_deck(burgers_deck(restart_in=str(a.workdir / "mid.restart")), subdir="resumed")
     pa, pb = read_pairs(a.workdir), read_pairs(b.workdir)
     assert len(pa) > 30
     assert np.abs(pa[:, 6:11]).max() > 0          # Kelvin/Maxwell slots in use (creep phase)
@@ -346,34 +328,24 @@ SERVO_N, SERVO_M = 14000, 4000
 SERVO_TARGET = 1.0e5
 SERVO_INTEGRAL = "integral 1e-4"          # integral time T [s]: the PI law of the doc page
 SERVO_PAIR_COLS = 3 + 3                    # id1 id2 periodic, tangential shear history
-SERVO_THERMO = ("thermo_style custom step " + " ".join(f"f_sv[{k}]" for k in range(1, 9)) +
-                "\nthermo_modify format float %.17g\n")
 
 
-def _servo_decks(servo_line_extra, mover=None):
+def _servo_decks(servo_line_extra, mover_vz=None):
     """(straight, resumed) decks of the platen on a 500-sphere bed: the straight one runs SERVO_N
     steps, writes servo.restart and runs SERVO_M more; the resumed one continues the restart
-    file for SERVO_M steps. mover: replace the servo by this mesh-moving fix (control)."""
-    pgl = "fix integr all nve/sphere\ncompute pgl all pair/gran/local id history\n"
+    file for SERVO_M steps. mover_vz: replace the servo by fix move/mesh at this z velocity (control).
+    templates/scripted/test_restart_servo.in.j2 on servo_decks.platen_bed_deck / restart_deck."""
     straight = sd.platen_bed_deck("own", SERVO_TARGET, SERVO_N, extra=servo_line_extra)
-    straight = straight.replace("fix integr all nve/sphere\n", pgl, 1)
-    resumed = sd.restart_deck(SERVO_TARGET, SERVO_M).replace("fix integr all nve/sphere\n", pgl, 1)
+    resumed = sd.restart_deck(SERVO_TARGET, SERVO_M)
     assert f"vmax {sd.VMAX}\n" in resumed
-    resumed = resumed.replace(f"vmax {sd.VMAX}\n", f"vmax {sd.VMAX} {servo_line_extra}\n")
-    thermo = SERVO_THERMO
-    if mover:
-        cut = straight.index("fix sv all servo")
-        straight = straight[:cut] + mover + "\nthermo_style custom step atoms ke\n" + f"run {SERVO_N}\n"
-        cut = resumed.index("variable sig equal")
-        resumed = resumed[:cut] + mover + "\nthermo 1000\n" + f"run {SERVO_M}\n"
-        thermo = "thermo_style custom step atoms ke\nthermo_modify format float %.17g\n"
-    straight += "write_restart servo.restart\n" + thermo + f"run {SERVO_M}\n" + state_dump(SERVO_PAIR_COLS)
-    resumed = resumed.replace(f"run {SERVO_M}\n", thermo + f"run {SERVO_M}\n") + state_dump(SERVO_PAIR_COLS)
-    return straight, resumed
+    ctx = dict(extra=servo_line_extra, vmax=sd.VMAX, mover_vz=mover_vz, n=SERVO_N, m=SERVO_M,
+               **dump_context(SERVO_PAIR_COLS))
+    return (scripted.render("test_restart_servo", base=straight, resumed=False, **ctx),
+            scripted.render("test_restart_servo", base=resumed, resumed=True, **ctx))
 
 
-def _servo_pair(run_deck, tmp_path, extra, mover=None):
-    straight_deck, resumed_deck = _servo_decks(extra, mover)
+def _servo_pair(run_deck, tmp_path, extra, mover_vz=None):
+    straight_deck, resumed_deck = _servo_decks(extra, mover_vz)
     for sub in ("straight", "resumed"):
         sd.write_platen(tmp_path / sub)
     a = run_deck(straight_deck, subdir="straight")
@@ -386,7 +358,7 @@ def test_mesh_moved_by_core_fix_survives_restart(run_deck, tmp_path):
     """Control of the servo test: the same bed, platen mesh and restart decks with the platen
     moved by LIGGGHTS's own fix move/mesh (pushing in at 5 mm/s): bit-identical after the
     restart, so the deck pair and the mesh, wall and contact restart carry everything."""
-    a, b = _servo_pair(run_deck, tmp_path, "", mover="fix mv all move/mesh mesh top linear 0. 0. -0.005")
+    a, b = _servo_pair(run_deck, tmp_path, "", mover_vz=-0.005)
     pa = read_pairs(a.workdir)
     assert len(pa) > 500
     assert_identical(read_atoms(a.workdir), read_atoms(b.workdir), "atoms")
@@ -477,8 +449,11 @@ def test_creep_stage_killed_and_resumed_from_last_restart(run_deck, liggghts_bin
 
 
 # ---------------------------------------------------------------- membrane (fix membrane/flexible)
-MEM_THERMO = ("thermo_style custom step " + " ".join(f"f_mem[{k}]" for k in range(1, 19)) +
-              "\nthermo_modify format float %.17g\nrun 0\n")
+def membrane_restart_deck(**kw):
+    """membrane_decks.empty_membrane_deck(**kw) and a `run 0` printing the 18 outputs of the fix
+    at %.17g (test_restart_membrane)."""
+    import membrane_decks as md
+    return scripted.render("test_restart_membrane", membrane=md.empty_membrane_deck(**kw), fmt=FMT17)
 
 
 def test_membrane_state_survives_restart(run_deck, tmp_path):
@@ -491,11 +466,10 @@ def test_membrane_state_survives_restart(run_deck, tmp_path):
     p_in = 2.0e4
     for sub in ("straight", "resumed"):
         md.write_assets(tmp_path / sub)
-    a = run_deck(md.empty_membrane_deck(pressure=-p_in, steps=1500, top_velocity=0.02, move_steps=500,
-                                        restart_out="mem.restart") + MEM_THERMO, subdir="straight")
+    a = run_deck(membrane_restart_deck(pressure=-p_in, steps=1500, top_velocity=0.02, move_steps=500,
+                                       restart_out="mem.restart"), subdir="straight")
     (tmp_path / "resumed" / "mem.restart").write_bytes((a.workdir / "mem.restart").read_bytes())
-    b = run_deck(md.empty_membrane_deck(pressure=-p_in, steps=1500, restart_in="mem.restart") + MEM_THERMO,
-                 subdir="resumed")
+    b = run_deck(membrane_restart_deck(pressure=-p_in, steps=1500, restart_in="mem.restart"), subdir="resumed")
     ra, rb = _last(a, 19), _last(b, 19)
     assert ra[0] == rb[0] == 3500
     assert ra[2] != 0.0 and ra[17] != 0.0             # strained membrane with elastic energy
