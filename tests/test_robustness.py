@@ -181,7 +181,8 @@ def test_overload_completes_or_stops_named(case, kind, root):
         return
     assert not rec["bad_rows"] and rec["atoms"] and rec["atoms"][0] == rec["atoms"][1], rec
     tpl = {"mudstone_quick_shear": "direct_shear", "mudstone_shear_creep": "direct_shear"}.get(case, case)
-    named = [w for w in rec["warnings"] if w.startswith(f"WARNING: {tpl}: ")]
+    # the inertia-number WARNING (issue 15) is about the rate, not the target: it cannot excuse a miss
+    named = [w for w in rec["warnings"] if w.startswith(f"WARNING: {tpl}: ") and "inertia number" not in w]
     for value, target, tol in _applied(case, kind, rec["folder"]):
         # off the overloaded target only with the deck's own WARNING saying so
         assert abs(value / target - 1.0) <= tol or named, (case, kind, value, target, rec["warnings"])
