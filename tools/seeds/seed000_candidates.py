@@ -43,8 +43,9 @@ CANDIDATES = {
     "quasi_static_clock": ({"cc_tol": 1.0e-3, "cc_max_steps": 600},
                            "creep clock equilibrium tolerance 1e-2 -> 1e-3 (a cascade a quasi-static "
                            "process would not produce)"),
-    "damping_high": ({"restitution": 0.05},
-                     "contact damping: restitution 0.2 -> 0.05 (damping ratio 0.46 -> 0.69)"),
+    "damping_high": ({"restitution": 0.1},
+                     "contact damping: restitution 0.2 -> 0.1 (damping ratio 0.46 -> 0.59; LIGGGHTS "
+                     "requires e > 0.05)"),
     "contact_creep_burgers": ({"tangential_model": "burgers"},
                               "Burgers contact creep with the bonds, in creep time (Km = ks, Kk = 2 ks, "
                               "Kelvin time 40 h, Maxwell time 1e6 h)"),
@@ -67,21 +68,30 @@ def lab_stages() -> dict:
     return out
 
 
-def one(name: str, packing: int, scale: str, slots=None, progress=None) -> dict:
+def one(name: str, packing: int, scale: str, slots=None, progress=None, cached_only=False) -> dict | None:
     over, why = CANDIDATES[name]
     seed, seed_sizes = PACKINGS[packing]
     ov = dict(over)
     ov.update(seed=seed, seed_sizes=seed_sizes)
     t0 = time.time()
-    r = X.run(TEMPLATE, scale, ov, 1, slots=slots, timeout=4 * 3600, quiet=True, progress=progress)
+    r = X.run(TEMPLATE, scale, ov, 1, slots=slots, timeout=4 * 3600, quiet=True, progress=progress,
+              cached_only=cached_only)
+    if r is None:
+        return None
     from .seed000_direct_shear import predict_stages
     doc = predict_stages(r.folder, calibration={"candidate": name, "overrides": ov})
     rows = doc["predictions"]
     failed = [p["tau_kPa"] for p in rows if not p["stress_held"]]
+    from .. import direct_shear as DS
+    recs, raw = DS.creep_records(r.folder)
+    reached = max((x["tau"] for x in recs if x["metrics"] is not None), default=0.0) / 1e3
+    # creep failure: the deck's strain_fail reached (summary 'failed'), in the last stage reached
+    failure_stage = reached if raw["failed"] else None
     return {"candidate": name, "packing": packing, "overrides": ov, "why": why,
             "run": str(r.folder.relative_to(ROOT)) if r.folder.is_relative_to(ROOT) else str(r.folder),
             "wall_s": round(time.time() - t0, 1), "cached": r.cached,
-            "stages": rows, "first_failed_stage_kPa": min(failed) if failed else None}
+            "stages": rows, "first_failed_stage_kPa": min(failed) if failed else None,
+            "creep_failure_stage_kPa": failure_stage}
 
 
 def _fmt(v, f="{:.2e}"):
@@ -92,8 +102,8 @@ def _fmt(v, f="{:.2e}"):
 
 def table(results: list, lab: dict) -> str:
     head = ("| candidate | packing | ε_c 100 kPa | ε_c 200 kPa | t_d 100 / 200 (h) | share 100 / 200 | "
-            "median τ 200 kPa stage (kPa) | first stage not held (kPa) |")
-    lines = [head, "|" + "---|" * 8]
+            "median τ / target, stages 100 … 500 kPa (%) | first stage < 95 % | creep failure (strain_fail) |")
+    lines = [head, "|" + "---|" * 9]
     l1, l2 = lab.get(100.0, {}), lab.get(200.0, {})
 
     def lab_v(d, k):
@@ -104,8 +114,8 @@ def table(results: list, lab: dict) -> str:
     lines.append(f"| **lab** (mudstone_creep_stages.csv) | — | {_fmt(lab_v(l1, 'creep_strain_after_decel_1'))} | "
                  f"{_fmt(lab_v(l2, 'creep_strain_after_decel_1'))} | "
                  f"{_fmt(lab_v(l1, 'decel_duration_h'), '{:.0f}')} / {_fmt(lab_v(l2, 'decel_duration_h'), '{:.0f}')} | "
-                 f"{_fmt(lab_v(l1, 'creep_share_1'), '{:.2f}')} / {_fmt(lab_v(l2, 'creep_share_1'), '{:.2f}')} | — | "
-                 "500 (paper's text) |")
+                 f"{_fmt(lab_v(l1, 'creep_share_1'), '{:.2f}')} / {_fmt(lab_v(l2, 'creep_share_1'), '{:.2f}')} | "
+                 "100 … 400 held (paper's text) | — | 500 kPa stage (paper's text) |")
     for r in results:
         st = {round(p["tau_kPa"]): p for p in r["stages"]}
         a, b = st.get(100, {}), st.get(200, {})
@@ -114,8 +124,11 @@ def table(results: list, lab: dict) -> str:
                      f"{_fmt(b.get('creep_strain_after_decel'))} | "
                      f"{_fmt(a.get('decel_duration_h'), '{:.0f}')} / {_fmt(b.get('decel_duration_h'), '{:.0f}')} | "
                      f"{_fmt(a.get('creep_share'), '{:.2f}')} / {_fmt(b.get('creep_share'), '{:.2f}')} | "
-                     f"{_fmt(b.get('median_creep_stress_kPa'), '{:.1f}')} | "
-                     f"{'none (all held)' if fs is None else _fmt(fs, '{:.0f}')} |")
+                     + " / ".join(_fmt(100 * p["median_creep_stress_kPa"] / p["tau_kPa"], "{:.0f}")
+                                  if p.get("median_creep_stress_kPa") is not None else "—"
+                                  for p in sorted(r["stages"], key=lambda p: p["tau_kPa"])) + " | "
+                     f"{'none' if fs is None else _fmt(fs, '{:.0f}')} | "
+                     f"{'none' if r.get('creep_failure_stage_kPa') is None else _fmt(r['creep_failure_stage_kPa'], '{:.0f}')} |")
     return "\n".join(lines)
 
 
@@ -126,6 +139,8 @@ def main(argv=None):
     ap.add_argument("--scale", default="ci", choices=["ci", "paper"])
     ap.add_argument("--jobs", type=int, default=1, help="runs at once (default 1)")
     ap.add_argument("--out", default=str(ROOT / "validation" / "results" / "seed000_candidates"))
+    ap.add_argument("--cached-only", action="store_true",
+                    help="run nothing: report the candidates and packings whose runs are finished")
     ap.add_argument("--from-json", nargs="*", default=[], metavar="FILE",
                     help="results of earlier invocations (their .json) to include; a candidate and "
                          "packing run now replaces the earlier result")
@@ -144,11 +159,14 @@ def main(argv=None):
     sl = X.slots(a.jobs)
 
     def go(item):
-        res = one(item[0], item[1], a.scale, slots=sl, progress=prog)
+        res = one(item[0], item[1], a.scale, slots=sl, progress=prog, cached_only=a.cached_only)
+        if res is None:
+            print(f"seed000 candidates: {item[0]} packing {item[1]}: not run yet (--cached-only)", flush=True)
+            return None
         print(f"seed000 candidates: {item[0]} packing {item[1]}: first stage not held "
               f"{res['first_failed_stage_kPa'] or 'none'}", flush=True)
         return res
-    results = X.pmap(go, items, workers=a.jobs) if items else []
+    results = [r for r in (X.pmap(go, items, workers=a.jobs) if items else []) if r is not None]
     done = {(r["candidate"], r["packing"]) for r in results}
     results += [r for r in earlier if (r["candidate"], r["packing"]) not in done]
     order = list(CANDIDATES)
