@@ -278,3 +278,42 @@ def test_zero_length_stage_is_refused(tmp_path):
     with pytest.raises(SchemaError, match=r"datasets\[0\].conditions.duration: mudstone_creep_stages.csv "
                                           r"row 4, column 'stage_duration_h': stage length .*duration > 0"):
         load_case(p)
+
+
+def test_first_packing_is_the_decks_own():
+    """The blind predictions' fields are those of PACKINGS[0]: it must be the packing the
+    committed decks render (the template defaults seed / seed_sizes), else a user running
+    decks/mudstone_shear_creep by hand gets another specimen than the predictions."""
+    from tools.seeds.seed000_direct_shear import PACKINGS
+    ps = D.ParamSet(D.params_file("mudstone_shear_creep"))
+    vals = ps.resolve("ci", {})
+    assert (int(vals["seed"]), int(vals["seed_sizes"])) == tuple(PACKINGS[0])
+    assert len(set(PACKINGS)) == len(PACKINGS) >= 3
+
+
+def test_predictions_carry_the_replica_spread():
+    """with_replicas keeps the decks' packing's stage fields and adds, per stage, how many
+    packings reached and held it and each field's values, min, max and sample SD; a packing
+    that failed before a stage counts as not reaching it (None), not as a zero."""
+    import numpy as np
+    from tools.seeds.seed000_direct_shear import SPREAD_FIELDS, with_replicas
+
+    def doc(run, vals, held, stages=(100.0, 200.0, 300.0)):
+        rows = []
+        for k, tau in enumerate(stages):
+            r = {"stage": k + 1, "tau_kPa": tau, "stress_held": held[k], "prediction": "creep"}
+            r.update({f: vals * (k + 1) for f in SPREAD_FIELDS})
+            rows.append(r)
+        return {"run": run, "predictions": rows}
+    docs = [doc("a", 1.0, [True, True, False]), doc("b", 2.0, [True, False, False]),
+            doc("c", 4.0, [True, True], stages=(100.0, 200.0))]
+    out = with_replicas(docs)
+    rows = {round(r["tau_kPa"]): r for r in out["predictions"]}
+    assert [rows[k]["replicas"] for k in (100, 200, 300)] == [3, 3, 2]
+    assert [rows[k]["stress_held_replicas"] for k in (100, 200, 300)] == [3, 2, 0]
+    sp = rows[200]["creep_share_spread"]
+    assert sp["values"] == [2.0, 4.0, 8.0] and sp["min"] == 2.0 and sp["max"] == 8.0
+    assert sp["sd"] == pytest.approx(np.std([2.0, 4.0, 8.0], ddof=1))
+    assert rows[300]["creep_share_spread"]["values"] == [3.0, 6.0, None]
+    assert rows[200]["creep_share"] == 2.0          # the decks' packing's own value, unchanged
+    assert out["replica_runs"] == ["a", "b", "c"]

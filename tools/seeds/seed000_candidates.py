@@ -50,8 +50,7 @@ CANDIDATES = {
                               "Burgers contact creep with the bonds, in creep time (Km = ks, Kk = 2 ks, "
                               "Kelvin time 40 h, Maxwell time 1e6 h)"),
 }
-# packings: (seed of the insertion, seed of the size draw); the first is the decks' default
-PACKINGS = [(15485863, 32452843), (49979687, 67867967), (86028121, 104395301)]
+from .seed000_direct_shear import PACKINGS   # (insertion seed, size seed); the first: the decks' own
 
 CALIBRATION_STAGES_KPA = (100.0, 200.0)
 

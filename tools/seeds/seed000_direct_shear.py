@@ -82,6 +82,13 @@ def stages_table():
     return t
 
 
+#: packings of the five-stage test: (seed of the insertion, seed of the size draw); the first is
+#: the decks' default (a user running decks/mudstone_* gets it), the others are replicas
+PACKINGS = [(15485863, 32452843), (49979687, 67867967), (86028121, 104395301)]
+#: per-stage fields whose replica spread the predictions carry
+SPREAD_FIELDS = ("instantaneous_strain", "creep_strain_after_decel", "decel_duration_h", "creep_share",
+                 "creep_strain_end", "median_creep_stress_kPa")
+
 STAGE_HELD_FRACTION = 0.95   # a creep stage "holds" when its median creep-phase stress >= this x target
 
 
@@ -123,6 +130,32 @@ def predict_stages(run_dir, calibration: dict, out=None, provenance: dict | None
     if out:
         Path(out).write_text(json.dumps(doc, indent=1, default=float))
     return doc
+
+
+def with_replicas(docs: list) -> dict:
+    """The predictions of ``docs[0]`` (predict_stages of the decks' packing, PACKINGS[0]) with the
+    replica spread over all ``docs`` (one per packing) added to each stage: ``replicas`` = the
+    number of packings that reached the stage, ``stress_held_replicas`` (how many held it) and,
+    per SPREAD_FIELDS entry, ``<field>_spread`` = {values (one per packing, None where the
+    packing gave none), min, max, sd (sample SD over the finite values; None below 2)}. The
+    stage fields themselves stay those of the decks' packing (today's fields, unchanged)."""
+    base = docs[0]
+    by = [{round(r["tau_kPa"]): r for r in d["predictions"]} for d in docs]
+    for row in base["predictions"]:
+        k = round(row["tau_kPa"])
+        rs = [b.get(k) for b in by]
+        row["replicas"] = sum(r is not None for r in rs)
+        row["stress_held_replicas"] = sum(bool(r and r["stress_held"]) for r in rs)
+        for f in SPREAD_FIELDS:
+            vals = [None if r is None or r.get(f) is None or not math.isfinite(float(r[f])) else float(r[f])
+                    for r in rs]
+            fin = [v for v in vals if v is not None]
+            row[f + "_spread"] = {"values": vals, "min": min(fin) if fin else None,
+                                  "max": max(fin) if fin else None,
+                                  "sd": float(np.std(fin, ddof=1)) if len(fin) >= 2 else None}
+    base["replica_runs"] = [d["run"] for d in docs]
+    base["replica_packings"] = [list(p) for p in PACKINGS[:len(docs)]]
+    return base
 
 
 def final_quick(c, mu_p, scale="ci", out=None, dump_sigma=4.0e5, dump_every=None, base=None):
@@ -319,6 +352,10 @@ def main(argv=None):
     pp.add_argument("--calibration", default=str(CALIBRATION),
                     help=f"written by `{CALIBRATION_COMMAND}` (its declared output)")
     pp.add_argument("--out", default=str(ROOT / "validation" / "results" / "seed000_creep_predictions.json"))
+    pp.add_argument("--packings", type=int, default=3,
+                    help=f"packings run (1..{len(PACKINGS)}, default 3; the first is the decks' own): "
+                         "each stage gets the replica spread of its fields (ignored with RUN_DIR)")
+    pp.add_argument("--jobs", type=int, default=2, help="runs at once (default 2)")
     cf = sub.add_parser("calibration", help="seed000_calibration.json from the calibration logs")
     cf.add_argument("--quick-log", default=str(QUICK_LOG))
     cf.add_argument("--psc-log", action="append", default=None)
@@ -368,18 +405,30 @@ def main(argv=None):
             print(f"re-rendered {_rel(deck)}")
     elif a.cmd == "predict":
         import shlex
+        from .. import experiment as X
+        if not 1 <= a.packings <= len(PACKINGS):
+            ap.error(f"predict: --packings must be 1..{len(PACKINGS)}, got {a.packings}")
         cal = read_calibration(a.calibration)
         if a.run_dir:
-            rd = Path(a.run_dir)
-        else:                      # the five-stage test with the calibrated parameters
+            rds = [Path(a.run_dir)]
+        else:                      # the five-stage test with the calibrated parameters, per packing
             ov = {**cal.get("switches", {}), **cal["params"]}
-            rd = DS.run_case("mudstone_shear_creep", a.scale or cal.get("scale", "ci"), ov)
+            scale = a.scale or cal.get("scale", "ci")
+            prog = X.Progress("seed000 predict", expected=a.packings, jobs=a.jobs)
+            sl = X.slots(a.jobs)
+            rds = X.pmap(lambda pk: X.run("mudstone_shear_creep", scale,
+                                          {**ov, "seed": pk[0], "seed_sizes": pk[1]}, 1, slots=sl,
+                                          timeout=4 * 3600, progress=prog).folder,
+                         PACKINGS[:a.packings], workers=a.jobs)
         cmd = "python -m tools.direct_shear " + " ".join(map(shlex.quote, argv if argv is not None
                                                               else __import__("sys").argv[1:]))
-        provenance = {"command": cmd, "inputs": {_rel(a.calibration): file_sha1(a.calibration),
-                                                 _rel(rd / "in.mudstone_shear_creep"):
-                                                     file_sha1(rd / "in.mudstone_shear_creep")}}
-        doc = predict_stages(rd, cal, out=a.out, provenance=provenance)
+        inputs = {_rel(a.calibration): file_sha1(a.calibration)}
+        inputs.update({_rel(rd / "in.mudstone_shear_creep"): file_sha1(rd / "in.mudstone_shear_creep")
+                       for rd in rds})
+        docs = [predict_stages(rd, cal) for rd in rds]
+        doc = with_replicas(docs)
+        doc.update({"command": cmd, "inputs": inputs})
+        Path(a.out).write_text(json.dumps(doc, indent=1, default=float))
         for r in doc["predictions"]:
             print(r)
     elif a.cmd == "final-quick":
