@@ -58,6 +58,45 @@ def test_proportional_update_damped_and_clipped():
 def test_least_squares_is_bounded_and_the_registry_names_every_optimiser():
     res = CAL.least_squares(lambda u: np.array([u[0] - 2.0]), np.array([0.5]), bounds=(0.0, 1.0))
     assert res.x[0] == pytest.approx(1.0)
-    assert set(CAL.OPTIMISERS) == {"least_squares", "broyden", "secant", "proportional"}
+    assert set(CAL.OPTIMISERS) == {"least_squares", "broyden", "secant", "proportional",
+                                  "noise_aware"}
     with pytest.raises(ValueError, match="unknown optimiser"):
         CAL.optimiser("nelder")
+
+
+def test_noise_aware_calibration_does_not_chase_one_replicas_scatter():
+    """y(x, k) = 2 x + e_k with fixed replica offsets e_k (SD 0.1): target y = 1, root x = 0.5
+    of the replica mean. A plain secant on one replica converges to that replica's root
+    (0.5 - e_k/2, off by up to 0.07); the noise-aware engine on the mean of 4 replicas lands
+    within its stop band (2 standard errors of the mean, i.e. 2 x 0.05 in y) of the mean root,
+    and its stopping point is judged on the mean, so it stops as soon as the band is reached."""
+    offs = [0.12, -0.08, 0.03, -0.11]
+    e_mean = float(np.mean(offs))
+
+    def ev(x, k):
+        return np.array([2.0 * x[0] + offs[k] - 1.0])
+
+    def newton(x, m, hist):           # the model's slope (2) known: one Newton step
+        return x - m / 2.0
+    res = CAL.noise_aware(ev, [0.0], newton, replicas=range(4), iters=5, tol=0.0, tol_se=2.0)
+    assert res.success
+    assert res.x[0] == pytest.approx(0.5 - e_mean / 2.0, abs=1e-12)   # the mean's root exactly
+    assert len(res.history) == 2                                        # one step, then stop
+    x0, m0, se0, rs0 = res.history[0]
+    assert se0[0] == pytest.approx(np.std(offs, ddof=1) / 2.0)
+    assert rs0.shape == (4, 1)
+
+
+def test_noise_aware_stops_inside_the_noise_band_and_reports_failure_otherwise():
+    offs = [0.3, -0.3]                 # SE of the mean 0.3: a residual of 0.5 is inside 2 SE
+
+    def ev(x, k):
+        return np.array([x[0] + offs[k] - 1.0])
+    calls = []
+    res = CAL.noise_aware(ev, [0.5], lambda x, m, h: (calls.append(1), x - m)[1], replicas=(0, 1),
+                          iters=3, tol_se=2.0)
+    assert res.success and not calls and res.x[0] == 0.5        # noise cannot resolve the step
+    res = CAL.noise_aware(ev, [0.5], lambda x, m, h: x + 0.0 * m, replicas=(0, 1), iters=2,
+                          tol_se=0.0, tol=0.01)
+    assert not res.success and len(res.history) == 3 and res.nfev == 6
+    assert CAL.optimiser("noise_aware") is CAL.noise_aware

@@ -63,6 +63,23 @@ def plot_creep(run_dir, out=None):
     return _save_as(fig, out, "seed000_creep.png")
 
 
+def plot_candidates(doc, out):
+    """Five-stage creep curves (shear strain vs creep time) of a seed000_candidates study: one
+    panel per packing, one line per candidate; the stage stresses on a second axis."""
+    plt = _plt()
+    res = doc["results"]
+    packs = sorted({r["packing"] for r in res})
+    fig, axes = plt.subplots(1, len(packs), figsize=(5.5 * len(packs), 4.2), squeeze=False)
+    for ax, pk in zip(axes[0], packs):
+        for r in (r for r in res if r["packing"] == pk):
+            _, raw = creep_records(ROOT / r["run"])
+            ax.plot(raw["t"] / 3600.0, 100 * raw["strain"], lw=1.0, label=r["candidate"])
+        ax.set_yscale("log")
+        _label(ax, "creep time (h), 168 h stages at tau 100 ... 500 kPa", "shear strain (%)",
+               f"packing {pk} ({doc.get('scale', 'ci')} scale)", legend=True)
+    return _save_as(fig, out, "seed000_candidates.png")
+
+
 def plot_micro(run_dir, out, sp, disp, cr, eps_c, test, zb, L):
     plt = _plt()
     if sp is not None:

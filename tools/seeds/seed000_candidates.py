@@ -10,11 +10,13 @@ the calibration stages' creep strain after deceleration, t_d and creep share nex
 never read), and the first stage whose stress is not held (the paper's text: every stage from 100
 to 400 kPa held, failure in the 500 kPa stage).
 
-    python -m tools.seeds.seed000_candidates [--only NAME ...] [--packings 2] [--scale ci]
+    python -m tools.seeds.seed000_candidates [--study causes|sensitivity|axial_beta1]
+        [--only NAME ...] [--packings 2] [--scale ci]
         [--jobs 1] [--out validation/results/seed000_candidates] [--from-json FILE ...]
 
-writes ``<out>.json`` (every number, the run folders, the command line) and ``<out>.md`` (the
-table). Runs go through tools.experiment (cached by deck text, ranks and binary), one progress
+writes ``<out>.json`` (every number, the run folders, the command line), ``<out>.md`` (the
+table; the sensitivity study adds the elasticities) and ``<out>.png`` (the five-stage curves,
+tools.plots.seed000.plot_candidates). Runs go through tools.experiment (cached by deck text, ranks and binary), one progress
 line per run.
 """
 from __future__ import annotations
@@ -50,6 +52,36 @@ CANDIDATES = {
                               "Burgers contact creep with the bonds, in creep time (Km = ks, Kk = 2 ks, "
                               "Kelvin time 40 h, Maxwell time 1e6 h)"),
 }
+# sensitivity of the creep response to the PSC parameters (the paper's conclusion 2): each halved
+# and doubled on R' (the calibrated values: seed000_calibration.json), everything else unchanged
+def _sensitivity() -> dict:
+    from .seed000_direct_shear import read_calibration
+    p = read_calibration()["params"]
+    out = {"baseline": ({}, "R' as calibrated")}
+    for k, label in (("psc_sigma_a_ratio", "sigma_a / sigma_c"), ("psc_beta1", "beta1"), ("psc_beta2", "beta2")):
+        for f, tag in ((0.5, "half"), (2.0, "double")):
+            out[f"{k}_{tag}"] = ({k: float(f"{f * float(p[k]):.6g}")},
+                                 f"{label} x {f:g} ({float(p[k]):g} -> {f * float(p[k]):g})")
+    return out
+
+
+# the best-holding cause (corrosion on the axial stress) creeps far less than the lab at the same
+# beta1: its rate coefficient re-scaled (the one parameter the change re-opens), on the 100 kPa stage
+def _axial_beta1() -> dict:
+    from .seed000_direct_shear import read_calibration
+    b1 = float(read_calibration()["params"]["psc_beta1"])
+    out = {"baseline": ({}, "R' as calibrated"),
+           "corrosion_axial": ({"psc_corrosion_stress": "axial"}, f"axial PSC, beta1 {b1:g} (R')")}
+    for f in (3.0, 10.0, 30.0):
+        out[f"corrosion_axial_beta1_x{f:g}"] = ({"psc_corrosion_stress": "axial", "psc_beta1": float(f"{f * b1:.6g}")},
+                                                f"axial PSC, beta1 x {f:g} ({f * b1:g} 1/s)")
+    return out
+
+
+STUDIES = {"causes": lambda: CANDIDATES, "sensitivity": _sensitivity, "axial_beta1": _axial_beta1}
+TITLES = {"causes": "Seed 000 candidate causes, one controlled change each (issue 16, item 1)",
+          "sensitivity": "Seed 000 creep sensitivity to the PSC parameters sigma_a, beta1, beta2 (issue 16, item 4)",
+          "axial_beta1": "Seed 000: axial-stress corrosion with its rate coefficient beta1 re-scaled (issue 16, items 1-2)"}
 from .seed000_direct_shear import PACKINGS   # (insertion seed, size seed); the first: the decks' own
 
 CALIBRATION_STAGES_KPA = (100.0, 200.0)
@@ -67,8 +99,9 @@ def lab_stages() -> dict:
     return out
 
 
-def one(name: str, packing: int, scale: str, slots=None, progress=None, cached_only=False) -> dict | None:
-    over, why = CANDIDATES[name]
+def one(name: str, packing: int, scale: str, slots=None, progress=None, cached_only=False,
+        study: dict | None = None) -> dict | None:
+    over, why = (study or CANDIDATES)[name]
     seed, seed_sizes = PACKINGS[packing]
     ov = dict(over)
     ov.update(seed=seed, seed_sizes=seed_sizes)
@@ -131,19 +164,68 @@ def table(results: list, lab: dict) -> str:
     return "\n".join(lines)
 
 
+def elasticities(results: list) -> dict:
+    """{(parameter, stage kPa, field): d ln y / d ln p} from the halved and doubled runs of the
+    same packing: ln(y(2p) / y(p/2)) / ln 4 (None where a value is missing or not > 0)."""
+    by = {(r["candidate"], r["packing"]): {round(p["tau_kPa"]): p for p in r["stages"]} for r in results}
+    out = {}
+    for (name, pk), st in by.items():
+        if not name.endswith("_double"):
+            continue
+        par = name[: -len("_double")]
+        lo = by.get((par + "_half", pk))
+        if lo is None:
+            continue
+        for tau in CALIBRATION_STAGES_KPA:
+            for f in ("creep_strain_after_decel", "decel_duration_h", "creep_share"):
+                a, b = (lo.get(round(tau)) or {}).get(f), (st.get(round(tau)) or {}).get(f)
+                ok = a is not None and b is not None and a > 0 and b > 0
+                out.setdefault((par, tau, f), []).append(math.log(b / a) / math.log(4.0) if ok else None)
+    return out
+
+
+def elasticity_table(results: list) -> str:
+    """Markdown: elasticity d ln y / d ln p per PSC parameter at the calibration stages (one value
+    per packing)."""
+    el = elasticities(results)
+    pars = sorted({k[0] for k in el})
+    lines = ["Elasticity d ln y / d ln p from the halved and doubled runs (ln(y(2p)/y(p/2)) / ln 4; "
+             "one value per packing):", "",
+             "| parameter | ε_c 100 kPa | ε_c 200 kPa | t_d 100 kPa | t_d 200 kPa | share 100 kPa | share 200 kPa |",
+             "|---|---|---|---|---|---|---|"]
+    for p in pars:
+        cells = []
+        for f in ("creep_strain_after_decel", "decel_duration_h", "creep_share"):
+            for tau in CALIBRATION_STAGES_KPA:
+                cells.append(" / ".join(_fmt(v, "{:+.2f}") for v in el.get((p, tau, f), [])) or "—")
+        lines.append(f"| {p} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m tools.seeds.seed000_candidates", description=__doc__.split("\n")[0])
-    ap.add_argument("--only", nargs="*", choices=sorted(CANDIDATES), help="candidates to run (default: all)")
+    ap.add_argument("--study", default="causes", choices=sorted(STUDIES),
+                    help="causes: the candidate causes (item 1, default); sensitivity: each PSC "
+                         "parameter halved and doubled (item 4); axial_beta1: axial-stress corrosion "
+                         "with beta1 x 3, 10, 30")
+    ap.add_argument("--only", nargs="*", help="candidates of the study to run (default: all)")
     ap.add_argument("--packings", type=int, default=2, help="packings per candidate (1..%d, default 2)" % len(PACKINGS))
     ap.add_argument("--scale", default="ci", choices=["ci", "paper"])
     ap.add_argument("--jobs", type=int, default=1, help="runs at once (default 1)")
-    ap.add_argument("--out", default=str(ROOT / "validation" / "results" / "seed000_candidates"))
+    ap.add_argument("--out", default=None, help="output stem (default validation/results/seed000_candidates "
+                    "or seed000_sensitivity); .json, .md and .png are written")
     ap.add_argument("--cached-only", action="store_true",
                     help="run nothing: report the candidates and packings whose runs are finished")
     ap.add_argument("--from-json", nargs="*", default=[], metavar="FILE",
                     help="results of earlier invocations (their .json) to include; a candidate and "
                          "packing run now replaces the earlier result")
     a = ap.parse_args(argv)
+    study = STUDIES[a.study]()
+    bad = sorted(set(a.only or ()) - set(study))
+    if bad:
+        ap.error(f"--only: {', '.join(bad)} not in study {a.study!r} (its candidates: {', '.join(study)})")
+    if a.out is None:
+        a.out = str(ROOT / "validation" / "results" / {"causes": "seed000_candidates"}.get(a.study, f"seed000_{a.study}"))
     if not 1 <= a.packings <= len(PACKINGS):
         ap.error(f"--packings must be 1..{len(PACKINGS)}")
     earlier = []
@@ -152,13 +234,13 @@ def main(argv=None):
             earlier += json.loads(Path(f).read_text())["results"]
         except (OSError, ValueError, KeyError) as exc:
             ap.error(f"--from-json {f}: not a results file of this command ({exc})")
-    names = a.only if a.only is not None else list(CANDIDATES)
+    names = a.only if a.only is not None else list(study)
     items = [(n, k) for k in range(a.packings) for n in names]
     prog = X.Progress("seed000 candidates", expected=len(items), jobs=a.jobs)
     sl = X.slots(a.jobs)
 
     def go(item):
-        res = one(item[0], item[1], a.scale, slots=sl, progress=prog, cached_only=a.cached_only)
+        res = one(item[0], item[1], a.scale, slots=sl, progress=prog, cached_only=a.cached_only, study=study)
         if res is None:
             print(f"seed000 candidates: {item[0]} packing {item[1]}: not run yet (--cached-only)", flush=True)
             return None
@@ -168,20 +250,27 @@ def main(argv=None):
     results = [r for r in (X.pmap(go, items, workers=a.jobs) if items else []) if r is not None]
     done = {(r["candidate"], r["packing"]) for r in results}
     results += [r for r in earlier if (r["candidate"], r["packing"]) not in done]
-    order = list(CANDIDATES)
+    order = list(study)
     results.sort(key=lambda r: (order.index(r["candidate"]) if r["candidate"] in order else len(order),
                                 r["packing"]))
     lab = lab_stages()
     doc = {"command": "python -m tools.seeds.seed000_candidates " + " ".join(argv if argv is not None else sys.argv[1:]),
-           "scale": a.scale, "template": TEMPLATE, "candidates": {n: CANDIDATES[n][1] for n in names},
+           "study": a.study, "scale": a.scale, "template": TEMPLATE,
+           "candidates": {n: study[n][1] for n in names},
            "lab_calibration_stages": {str(k): {kk: (float(vv) if isinstance(vv, (int, float)) else str(vv))
                                                for kk, vv in v.items()} for k, v in lab.items()},
            "results": results}
     out = Path(a.out)
     out.with_suffix(".json").write_text(json.dumps(doc, indent=1, default=float))
-    out.with_suffix(".md").write_text("# Seed 000 candidate causes, one controlled change each (issue 16, item 1)\n\n"
-                                      f"Command: `{doc['command']}` (scale {a.scale}).\n\n" + table(results, lab) + "\n")
-    print(table(results, lab))
+    md = table(results, lab)
+    if a.study == "sensitivity":
+        md += "\n\n" + elasticity_table(results)
+    out.with_suffix(".md").write_text(f"# {TITLES[a.study]}\n\n"
+                                      f"Command: `{doc['command']}` (scale {a.scale}).\n\n" + md + "\n")
+    if results:
+        from ..plots.seed000 import plot_candidates
+        print(f"seed000 candidates: plot {plot_candidates(doc, out.with_suffix('.png'))}")
+    print(md)
 
 
 if __name__ == "__main__":

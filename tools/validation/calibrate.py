@@ -10,7 +10,11 @@ and the log. Registered in :data:`OPTIMISERS`:
 * ``secant``        -- the one-dimensional secant on a log-scaled unknown with a step limit,
   the seed 000 stress-corrosion calibrations;
 * ``proportional``  -- multiplicative updates of micro-parameters that control one macro
-  property each nearly proportionally (damped in log space, clipped), seed 002's.
+  property each nearly proportionally (damped in log space, clipped), seed 002's;
+* ``noise_aware``   -- any update rule driven by the MEAN residual over replicas (packings),
+  stopped when the mean is within ``tol_se`` standard errors of zero or of a tolerance band:
+  the update never learns one packing's scatter, and it stops where the replicas cannot
+  resolve a further step (seed 000's quick shear).
 
 The functions keep the exact sequence of evaluations of the calibrations they replace.
 """
@@ -132,8 +136,43 @@ def proportional(p: dict, rules: dict, damping=1.0, max_factor=None, bounds: dic
     return q
 
 
+# ------------------------------------------------------------------ noise-aware
+def replica_mean(evaluate, x, replicas):
+    """Mean residual over ``replicas`` (``evaluate(x, replica)`` each) and its standard error
+    (sample SD / sqrt(n); NaN for one replica), plus the per-replica residuals."""
+    rs = np.array([np.atleast_1d(evaluate(x, k)) for k in replicas], dtype=float)
+    n = len(rs)
+    se = rs.std(axis=0, ddof=1) / np.sqrt(n) if n >= 2 else np.full(rs.shape[1], np.nan)
+    return rs.mean(axis=0), se, rs
+
+
+def noise_aware(evaluate, x0, update, replicas, iters, tol=0.0, tol_se=2.0) -> Result:
+    """Calibration on replica means: x_{k+1} = update(x_k, mean_k, history).
+
+    ``evaluate(x, replica) -> residual vector``; ``update(x, mean, history) -> new x`` (e.g. a
+    proportional or secant rule on the mean residual; ``history`` = [(x, mean, se), ...]).
+    Stops (success) when every component satisfies |mean| <= tol + tol_se * se: within the
+    tolerance band ``tol`` once the replica noise is allowed for; a step taken beyond that
+    would follow the scatter of the replicas, not the model. After ``iters`` updates it
+    returns the evaluated point of smallest |mean|^2. ``history`` entries:
+    (x, mean, se, per-replica residuals)."""
+    hist = []
+    x = np.atleast_1d(np.asarray(x0, dtype=float))
+    for k in range(iters + 1):
+        m, se, rs = replica_mean(evaluate, x, replicas)
+        hist.append((x.copy(), m, se, rs))
+        band = tol + tol_se * np.nan_to_num(se, nan=0.0)
+        if np.all(np.abs(m) <= band):
+            return Result(x, m, len(hist) * len(replicas), hist, success=True)
+        if k == iters:
+            break
+        x = np.atleast_1d(np.asarray(update(x, m, [(h[0], h[1], h[2]) for h in hist]), dtype=float))
+    best = min(hist, key=lambda h: float(np.sum(h[1] ** 2)))
+    return Result(best[0], best[1], len(hist) * len(replicas), hist, success=False)
+
+
 OPTIMISERS = {"least_squares": least_squares, "broyden": broyden, "secant": secant,
-              "proportional": proportional}
+              "proportional": proportional, "noise_aware": noise_aware}
 
 
 def optimiser(name: str):
@@ -144,4 +183,5 @@ def optimiser(name: str):
 
 
 __all__ = ["Result", "least_squares", "fd_jacobian", "broyden_step", "broyden", "secant",
-           "proportional_factor", "proportional", "OPTIMISERS", "optimiser"]
+           "proportional_factor", "proportional", "replica_mean", "noise_aware", "OPTIMISERS",
+           "optimiser"]
