@@ -42,9 +42,10 @@ CANDIDATES = {
                          "bond strengths Weibull, SD 0.3 x mean (a weak tail of thresholds)"),
     "strength_normal": ({"bond_sd_ratio": 0.3},
                         "bond strengths normal, SD 0.3 x mean (the Weibull candidate's control)"),
-    "quasi_static_clock": ({"cc_tol": 1.0e-3, "cc_max_steps": 600},
+    "quasi_static_clock": ({"cc_tol": 1.0e-3, "cc_max_steps": 600, "max_steps_stage": 150000},
                            "creep clock equilibrium tolerance 1e-2 -> 1e-3 (a cascade a quasi-static "
-                           "process would not produce)"),
+                           "process would not produce); step cap 12,000 -> 150,000 per stage so that "
+                           "the stages reach their 168 h (at 12,000 they stop at 19 h)"),
     "damping_high": ({"restitution": 0.1},
                      "contact damping: restitution 0.2 -> 0.1 (damping ratio 0.46 -> 0.59; LIGGGHTS "
                      "requires e > 0.05)"),
@@ -52,6 +53,25 @@ CANDIDATES = {
                               "Burgers contact creep with the bonds, in creep time (Km = ks, Kk = 2 ks, "
                               "Kelvin time 40 h, Maxwell time 1e6 h)"),
 }
+# the specimen-scale candidate: the paper's particle sizes (r 2.0-2.5 mm, ~13,400 spheres) with
+# every other deck value at its CI value (mass scaling and the creep clock's settings differ
+# between the scales too; they are held at CI's, so that the one change is the particle size)
+SCALE_CANDIDATES = {
+    "specimen_scale": ({}, "paper-scale particles (r 2.0-2.5 mm, ~13,400 spheres), CI mass scaling and creep clock"),
+    "specimen_scale_axial": ({"psc_corrosion_stress": "axial"},
+                             "paper-scale particles and PSC on the axial stress (the best CI candidate)"),
+}
+SIZE_KEYS = ("r_min", "r_max")
+
+
+def scale_overrides() -> dict:
+    """Overrides that make the paper scale differ from CI in the particle sizes only."""
+    from ..deck import ParamSet, params_file
+    ps = ParamSet(params_file(TEMPLATE))
+    ci, paper = ps.resolve("ci", {}), ps.resolve("paper", {})
+    return {k: ci[k] for k in ci if ci[k] != paper.get(k) and k not in SIZE_KEYS}
+
+
 # sensitivity of the creep response to the PSC parameters (the paper's conclusion 2): each halved
 # and doubled on R' (the calibrated values: seed000_calibration.json), everything else unchanged
 def _sensitivity() -> dict:
@@ -78,7 +98,7 @@ def _axial_beta1() -> dict:
     return out
 
 
-STUDIES = {"causes": lambda: CANDIDATES, "sensitivity": _sensitivity, "axial_beta1": _axial_beta1}
+STUDIES = {"causes": lambda: {**CANDIDATES, **SCALE_CANDIDATES}, "sensitivity": _sensitivity, "axial_beta1": _axial_beta1}
 TITLES = {"causes": "Seed 000 candidate causes, one controlled change each (issue 16, item 1)",
           "sensitivity": "Seed 000 creep sensitivity to the PSC parameters sigma_a, beta1, beta2 (issue 16, item 4)",
           "axial_beta1": "Seed 000: axial-stress corrosion with its rate coefficient beta1 re-scaled (issue 16, items 1-2)"}
@@ -104,6 +124,9 @@ def one(name: str, packing: int, scale: str, slots=None, progress=None, cached_o
     over, why = (study or CANDIDATES)[name]
     seed, seed_sizes = PACKINGS[packing]
     ov = dict(over)
+    if name in SCALE_CANDIDATES:
+        scale = "paper"
+        ov.update(scale_overrides())
     ov.update(seed=seed, seed_sizes=seed_sizes)
     t0 = time.time()
     r = X.run(TEMPLATE, scale, ov, 1, slots=slots, timeout=4 * 3600, quiet=True, progress=progress,
@@ -119,11 +142,20 @@ def one(name: str, packing: int, scale: str, slots=None, progress=None, cached_o
     reached = max((x["tau"] for x in recs if x["metrics"] is not None), default=0.0) / 1e3
     # creep failure: the deck's strain_fail reached (summary 'failed'), in the last stage reached
     failure_stage = reached if raw["failed"] else None
-    return {"candidate": name, "packing": packing, "overrides": ov, "why": why,
+    return {"candidate": name, "packing": packing, "scale": scale, "overrides": ov, "why": why,
+            "natoms": _natoms(r.folder),
             "run": str(r.folder.relative_to(ROOT)) if r.folder.is_relative_to(ROOT) else str(r.folder),
             "wall_s": round(time.time() - t0, 1), "cached": r.cached,
             "stages": rows, "first_failed_stage_kPa": min(failed) if failed else None,
             "creep_failure_stage_kPa": failure_stage}
+
+
+def _natoms(folder):
+    from ..readers import read_summary
+    try:
+        return int(read_summary(Path(folder) / "specimen.summary", missing_ok=True).get("natoms", 0)) or None
+    except (OSError, ValueError):
+        return None
 
 
 def _fmt(v, f="{:.2e}"):
@@ -134,8 +166,9 @@ def _fmt(v, f="{:.2e}"):
 
 def table(results: list, lab: dict) -> str:
     head = ("| candidate | packing | ε_c 100 kPa | ε_c 200 kPa | t_d 100 / 200 (h) | share 100 / 200 | "
-            "median τ / target, stages 100 … 500 kPa (%) | first stage < 95 % | creep failure (strain_fail) |")
-    lines = [head, "|" + "---|" * 9]
+            "median τ / target, stages 100 … 500 kPa (%) | creep time reached per stage (h; * truncated) | "
+            "first stage < 95 % | creep failure (strain_fail) |")
+    lines = [head, "|" + "---|" * 10]
     l1, l2 = lab.get(100.0, {}), lab.get(200.0, {})
 
     def lab_v(d, k):
@@ -147,17 +180,20 @@ def table(results: list, lab: dict) -> str:
                  f"{_fmt(lab_v(l2, 'creep_strain_after_decel_1'))} | "
                  f"{_fmt(lab_v(l1, 'decel_duration_h'), '{:.0f}')} / {_fmt(lab_v(l2, 'decel_duration_h'), '{:.0f}')} | "
                  f"{_fmt(lab_v(l1, 'creep_share_1'), '{:.2f}')} / {_fmt(lab_v(l2, 'creep_share_1'), '{:.2f}')} | "
-                 "100 … 400 held (paper's text) | — | 500 kPa stage (paper's text) |")
+                 "100 … 400 held (paper's text) | 168 each | — | 500 kPa stage (paper's text) |")
     for r in results:
         st = {round(p["tau_kPa"]): p for p in r["stages"]}
         a, b = st.get(100, {}), st.get(200, {})
         fs = r["first_failed_stage_kPa"]
-        lines.append(f"| {r['candidate']} | {r['packing']} | {_fmt(a.get('creep_strain_after_decel'))} | "
+        name = r["candidate"] + (f" ({r['natoms']:,} spheres)" if r.get("scale") == "paper" and r.get("natoms") else "")
+        lines.append(f"| {name} | {r['packing']} | {_fmt(a.get('creep_strain_after_decel'))} | "
                      f"{_fmt(b.get('creep_strain_after_decel'))} | "
                      f"{_fmt(a.get('decel_duration_h'), '{:.0f}')} / {_fmt(b.get('decel_duration_h'), '{:.0f}')} | "
                      f"{_fmt(a.get('creep_share'), '{:.2f}')} / {_fmt(b.get('creep_share'), '{:.2f}')} | "
                      + " / ".join(_fmt(100 * p["median_creep_stress_kPa"] / p["tau_kPa"], "{:.0f}")
                                   if p.get("median_creep_stress_kPa") is not None else "—"
+                                  for p in sorted(r["stages"], key=lambda p: p["tau_kPa"])) + " | "
+                     + " / ".join(_fmt(p.get("stage_creep_time_h"), "{:.0f}") + ("*" if p.get("truncated") else "")
                                   for p in sorted(r["stages"], key=lambda p: p["tau_kPa"])) + " | "
                      f"{'none' if fs is None else _fmt(fs, '{:.0f}')} | "
                      f"{'none' if r.get('creep_failure_stage_kPa') is None else _fmt(r['creep_failure_stage_kPa'], '{:.0f}')} |")

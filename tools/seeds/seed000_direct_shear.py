@@ -87,9 +87,19 @@ def stages_table():
 PACKINGS = [(15485863, 32452843), (49979687, 67867967), (86028121, 104395301)]
 #: per-stage fields whose replica spread the predictions carry
 SPREAD_FIELDS = ("instantaneous_strain", "creep_strain_after_decel", "decel_duration_h", "creep_share",
-                 "creep_strain_end", "median_creep_stress_kPa")
+                 "creep_strain_end", "median_creep_stress_kPa", "stage_creep_time_h")
 
 STAGE_HELD_FRACTION = 0.95   # a creep stage "holds" when its median creep-phase stress >= this x target
+
+
+def truncated_stages(run_dir) -> set:
+    """Stages the deck ended at its DEM step cap before their creep time was reached (the
+    deck's log line ``STAGE k truncated at creep_time ... (max_steps_stage)``)."""
+    import re
+    log = Path(run_dir) / "log.liggghts"
+    if not log.exists():
+        return set()
+    return {int(m) for m in re.findall(r"^STAGE (\d+) truncated", log.read_text(errors="replace"), re.M)}
 
 
 def predict_stages(run_dir, calibration: dict, out=None, provenance: dict | None = None) -> dict:
@@ -97,10 +107,13 @@ def predict_stages(run_dir, calibration: dict, out=None, provenance: dict | None
     creep strain after decelerating creep, its duration, creep share, creep strain at the stage
     end, and whether the stage stress was held (median creep-phase shear stress >=
     STAGE_HELD_FRACTION x target; a stage that is not held is reported as creep failure, its
-    curve metrics are then those of a specimen that could not carry the load). ``calibration``
+    curve metrics are then those of a specimen that could not carry the load), the creep time the
+    stage reached and whether the deck's step cap truncated it (then its prediction says so and
+    its metrics describe a shorter stage). ``calibration``
     (parameters and where they came from) is stored with the rows."""
     recs, raw = DS.creep_records(run_dir)
     pr = DS.read_shear_print(run_dir)
+    cut = truncated_stages(run_dir)
     rows = []
     status = {}
     t = stages_table()
@@ -113,9 +126,14 @@ def predict_stages(run_dir, calibration: dict, out=None, provenance: dict | None
         held_tau = float(np.median(pr["tau_Pa"][sel])) if sel.any() else float("nan")
         held = bool(np.isfinite(held_tau) and held_tau >= STAGE_HELD_FRACTION * r["tau"])
         m = r["metrics"] or {}
+        ct = pr["creep_time_s"][sel]
+        trunc = stg in cut
         rows.append({"stage": stg, "tau_kPa": r["tau"] / 1e3, "data_status": status.get(k, "?"),
                      "stress_held": held, "median_creep_stress_kPa": held_tau / 1e3,
-                     "prediction": "creep" if held else "creep failure (stage stress not sustained)",
+                     "stage_creep_time_h": float(ct.max() - ct.min()) / 3600.0 if sel.any() else 0.0,
+                     "truncated": trunc,
+                     "prediction": ("truncated (the creep clock's step cap ended the stage early)" if trunc
+                                    else "creep" if held else "creep failure (stage stress not sustained)"),
                      "instantaneous_strain": m.get("instantaneous_strain"),
                      "creep_strain_after_decel": m.get("creep_strain_after_decel"),
                      "decel_duration_h": (m["decel_duration"] / 3600.0) if m else None,
