@@ -143,7 +143,7 @@ def one(name: str, packing: int, scale: str, slots=None, progress=None, cached_o
     # creep failure: the deck's strain_fail reached (summary 'failed'), in the last stage reached
     failure_stage = reached if raw["failed"] else None
     return {"candidate": name, "packing": packing, "scale": scale, "overrides": ov, "why": why,
-            "natoms": _natoms(r.folder),
+            "natoms": _natoms(r.folder), "run_wall_s": _run_wall(r.folder),
             "run": str(r.folder.relative_to(ROOT)) if r.folder.is_relative_to(ROOT) else str(r.folder),
             "wall_s": round(time.time() - t0, 1), "cached": r.cached,
             "stages": rows, "first_failed_stage_kPa": min(failed) if failed else None,
@@ -158,6 +158,14 @@ def _natoms(folder):
         return None
 
 
+def _run_wall(folder):
+    """LIGGGHTS wall time of the run (tools.experiment's run.json; 1 rank), cached or not."""
+    try:
+        return float(json.loads((Path(folder) / "run.json").read_text())["wall_s"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
 def _fmt(v, f="{:.2e}"):
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "—"
@@ -167,8 +175,8 @@ def _fmt(v, f="{:.2e}"):
 def table(results: list, lab: dict) -> str:
     head = ("| candidate | packing | ε_c 100 kPa | ε_c 200 kPa | t_d 100 / 200 (h) | share 100 / 200 | "
             "median τ / target, stages 100 … 500 kPa (%) | creep time reached per stage (h; * truncated) | "
-            "first stage < 95 % | creep failure (strain_fail) |")
-    lines = [head, "|" + "---|" * 10]
+            "first stage < 95 % | creep failure (strain_fail) | run wall (s, 1 rank) |")
+    lines = [head, "|" + "---|" * 11]
     l1, l2 = lab.get(100.0, {}), lab.get(200.0, {})
 
     def lab_v(d, k):
@@ -180,7 +188,7 @@ def table(results: list, lab: dict) -> str:
                  f"{_fmt(lab_v(l2, 'creep_strain_after_decel_1'))} | "
                  f"{_fmt(lab_v(l1, 'decel_duration_h'), '{:.0f}')} / {_fmt(lab_v(l2, 'decel_duration_h'), '{:.0f}')} | "
                  f"{_fmt(lab_v(l1, 'creep_share_1'), '{:.2f}')} / {_fmt(lab_v(l2, 'creep_share_1'), '{:.2f}')} | "
-                 "100 … 400 held (paper's text) | 168 each | — | 500 kPa stage (paper's text) |")
+                 "100 … 400 held (paper's text) | 168 each | — | 500 kPa stage (paper's text) | — |")
     for r in results:
         st = {round(p["tau_kPa"]): p for p in r["stages"]}
         a, b = st.get(100, {}), st.get(200, {})
@@ -196,7 +204,8 @@ def table(results: list, lab: dict) -> str:
                      + " / ".join(_fmt(p.get("stage_creep_time_h"), "{:.0f}") + ("*" if p.get("truncated") else "")
                                   for p in sorted(r["stages"], key=lambda p: p["tau_kPa"])) + " | "
                      f"{'none' if fs is None else _fmt(fs, '{:.0f}')} | "
-                     f"{'none' if r.get('creep_failure_stage_kPa') is None else _fmt(r['creep_failure_stage_kPa'], '{:.0f}')} |")
+                     f"{'none' if r.get('creep_failure_stage_kPa') is None else _fmt(r['creep_failure_stage_kPa'], '{:.0f}')} | "
+                     f"{_fmt(r.get('run_wall_s'), '{:.0f}')} |")
     return "\n".join(lines)
 
 
