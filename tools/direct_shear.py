@@ -165,6 +165,8 @@ _CALIBRATIONS = ("calibrate_quick", "calibrate_quick_stiff", "calibrate_psc", "c
 def __getattr__(name):
     """The protocol's names, served lazily (tools.seeds imports this module)."""
     import importlib
+    if name == "final_quick":
+        return getattr(importlib.import_module(".seeds.seed000_quick_replicas", __package__), name)
     if name in _PROTOCOL:
         return getattr(importlib.import_module(".seeds.seed000_direct_shear", __package__), name)
     if name in _CALIBRATIONS:

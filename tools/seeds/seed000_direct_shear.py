@@ -17,8 +17,10 @@ Command line (``python -m tools.direct_shear ...``, served by :func:`main`)::
     calibrate-quick-stiff / calibrate-psc / calibrate-psc-joint   (logs in validation/results/;
                                                     tools.seeds.seed000_calibration)
     calibration [--quick-log F] [--psc-log F ...]   seed000_calibration.json from those logs
-    predict [RUN_DIR]                               blind stage predictions of that calibration
+    predict [RUN_DIR] [--packings 3]                blind stage predictions of that calibration,
+                                                    with the replica spread (tools.seeds.seed000_predict)
     final-quick --c C --mu MU                       the five Table 1 quick shears of a model
+                                                    (tools.seeds.seed000_quick_replicas)
     micro RUN_DIR                                   porosity/coordination, cracks, displacement
 
 Results only flow out: seed000_calibration.json is written by ``calibration`` alone (command
@@ -82,138 +84,10 @@ def stages_table():
     return t
 
 
-#: packings of the five-stage test: (seed of the insertion, seed of the size draw); the first is
-#: the decks' default (a user running decks/mudstone_* gets it), the others are replicas
-PACKINGS = [(15485863, 32452843), (49979687, 67867967), (86028121, 104395301)]
-#: per-stage fields whose replica spread the predictions carry
-SPREAD_FIELDS = ("instantaneous_strain", "creep_strain_after_decel", "decel_duration_h", "creep_share",
-                 "creep_strain_end", "median_creep_stress_kPa", "stage_creep_time_h")
-
-STAGE_HELD_FRACTION = 0.95   # a creep stage "holds" when its median creep-phase stress >= this x target
-
-
-def truncated_stages(run_dir) -> set:
-    """Stages the deck ended at its DEM step cap before their creep time was reached (the
-    deck's log line ``STAGE k truncated at creep_time ... (max_steps_stage)``)."""
-    import re
-    log = Path(run_dir) / "log.liggghts"
-    if not log.exists():
-        return set()
-    return {int(m) for m in re.findall(r"^STAGE (\d+) truncated", log.read_text(errors="replace"), re.M)}
-
-
-def predict_stages(run_dir, calibration: dict, out=None, provenance: dict | None = None) -> dict:
-    """Per-stage predictions of a five-stage creep run (Chen's superposition), for all stages:
-    creep strain after decelerating creep, its duration, creep share, creep strain at the stage
-    end, and whether the stage stress was held (median creep-phase shear stress >=
-    STAGE_HELD_FRACTION x target; a stage that is not held is reported as creep failure, its
-    curve metrics are then those of a specimen that could not carry the load), the creep time the
-    stage reached and whether the deck's step cap truncated it (then its prediction says so and
-    its metrics describe a shorter stage). ``calibration``
-    (parameters and where they came from) is stored with the rows."""
-    recs, raw = DS.creep_records(run_dir)
-    pr = DS.read_shear_print(run_dir)
-    cut = truncated_stages(run_dir)
-    rows = []
-    status = {}
-    t = stages_table()
-    for _, row in t.iterrows():
-        status[round(float(row["tau_kPa"]) * 1e3)] = str(row["status"])
-    for r in sorted(recs, key=lambda r: r["tau"]):
-        k = round(r["tau"])
-        stg = int(round(r["tau"] / recs[0]["tau"])) if recs[0]["tau"] else 0
-        sel = (pr["phase"] == 2) & (np.abs(pr["tau_target_Pa"] - r["tau"]) < 1.0)
-        held_tau = float(np.median(pr["tau_Pa"][sel])) if sel.any() else float("nan")
-        held = bool(np.isfinite(held_tau) and held_tau >= STAGE_HELD_FRACTION * r["tau"])
-        m = r["metrics"] or {}
-        ct = pr["creep_time_s"][sel]
-        trunc = stg in cut
-        rows.append({"stage": stg, "tau_kPa": r["tau"] / 1e3, "data_status": status.get(k, "?"),
-                     "stress_held": held, "median_creep_stress_kPa": held_tau / 1e3,
-                     "stage_creep_time_h": float(ct.max() - ct.min()) / 3600.0 if sel.any() else 0.0,
-                     "truncated": trunc,
-                     "prediction": ("truncated (the creep clock's step cap ended the stage early)" if trunc
-                                    else "creep" if held else "creep failure (stage stress not sustained)"),
-                     "instantaneous_strain": m.get("instantaneous_strain"),
-                     "creep_strain_after_decel": m.get("creep_strain_after_decel"),
-                     "decel_duration_h": (m["decel_duration"] / 3600.0) if m else None,
-                     "creep_share": m.get("creep_share"),
-                     "creep_strain_end": m.get("creep_strain_end")})
-    doc = {"model": "CI box (2,308 spheres), PFC linear contacts + parallel bond + stress corrosion",
-           "run": str(Path(run_dir).resolve().relative_to(ROOT)) if Path(run_dir).resolve().is_relative_to(ROOT) else str(run_dir),
-           "calibration": calibration, "predictions": rows,
-           "note": "300 and 400 kPa are withheld in the data (blind); 500 kPa has no printed value. "
-                   "Nothing was tuned to the 300-500 kPa stages."}
-    doc.update(provenance or {})
-    if out:
-        Path(out).write_text(json.dumps(doc, indent=1, default=float))
-    return doc
-
-
-def with_replicas(docs: list) -> dict:
-    """The predictions of ``docs[0]`` (predict_stages of the decks' packing, PACKINGS[0]) with the
-    replica spread over all ``docs`` (one per packing) added to each stage: ``replicas`` = the
-    number of packings that reached the stage, ``stress_held_replicas`` (how many held it) and,
-    per SPREAD_FIELDS entry, ``<field>_spread`` = {values (one per packing, None where the
-    packing gave none), min, max, sd (sample SD over the finite values; None below 2)}. The
-    stage fields themselves stay those of the decks' packing (today's fields, unchanged)."""
-    base = docs[0]
-    by = [{round(r["tau_kPa"]): r for r in d["predictions"]} for d in docs]
-    for row in base["predictions"]:
-        k = round(row["tau_kPa"])
-        rs = [b.get(k) for b in by]
-        row["replicas"] = sum(r is not None for r in rs)
-        row["stress_held_replicas"] = sum(bool(r and r["stress_held"]) for r in rs)
-        for f in SPREAD_FIELDS:
-            vals = [None if r is None or r.get(f) is None or not math.isfinite(float(r[f])) else float(r[f])
-                    for r in rs]
-            fin = [v for v in vals if v is not None]
-            row[f + "_spread"] = {"values": vals, "min": min(fin) if fin else None,
-                                  "max": max(fin) if fin else None,
-                                  "sd": float(np.std(fin, ddof=1)) if len(fin) >= 2 else None}
-    base["replica_runs"] = [d["run"] for d in docs]
-    base["replica_packings"] = [list(p) for p in PACKINGS[:len(docs)]]
-    return base
-
-
-def final_quick(c, mu_p, scale="ci", out=None, dump_sigma=4.0e5, dump_every=None, base=None):
-    """Quick shear at the five Table 1 normal stresses with (c, mu_p) and the fixed deck
-    parameters ``base`` (e.g. contact_law, G); fit and residual vs Table 1; writes
-    validation/results/seed000_quick_final.json. Runs two at a time."""
-    sig_m, tau_m = table1()
-    jobs = []
-    for sn in sig_m:                 # the dump_sigma run also writes dumps (micro-analysis)
-        ov = dict(base or {})
-        ov.update({"c": c, "mu_p": mu_p})
-        if dump_every and abs(sn - dump_sigma) < 1.0:
-            ov["dump_every"] = int(dump_every)
-        jobs.append((sn, ov))
-    from concurrent.futures import ThreadPoolExecutor
-    with ThreadPoolExecutor(max_workers=2) as ex:
-        ser = [r for part in ex.map(lambda j: DS.quick_series([j[0]], j[1], scale, jobs=1), jobs) for r in part]
-    s = np.array([a for a, _, _ in ser])
-    t = np.array([b for _, b, _ in ser])
-    f = C.mohr_coulomb_fit(s, t)
-    fm = C.mohr_coulomb_fit(sig_m, tau_m)
-    peaks_at, eps100 = [], None
-    for sn, _, d in ser:
-        r = DS.quick_record(d)
-        peaks_at.append(float(r["strain"][int(np.argmax(r["stress"]))]))
-        if abs(sn - 2.0e5) < 1.0:
-            eps100 = DS.strain_at_stress(r, 1.0e5) - float(r["strain"][0])
-    # G as the decks ran it (base, else the template default: no longer 0.1 GPa since 997209c)
-    model = DS.deck_model("mudstone_quick_shear", scale, {**(base or {}), "c": c, "mu_p": mu_p})
-    doc = {"c": c, "mu_p": mu_p, "base": dict(base or {}), "G": float(model["G"]), "model": model,
-           "scale": scale,
-           "sigma_n_Pa": s.tolist(), "tau_peak_Pa": t.tolist(), "strain_at_peak": peaks_at,
-           "strain_at_100kPa_sigma200kPa": eps100, "instant_strain_target_100kPa": instant_strain_target(1.0e5),
-           "table1_tau_peak_Pa": tau_m.tolist(), "residual_Pa": (t - tau_m).tolist(),
-           "rms_residual_Pa": float(np.sqrt(np.mean((t - tau_m) ** 2))),
-           "fit": f.as_dict(), "table1_refit": fm.as_dict(),
-           "runs": [str(Path(d).relative_to(ROOT)) for _, _, d in ser]}
-    o = Path(out or ROOT / "validation" / "results" / "seed000_quick_final.json")
-    o.write_text(json.dumps(doc, indent=1))
-    return doc
+# the five-stage predictions and the quick-shear protocol live in their own modules; their names
+# are served here too (tools.direct_shear and older callers import them from this module)
+from .seed000_predict import (PACKINGS, SPREAD_FIELDS, STAGE_HELD_FRACTION,  # noqa: E402
+                              predict_stages, truncated_stages, with_replicas)
 
 
 # ------------------------------------------------------------------ calibration file
@@ -422,37 +296,11 @@ def main(argv=None):
         for deck in rerender_decks(a.out):     # the decks whose parameter set this file is
             print(f"re-rendered {_rel(deck)}")
     elif a.cmd == "predict":
-        import shlex
-        from .. import experiment as X
-        if not 1 <= a.packings <= len(PACKINGS):
-            ap.error(f"predict: --packings must be 1..{len(PACKINGS)}, got {a.packings}")
-        cal = read_calibration(a.calibration)
-        if a.run_dir:
-            rds = [Path(a.run_dir)]
-        else:                      # the five-stage test with the calibrated parameters, per packing
-            ov = {**cal.get("switches", {}), **cal["params"]}
-            scale = a.scale or cal.get("scale", "ci")
-            prog = X.Progress("seed000 predict", expected=a.packings, jobs=a.jobs)
-            sl = X.slots(a.jobs)
-            rds = X.pmap(lambda pk: X.run("mudstone_shear_creep", scale,
-                                          {**ov, "seed": pk[0], "seed_sizes": pk[1]}, 1, slots=sl,
-                                          timeout=4 * 3600, progress=prog).folder,
-                         PACKINGS[:a.packings], workers=a.jobs)
-        cmd = "python -m tools.direct_shear " + " ".join(map(shlex.quote, argv if argv is not None
-                                                              else __import__("sys").argv[1:]))
-        inputs = {_rel(a.calibration): file_sha1(a.calibration)}
-        inputs.update({_rel(rd / "in.mudstone_shear_creep"): file_sha1(rd / "in.mudstone_shear_creep")
-                       for rd in rds})
-        docs = [predict_stages(rd, cal) for rd in rds]
-        doc = with_replicas(docs)
-        doc.update({"command": cmd, "inputs": inputs})
-        Path(a.out).write_text(json.dumps(doc, indent=1, default=float))
-        for r in doc["predictions"]:
-            print(r)
+        from .seed000_predict import predict_command
+        predict_command(a, ap, argv)
     elif a.cmd == "final-quick":
+        from .seed000_quick_replicas import final_quick
         print(json.dumps(final_quick(a.c, a.mu, dump_every=a.dump_every, base=_kv(a.set)), indent=1))
     elif a.cmd == "micro":
         from ..direct_shear_micro import analyse_micro
         print(json.dumps(analyse_micro(Path(a.run_dir)), indent=1))
-
-

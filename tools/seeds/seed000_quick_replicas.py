@@ -31,7 +31,8 @@ from .. import ROOT
 from .. import direct_shear as DS
 from ..analysis import creep as C
 from ..validation import calibrate as CAL
-from .seed000_direct_shear import PACKINGS, read_calibration, table1
+from .seed000_direct_shear import instant_strain_target, read_calibration, table1
+from .seed000_predict import PACKINGS
 
 TOL = 0.05          # the issue's goal: c and tan phi within 5 % of Table 1
 SLOPE0 = 10.0       # d tan(phi) / d eta near R' (calibration log: ~0.1 per 0.01)
@@ -49,6 +50,46 @@ def evaluate_packing(params: dict, packing: int, scale: str, jobs: int, base: di
             "tau_peak_Pa": [t for _, t, _ in ser],
             "runs": [str(Path(d).relative_to(ROOT)) if Path(d).is_relative_to(ROOT) else str(d)
                      for _, _, d in ser]}
+
+
+def final_quick(c, mu_p, scale="ci", out=None, dump_sigma=4.0e5, dump_every=None, base=None):
+    """Quick shear at the five Table 1 normal stresses with (c, mu_p) and the fixed deck
+    parameters ``base`` (e.g. contact_law, G); fit and residual vs Table 1; writes
+    validation/results/seed000_quick_final.json. Runs two at a time."""
+    sig_m, tau_m = table1()
+    jobs = []
+    for sn in sig_m:                 # the dump_sigma run also writes dumps (micro-analysis)
+        ov = dict(base or {})
+        ov.update({"c": c, "mu_p": mu_p})
+        if dump_every and abs(sn - dump_sigma) < 1.0:
+            ov["dump_every"] = int(dump_every)
+        jobs.append((sn, ov))
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(max_workers=2) as ex:
+        ser = [r for part in ex.map(lambda j: DS.quick_series([j[0]], j[1], scale, jobs=1), jobs) for r in part]
+    s = np.array([a for a, _, _ in ser])
+    t = np.array([b for _, b, _ in ser])
+    f = C.mohr_coulomb_fit(s, t)
+    fm = C.mohr_coulomb_fit(sig_m, tau_m)
+    peaks_at, eps100 = [], None
+    for sn, _, d in ser:
+        r = DS.quick_record(d)
+        peaks_at.append(float(r["strain"][int(np.argmax(r["stress"]))]))
+        if abs(sn - 2.0e5) < 1.0:
+            eps100 = DS.strain_at_stress(r, 1.0e5) - float(r["strain"][0])
+    # G as the decks ran it (base, else the template default: no longer 0.1 GPa since 997209c)
+    model = DS.deck_model("mudstone_quick_shear", scale, {**(base or {}), "c": c, "mu_p": mu_p})
+    doc = {"c": c, "mu_p": mu_p, "base": dict(base or {}), "G": float(model["G"]), "model": model,
+           "scale": scale,
+           "sigma_n_Pa": s.tolist(), "tau_peak_Pa": t.tolist(), "strain_at_peak": peaks_at,
+           "strain_at_100kPa_sigma200kPa": eps100, "instant_strain_target_100kPa": instant_strain_target(1.0e5),
+           "table1_tau_peak_Pa": tau_m.tolist(), "residual_Pa": (t - tau_m).tolist(),
+           "rms_residual_Pa": float(np.sqrt(np.mean((t - tau_m) ** 2))),
+           "fit": f.as_dict(), "table1_refit": fm.as_dict(),
+           "runs": [str(Path(d).relative_to(ROOT)) for _, _, d in ser]}
+    o = Path(out or ROOT / "validation" / "results" / "seed000_quick_final.json")
+    o.write_text(json.dumps(doc, indent=1))
+    return doc
 
 
 def main(argv=None):
