@@ -10,7 +10,7 @@ the calibration stages' creep strain after deceleration, t_d and creep share nex
 never read), and the first stage whose stress is not held (the paper's text: every stage from 100
 to 400 kPa held, failure in the 500 kPa stage).
 
-    python -m tools.seeds.seed000_candidates [--study causes|sensitivity|axial_beta1]
+    python -m tools.seeds.seed000_candidates [--study causes|sensitivity|axial_beta1|clock_sigma_a]
         [--only NAME ...] [--packings 2] [--scale ci]
         [--jobs 1] [--out validation/results/seed000_candidates] [--from-json FILE ...]
 
@@ -98,10 +98,24 @@ def _axial_beta1() -> dict:
     return out
 
 
-STUDIES = {"causes": lambda: {**CANDIDATES, **SCALE_CANDIDATES}, "sensitivity": _sensitivity, "axial_beta1": _axial_beta1}
+# the corrosion threshold on the converged clock (the quasi_static_clock candidate's settings):
+# sigma_a sets the creep amount (the sensitivity study), the clock changed the 200 kPa stage
+def _clock_sigma_a() -> dict:
+    from .seed000_direct_shear import read_calibration
+    sa = float(read_calibration()["params"]["psc_sigma_a_ratio"])
+    clock = dict(CANDIDATES["quasi_static_clock"][0])
+    out = {"quasi_static_clock": (clock, "R' on the converged clock (tol 1e-3)")}
+    for f, tag in ((0.5, "half"), (2.0, "double")):
+        out[f"quasi_static_clock_sigma_a_{tag}"] = ({**clock, "psc_sigma_a_ratio": float(f"{f * sa:.6g}")},
+                                                   f"converged clock, sigma_a / sigma_c x {f:g} ({f * sa:g})")
+    return out
+
+
+STUDIES = {"causes": lambda: {**CANDIDATES, **SCALE_CANDIDATES}, "clock_sigma_a": _clock_sigma_a, "sensitivity": _sensitivity, "axial_beta1": _axial_beta1}
 TITLES = {"causes": "Seed 000 candidate causes, one controlled change each (issue 16, item 1)",
           "sensitivity": "Seed 000 creep sensitivity to the PSC parameters sigma_a, beta1, beta2 (issue 16, item 4)",
-          "axial_beta1": "Seed 000: axial-stress corrosion with its rate coefficient beta1 re-scaled (issue 16, items 1-2)"}
+          "axial_beta1": "Seed 000: axial-stress corrosion with its rate coefficient beta1 re-scaled (issue 16, items 1-2)",
+          "clock_sigma_a": "Seed 000: the corrosion threshold sigma_a on the converged creep clock (issue 16, items 1-2)"}
 from .seed000_direct_shear import PACKINGS   # (insertion seed, size seed); the first: the decks' own
 
 CALIBRATION_STAGES_KPA = (100.0, 200.0)
@@ -252,7 +266,8 @@ def main(argv=None):
     ap.add_argument("--study", default="causes", choices=sorted(STUDIES),
                     help="causes: the candidate causes (item 1, default); sensitivity: each PSC "
                          "parameter halved and doubled (item 4); axial_beta1: axial-stress corrosion "
-                         "with beta1 x 3, 10, 30")
+                         "with beta1 x 3, 10, 30; clock_sigma_a: sigma_a halved and doubled on the "
+                         "converged clock")
     ap.add_argument("--only", nargs="*", help="candidates of the study to run (default: all)")
     ap.add_argument("--packings", type=int, default=2, help="packings per candidate (1..%d, default 2)" % len(PACKINGS))
     ap.add_argument("--scale", default="ci", choices=["ci", "paper"])
