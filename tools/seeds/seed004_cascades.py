@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import aggregates as B
 from .. import readers as R
+from ..analysis.stats import compare
 
 
 R_LINK = B.SEED004["d_mean"]     # m: spatial link of two breaks = one mean aggregate diameter (9.18 mm)
@@ -166,3 +167,89 @@ def run_cascades(run, r_link=R_LINK, dt_link=DT_LINK):
     asm = B.aggregate_of(run["shape"], run["seed"])
     return cascades(cr, r_link, dt_link, asm.cluster, prim), cr, prim
 
+
+# ----------------------------------------------------------------------------- statistics over runs
+NOISE_M = 5e-6       # m: |creep displacement| below this is servo noise (seed004.md: the servo holds
+                     # sigma within 2 %, which moves the platen by a few um either way)
+
+
+def cascade_summary(runs, key, disp_key="creep_disp_m", r_link=R_LINK, dt_link=DT_LINK, n_perm=2000):
+    """Break cascades over a set of runs, per shape and all together: creep breaks, primary and
+    secondary breaks (amplification = breaks per primary break), the cascade-size histogram,
+    the largest cascades, Knox's test, and the share of the creep displacement accrued in
+    increments with a cascade of >= 3 breaks (runs whose creep exceeds NOISE_M)."""
+    per_shape = {}
+    for shape in ("angular", "rounded", "all"):
+        g = [r for r in runs if shape == "all" or r["shape"] == shape]
+        allc, events, big = [], [], []
+        nb = npri = 0
+        share_num = share_den = 0.0
+        for r in g:
+            casc, cr, prim = run_cascades(r, r_link, dt_link)
+            nb += len(cr)
+            npri += int(prim.sum())
+            events.append((cr[:, 1], cr[:, [2, 4]]))
+            for c in casc:
+                allc.append(c["size"])
+                big.append((c["size"], f"{r['shape']}_seed{r['seed']}_{r[key] / 1e3:g}kPa", c))
+            num, den = cascade_displacement_share(r, casc, key=disp_key)
+            if den > NOISE_M:
+                share_num += num
+                share_den += den
+        x0, xnull, p = knox(events, r_link, dt_link, n_perm=n_perm)
+        big.sort(key=lambda z: -z[0])
+        per_shape[shape] = {
+            "runs": len(g), "creep_breaks": nb, "primary": npri, "secondary": nb - npri,
+            "amplification": nb / npri if npri else float("nan"),
+            "cascades_total": len(allc), "cascades_ge2": int(sum(s >= 2 for s in allc)),
+            "cascades_ge3": int(sum(s >= 3 for s in allc)),
+            "breaks_in_cascades_ge2": int(sum(s for s in allc if s >= 2)),
+            "size_histogram": size_histogram(allc), "max_size": max(allc) if allc else 0,
+            "largest": [{"run": n, **c} for _, n, c in big[:5]],
+            "knox_pairs": x0, "knox_pairs_null_mean": xnull, "knox_p": p,
+            "disp_share_in_cascades_ge3": share_num / share_den if share_den else float("nan"),
+            "disp_sum_runs_above_noise_m": share_den}
+    return {"r_link_m": r_link, "dt_link_s": dt_link, "ageing_lag_steps": AGEING_LAG, **per_shape}
+
+
+def cascade_specimen_tests(runs, r_link=R_LINK, dt_link=DT_LINK):
+    """Seed 004 conclusion (3), 'the key particle plays a more important role in rounded
+    specimens', tested with the specimen as the unit: per specimen (all levels of one test
+    together) the largest cascade, the fraction of its creep breaks that are secondary and the
+    fraction in cascades of >= 3 breaks; compare() with rounded expected larger (specimens
+    with at least one creep break)."""
+    per = {}
+    for r in runs:
+        casc, cr, prim = run_cascades(r, r_link, dt_link)
+        s = per.setdefault((r["shape"], r["seed"]), {"breaks": 0, "primary": 0, "max": 0, "in3": 0})
+        s["breaks"] += len(cr)
+        s["primary"] += int(prim.sum())
+        s["max"] = max([s["max"]] + [c["size"] for c in casc])
+        s["in3"] += sum(c["size"] for c in casc if c["size"] >= 3)
+    out = {"per_specimen": {f"{k[0]}_{k[1]}": v for k, v in sorted(per.items())}}
+    for name, f in (("max_cascade", lambda v: v["max"]),
+                    ("secondary_fraction", lambda v: 1 - v["primary"] / v["breaks"]),
+                    ("fraction_in_cascades_ge3", lambda v: v["in3"] / v["breaks"])):
+        a = [f(v) for (sh, _), v in per.items() if sh == "rounded" and v["breaks"]]
+        b = [f(v) for (sh, _), v in per.items() if sh == "angular" and v["breaks"]]
+        out[name] = compare(a, b, "greater") if len(a) > 1 and len(b) > 1 else None
+    return out
+
+
+def link_sensitivity(runs, r_factors=(0.5, 1.0, 2.0), dt_links=(0.0, 600.0), n_perm=500):
+    """Cascade statistics and Knox's test for other link choices (r_link = factor x d_mean;
+    dt_link 600 s = the 10 minutes over which seed 004 Fig 9 describes its breakage burst)."""
+    out = []
+    for f in r_factors:
+        for dt in dt_links:
+            rl = f * B.SEED004["d_mean"]
+            sizes, events = [], []
+            for r in runs:
+                casc, cr, _ = run_cascades(r, rl, dt)
+                sizes += [c["size"] for c in casc]
+                events.append((cr[:, 1], cr[:, [2, 4]]))
+            x0, xn, p = knox(events, rl, dt, n_perm=n_perm)
+            out.append({"r_link_m": rl, "dt_link_s": dt, "cascades": len(sizes),
+                        "cascades_ge3": int(sum(s >= 3 for s in sizes)), "max_size": max(sizes) if sizes else 0,
+                        "knox_pairs": x0, "knox_null_mean": xn, "knox_p": p})
+    return out

@@ -14,14 +14,15 @@ tools.aggregates (prep_aggregates, run_oedometer, run_direct_shear); this module
 * statistics of the shape effect with the specimen as the sampling unit: ``welch`` (Welch's
   unequal-variance t test), ``permutation_test`` (exact two-sample permutation test of the
   difference of means) and ``bootstrap_diff`` (percentile bootstrap CI of that difference), in
-  tools.analysis.stats;
+  tools.analysis.stats; the level tables, shape tests and level trends built on them in
+  tools.seeds.seed004_statistics;
 * ``cascades`` (tools.seeds.seed004_cascades): break cascades in a crack log (seed 004 Fig 9, key-particle chain reaction),
   single-linkage clusters of breaks close in creep time and space, split into primary breaks
   (failed right after an ageing step) and secondary ones (load redistribution,
   ``classify_breaks``), and ``knox`` (Knox's space-time interaction test, permutation of the
   break times) as the measure that the clustering is more than chance;
-  ``cascade_specimen_tests`` compares the shapes per specimen, ``link_sensitivity`` repeats the
-  statistics for other link choices;
+  ``cascade_summary``, ``cascade_specimen_tests`` (the shapes per specimen) and
+  ``link_sensitivity`` (other link choices), all in tools.seeds.seed004_cascades;
 * ``matrix_results`` (JSON + figures) and ``markdown_tables`` (the tables of
   validation/results/seed004.md).
 
@@ -38,9 +39,11 @@ import numpy as np
 
 from .. import aggregates as B
 from ..analysis.stats import bootstrap_diff, compare, permutation_test, welch  # noqa: F401 (served names)
-from .seed004_cascades import (AGEING_LAG, DT_LINK, R_LINK, SIZE_BINS, cascade_displacement_share,  # noqa: F401
+from .seed004_statistics import level_table, level_trend, shape_tests, specimen_scores  # noqa: F401
+from .seed004_cascades import (AGEING_LAG, DT_LINK, NOISE_M, R_LINK, SIZE_BINS,  # noqa: F401
+                               cascade_displacement_share, cascade_specimen_tests, cascade_summary,
                                cascades, classify_breaks, creep_breaks, increment_steps, knox,
-                               run_cascades, size_histogram)
+                               link_sensitivity, run_cascades, size_histogram)
 
 ANGULAR_SEEDS = (101, 202, 303, 404, 505, 606, 707, 808)     # 8 angular specimens (seed 004 sec. III)
 ROUNDED_SEEDS = (101, 202, 303, 404, 505, 606)               # 6 rounded specimens
@@ -156,120 +159,6 @@ def collect(kind, root=None, angular=ANGULAR_SEEDS, rounded=ROUNDED_SEEDS, level
 
 
 # ----------------------------------------------------------------------------- matrix results
-NOISE_M = 5e-6       # m: |creep displacement| below this is servo noise (seed004.md: the servo holds
-                     # sigma within 2 %, which moves the platen by a few um either way)
-
-
-def level_table(runs, key, ykey):
-    """Per (level, shape): n, mean, SD, standard error, median and the single values of ykey at
-    the end of creep, and the mean creep breaks."""
-    rows = []
-    for lv in sorted({r[key] for r in runs}):
-        for shape in ("angular", "rounded"):
-            g = [r for r in runs if r[key] == lv and r["shape"] == shape]
-            if not g:
-                continue
-            v = np.array([r[ykey] for r in g])
-            rows.append({key: lv, "shape": shape, "n": len(g), "mean": float(v.mean()),
-                         "sd": float(v.std(ddof=1)) if len(v) > 1 else 0.0,
-                         "se": float(v.std(ddof=1) / math.sqrt(len(v))) if len(v) > 1 else 0.0,
-                         "median": float(np.median(v)), "values": {str(r["seed"]): float(r[ykey]) for r in g},
-                         "breaks_creep_mean": float(np.mean([r["breaks_creep"] for r in g])),
-                         "breaks_loading_mean": float(np.mean([r["breaks_before_creep"] for r in g]))})
-    return rows
-
-
-def specimen_scores(runs, key, ykey, levels):
-    """Per specimen (shape, seed) the mean of ykey over the levels (only specimens with every
-    level present): the sampling unit of the pooled shape test."""
-    out = {"angular": [], "rounded": []}
-    by = {}
-    for r in runs:
-        by.setdefault((r["shape"], r["seed"]), {})[r[key]] = r[ykey]
-    for (shape, sd), d in sorted(by.items()):
-        if all(lv in d for lv in levels):
-            out[shape].append(float(np.mean([d[lv] for lv in levels])))
-    return out
-
-
-def shape_tests(runs, key, ykey, expect_larger):
-    """compare() per level and pooled over the levels (specimen scores) for the shape expected
-    to creep more (seed 004: angular in 1D, rounded in shear)."""
-    other = "rounded" if expect_larger == "angular" else "angular"
-    levels = sorted({r[key] for r in runs})
-    res = {"expected_larger": expect_larger, "quantity": ykey, "per_level": [], "pooled": None}
-    for lv in levels:
-        a = [r[ykey] for r in runs if r[key] == lv and r["shape"] == expect_larger]
-        b = [r[ykey] for r in runs if r[key] == lv and r["shape"] == other]
-        if len(a) > 1 and len(b) > 1:
-            res["per_level"].append({key: lv, **compare(a, b, "greater")})
-    sc = specimen_scores(runs, key, ykey, levels)
-    if len(sc[expect_larger]) > 1 and len(sc[other]) > 1:
-        res["pooled"] = {"levels": levels, **compare(sc[expect_larger], sc[other], "greater")}
-    return res
-
-
-def level_trend(runs, key, ykey):
-    """Growth with the load level per shape: Spearman rho of ykey vs level for every specimen,
-    and the exact sign-flip permutation p (one-sided, rho > 0) of the mean rho over specimens."""
-    from scipy.stats import spearmanr
-    out = {}
-    for shape in ("angular", "rounded"):
-        rhos = []
-        for sd in sorted({r["seed"] for r in runs if r["shape"] == shape}):
-            g = sorted((r[key], r[ykey]) for r in runs if r["shape"] == shape and r["seed"] == sd)
-            if len(g) >= 3:
-                rho = spearmanr([x for x, _ in g], [y for _, y in g]).statistic
-                if np.isfinite(rho):
-                    rhos.append(float(rho))
-        rh = np.array(rhos)
-        if len(rh):
-            signs = np.array(list(itertools.product((-1, 1), repeat=len(rh))))
-            p = float(((signs * rh).mean(1) >= rh.mean() - 1e-12).mean())
-        else:
-            p = float("nan")
-        out[shape] = {"rho_per_specimen": rhos, "rho_mean": float(rh.mean()) if len(rh) else float("nan"),
-                      "n_positive": int((rh > 0).sum()), "signflip_p_one_sided": p}
-    return out
-
-
-def cascade_summary(runs, key, disp_key="creep_disp_m", r_link=R_LINK, dt_link=DT_LINK, n_perm=2000):
-    """Break cascades over a set of runs, per shape and all together: creep breaks, primary and
-    secondary breaks (amplification = breaks per primary break), the cascade-size histogram,
-    the largest cascades, Knox's test, and the share of the creep displacement accrued in
-    increments with a cascade of >= 3 breaks (runs whose creep exceeds NOISE_M)."""
-    per_shape = {}
-    for shape in ("angular", "rounded", "all"):
-        g = [r for r in runs if shape == "all" or r["shape"] == shape]
-        allc, events, big = [], [], []
-        nb = npri = 0
-        share_num = share_den = 0.0
-        for r in g:
-            casc, cr, prim = run_cascades(r, r_link, dt_link)
-            nb += len(cr)
-            npri += int(prim.sum())
-            events.append((cr[:, 1], cr[:, [2, 4]]))
-            for c in casc:
-                allc.append(c["size"])
-                big.append((c["size"], f"{r['shape']}_seed{r['seed']}_{r[key] / 1e3:g}kPa", c))
-            num, den = cascade_displacement_share(r, casc, key=disp_key)
-            if den > NOISE_M:
-                share_num += num
-                share_den += den
-        x0, xnull, p = knox(events, r_link, dt_link, n_perm=n_perm)
-        big.sort(key=lambda z: -z[0])
-        per_shape[shape] = {
-            "runs": len(g), "creep_breaks": nb, "primary": npri, "secondary": nb - npri,
-            "amplification": nb / npri if npri else float("nan"),
-            "cascades_total": len(allc), "cascades_ge2": int(sum(s >= 2 for s in allc)),
-            "cascades_ge3": int(sum(s >= 3 for s in allc)),
-            "breaks_in_cascades_ge2": int(sum(s for s in allc if s >= 2)),
-            "size_histogram": size_histogram(allc), "max_size": max(allc) if allc else 0,
-            "largest": [{"run": n, **c} for _, n, c in big[:5]],
-            "knox_pairs": x0, "knox_pairs_null_mean": xnull, "knox_p": p,
-            "disp_share_in_cascades_ge3": share_num / share_den if share_den else float("nan"),
-            "disp_sum_runs_above_noise_m": share_den}
-    return {"r_link_m": r_link, "dt_link_s": dt_link, "ageing_lag_steps": AGEING_LAG, **per_shape}
 
 
 def matrix_results(out="validation/results", tag="seed004_matrix", n_perm=2000, oed_root=OED_ROOT,
@@ -330,49 +219,6 @@ def matrix_results(out="validation/results", tag="seed004_matrix", n_perm=2000, 
         res["figures"].append(plot_cascade_maps(items, out / f"{tag}_cascade_maps.png"))
     (out / f"{tag}.json").write_text(json.dumps(res, indent=1))
     return res
-
-
-def cascade_specimen_tests(runs, r_link=R_LINK, dt_link=DT_LINK):
-    """Seed 004 conclusion (3), 'the key particle plays a more important role in rounded
-    specimens', tested with the specimen as the unit: per specimen (all levels of one test
-    together) the largest cascade, the fraction of its creep breaks that are secondary and the
-    fraction in cascades of >= 3 breaks; compare() with rounded expected larger (specimens
-    with at least one creep break)."""
-    per = {}
-    for r in runs:
-        casc, cr, prim = run_cascades(r, r_link, dt_link)
-        s = per.setdefault((r["shape"], r["seed"]), {"breaks": 0, "primary": 0, "max": 0, "in3": 0})
-        s["breaks"] += len(cr)
-        s["primary"] += int(prim.sum())
-        s["max"] = max([s["max"]] + [c["size"] for c in casc])
-        s["in3"] += sum(c["size"] for c in casc if c["size"] >= 3)
-    out = {"per_specimen": {f"{k[0]}_{k[1]}": v for k, v in sorted(per.items())}}
-    for name, f in (("max_cascade", lambda v: v["max"]),
-                    ("secondary_fraction", lambda v: 1 - v["primary"] / v["breaks"]),
-                    ("fraction_in_cascades_ge3", lambda v: v["in3"] / v["breaks"])):
-        a = [f(v) for (sh, _), v in per.items() if sh == "rounded" and v["breaks"]]
-        b = [f(v) for (sh, _), v in per.items() if sh == "angular" and v["breaks"]]
-        out[name] = compare(a, b, "greater") if len(a) > 1 and len(b) > 1 else None
-    return out
-
-
-def link_sensitivity(runs, r_factors=(0.5, 1.0, 2.0), dt_links=(0.0, 600.0), n_perm=500):
-    """Cascade statistics and Knox's test for other link choices (r_link = factor x d_mean;
-    dt_link 600 s = the 10 minutes over which seed 004 Fig 9 describes its breakage burst)."""
-    out = []
-    for f in r_factors:
-        for dt in dt_links:
-            rl = f * B.SEED004["d_mean"]
-            sizes, events = [], []
-            for r in runs:
-                casc, cr, _ = run_cascades(r, rl, dt)
-                sizes += [c["size"] for c in casc]
-                events.append((cr[:, 1], cr[:, [2, 4]]))
-            x0, xn, p = knox(events, rl, dt, n_perm=n_perm)
-            out.append({"r_link_m": rl, "dt_link_s": dt, "cascades": len(sizes),
-                        "cascades_ge3": int(sum(s >= 3 for s in sizes)), "max_size": max(sizes) if sizes else 0,
-                        "knox_pairs": x0, "knox_null_mean": xn, "knox_p": p})
-    return out
 
 
 def _fmt_p(p):
