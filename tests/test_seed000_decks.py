@@ -317,3 +317,58 @@ def test_predictions_carry_the_replica_spread():
     assert rows[300]["creep_share_spread"]["values"] == [3.0, 6.0, None]
     assert rows[200]["creep_share"] == 2.0          # the decks' packing's own value, unchanged
     assert out["replica_runs"] == ["a", "b", "c"]
+
+
+STATEMENTS = ('\n[[datasets]]\nid = "statements"\nfile = "../data/mudstone_stage_statements.csv"\n'
+              'test = "creep_stage"\n'
+              'conditions = { tau = "tau_kPa", sigma_n = "sigma_n_kPa", duration = "stage_duration_h" }\n'
+              '\n[[observables]]\nname = "stage_held"\ndataset = "statements"\ncolumn = "stage_held_1"\n'
+              'noise_rel = 0.0\nnoise_abs = 0.5\n')
+
+
+def test_stage_held_is_a_categorical_observable_of_the_paper_statements(tmp_path):
+    """The paper's yes/no statements (stages 100-400 kPa held, creep failure at 500 kPa;
+    validation/data/mudstone_stage_statements.csv) load as the categorical observable
+    stage_held next to the measured creep numbers; a value other than 0/1 is refused."""
+    from tools.validation import observables as OBS
+    assert categories("stage_held") == (0.0, 1.0)
+    t = (DATA / "mudstone_stage_statements.csv").read_text().strip().split("\n")
+    assert [ln.split(",")[3] for ln in t[1:]] == ["1", "1", "1", "1", "0"]
+
+    def copy(dst, edit=lambda s: s):
+        p = _case_copy(dst, "mudstone_shear_creep_box100.toml",
+                       lambda s: s.replace("\n[split]", STATEMENTS + "\n[split]", 1))
+        for suffix in (".csv", ".meta.json"):
+            f = dst / "data" / f"mudstone_stage_statements{suffix}"
+            f.write_text(edit((DATA / f"mudstone_stage_statements{suffix}").read_text()) if suffix == ".csv"
+                         else (DATA / f"mudstone_stage_statements{suffix}").read_text())
+        return p
+    case = load_case(copy(tmp_path / "ok"))
+    assert [o.name for o in case.observables][-1] == "stage_held"
+    bad = copy(tmp_path / "bad", lambda s: s.replace("\n500,200,168,0,", "\n500,200,168,0.5,", 1))
+    with pytest.raises(SchemaError) as e:
+        load_case(bad)
+    assert "categorical observable 'stage_held'" in str(e.value) and "0.5" in str(e.value)
+    # the observable: the record's own verdict where the deck measures it, else no failure
+    rec = {"t": [0.0, 1.0], "strain": [0.0, 0.0], "duration": 10.0}
+    assert OBS.compute("stage_held", {**rec, "stage_held": True, "t_failure": 3.0}) == 1.0
+    assert OBS.compute("stage_held", {**rec, "stage_held": False}) == 0.0
+    assert OBS.compute("stage_held", {**rec, "t_failure": float("inf")}) == 1.0
+    assert OBS.compute("stage_held", {**rec, "t_failure": 4.0}) == 0.0
+
+
+def test_held_stress_is_the_median_of_the_creep_phase_against_95_percent():
+    import numpy as np
+    from tools.seeds.seed000_predict import STAGE_HELD_FRACTION, held_stress
+    assert STAGE_HELD_FRACTION == 0.95
+    tau = np.array([1.0e5, 1.0e5, 0.99e5, 2.0e5, 1.96e5, 1.80e5, 1.93e5, 1.94e5])
+    pr = {"phase": np.array([1, 2, 2, 1, 2, 2, 2, 2]), "tau_target_Pa": np.array([1e5] * 3 + [2e5] * 5),
+          "tau_Pa": tau}
+    assert held_stress(pr, 1.0e5) == (True, pytest.approx(0.995e5))
+    held, med = held_stress(pr, 2.0e5)          # median of 1.96, 1.80, 1.93, 1.94 = 1.935e5 >= 1.9e5
+    assert med == pytest.approx(1.935e5) and held is True
+    pr["tau_Pa"] = np.where(pr["tau_target_Pa"] == 2e5, tau * 0.97, tau)
+    held, med = held_stress(pr, 2.0e5)          # 1.877e5 < 0.95 x 2e5 = 1.9e5
+    assert med == pytest.approx(0.97 * 1.935e5) and held is False
+    held, med = held_stress(pr, 3.0e5)          # a stage never reached
+    assert held is False and med != med

@@ -25,6 +25,15 @@ SPREAD_FIELDS = ("instantaneous_strain", "creep_strain_after_decel", "decel_dura
 STAGE_HELD_FRACTION = 0.95   # a creep stage "holds" when its median creep-phase stress >= this x target
 
 
+def held_stress(pr: dict, tau: float) -> tuple:
+    """(held, median creep-phase shear stress in Pa) of the stage at target ``tau`` (Pa) of a
+    shear.print table ``pr``: held when the median >= STAGE_HELD_FRACTION x tau; (False, nan)
+    when the stage has no creep-phase rows (never reached)."""
+    sel = (pr["phase"] == 2) & (np.abs(pr["tau_target_Pa"] - tau) < 1.0)
+    med = float(np.median(pr["tau_Pa"][sel])) if sel.any() else float("nan")
+    return bool(np.isfinite(med) and med >= STAGE_HELD_FRACTION * tau), med
+
+
 def truncated_stages(run_dir) -> set:
     """Stages the deck ended at its DEM step cap before their creep time was reached (the
     deck's log line ``STAGE k truncated at creep_time ... (max_steps_stage)``)."""
@@ -57,8 +66,7 @@ def predict_stages(run_dir, calibration: dict, out=None, provenance: dict | None
         k = round(r["tau"])
         stg = int(round(r["tau"] / recs[0]["tau"])) if recs[0]["tau"] else 0
         sel = (pr["phase"] == 2) & (np.abs(pr["tau_target_Pa"] - r["tau"]) < 1.0)
-        held_tau = float(np.median(pr["tau_Pa"][sel])) if sel.any() else float("nan")
-        held = bool(np.isfinite(held_tau) and held_tau >= STAGE_HELD_FRACTION * r["tau"])
+        held, held_tau = held_stress(pr, r["tau"])
         m = r["metrics"] or {}
         ct = pr["creep_time_s"][sel]
         trunc = stg in cut

@@ -195,6 +195,19 @@ def _primary(r):
     return 1.0 if _metrics(r).creep_strain_after_decel >= PRIMARY_MIN else 0.0
 
 
+def _held(r):
+    """1 if the stage carried its load to the end of its duration, else 0: the record's own
+    ``stage_held`` where the deck measures the held stress (the direct shear box: median
+    creep-phase shear stress >= 95 % of the target, tools.seeds.seed000_predict), otherwise no
+    creep failure before the end of the stage (t_failure >= duration)."""
+    if "stage_held" in r:
+        return 1.0 if r["stage_held"] else 0.0
+    return 1.0 if float(r.get("t_failure", math.inf)) >= float(r["duration"]) else 0.0
+
+
+register(Observable("stage_held", "creep_stage", "1", "failure", "linear", 0.05,
+                    "stage held (1: its stress carried to the end of the stage) or creep failure "
+                    "in the stage (0)", _held))
 register(Observable("primary_creep", "creep_stage", "1", "time_dependent", "linear", 0.05,
                     f"primary creep present (1) or not (0): creep strain after decelerating creep "
                     f">= {PRIMARY_MIN:g}", _primary))

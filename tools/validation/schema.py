@@ -534,7 +534,7 @@ def _one_candidate(path, i, n, catalogue, template, decl_sw, decl_params):
 
 #: categorical observables of observables.py (a yes/no statement of a paper): the values the
 #: observable's function returns; an Observable entry with a ``categories`` field overrides this
-CATEGORICAL = {"primary_creep": (0.0, 1.0)}
+CATEGORICAL = {"primary_creep": (0.0, 1.0), "stage_held": (0.0, 1.0)}
 
 
 def categories(name: str):

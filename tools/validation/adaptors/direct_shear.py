@@ -5,7 +5,9 @@
 * ``creep_stage`` rows: ONE stepwise creep deck for all rows of the dataset -- the rows must
   share ``sigma_n`` and ``duration`` and their ``tau`` must be k * tau_1, k = 1..n (Table 3) --
   reduced with Chen's superposition (tools.direct_shear.creep_records) to one single-level
-  record per row ``{"t", "strain", "duration", "t_failure"}``.
+  record per row ``{"t", "strain", "duration", "t_failure", "stage_held"}`` (held: median
+  creep-phase shear stress >= 95 % of the target and no creep failure in the stage,
+  tools.seeds.seed000_predict.held_stress; the ``stage_held`` observable reads it).
 
 The quick shear deck gets only the mechanical switches and parameters (bond degradation does
 not act without creep time, so ``psc``/``ageing`` run as ``parallel`` there and share the cache).
@@ -101,15 +103,18 @@ def creep(ctx, case, ds, switches, params, seed):
                 recs[i] = {"t": np.array([0.0, 0.5, 1.0]) * dur[i], "strain": np.full(3, e),
                            "duration": dur[i], "t_failure": math.inf}
         return recs, rd
+    from ...seeds.seed000_predict import held_stress
     stages, _ = DS.creep_records(rd)
+    pr = DS.read_shear_print(rd)
     by_tau = {round(s["tau"]): s for s in stages}
     for i in range(len(tau)):
         s = by_tau.get(round(tau[i]))
         if s is None or (s["metrics"] is None and (failed or s["t_failure"] == 0.0)):
             recs[i] = _never_reached(dur[i])        # never reached (earlier failure)
         else:
+            held = held_stress(pr, float(tau[i]))[0] and not math.isfinite(s["t_failure"])
             recs[i] = {"t": s["t"], "strain": s["strain"], "duration": dur[i],
-                       "t_failure": s["t_failure"]}
+                       "t_failure": s["t_failure"], "stage_held": held}
     return recs, rd
 
 
