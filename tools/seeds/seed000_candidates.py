@@ -12,7 +12,7 @@ to 400 kPa held, failure in the 500 kPa stage).
 
     python -m tools.seeds.seed000_candidates [--study causes|sensitivity|axial_beta1|clock_sigma_a]
         [--only NAME ...] [--packings 2] [--scale ci]
-        [--jobs 1] [--out validation/results/seed000_candidates] [--from-json FILE ...]
+        [--jobs 1] [--out validation/results/seed000_candidates]
 
 writes ``<out>.json`` (every number, the run folders, the command line), ``<out>.md`` (the
 table; the sensitivity study adds the elasticities) and ``<out>.png`` (the five-stage curves,
@@ -272,13 +272,10 @@ def main(argv=None):
     ap.add_argument("--packings", type=int, default=2, help="packings per candidate (1..%d, default 2)" % len(PACKINGS))
     ap.add_argument("--scale", default="ci", choices=["ci", "paper"])
     ap.add_argument("--jobs", type=int, default=1, help="runs at once (default 1)")
-    ap.add_argument("--out", default=None, help="output stem (default validation/results/seed000_candidates "
-                    "or seed000_sensitivity); .json, .md and .png are written")
+    ap.add_argument("--out", default=None, help="output stem (default validation/results/seed000_candidates, "
+                    "or seed000_<study>); .json, .md and .png are written")
     ap.add_argument("--cached-only", action="store_true",
                     help="run nothing: report the candidates and packings whose runs are finished")
-    ap.add_argument("--from-json", nargs="*", default=[], metavar="FILE",
-                    help="results of earlier invocations (their .json) to include; a candidate and "
-                         "packing run now replaces the earlier result")
     a = ap.parse_args(argv)
     study = STUDIES[a.study]()
     bad = sorted(set(a.only or ()) - set(study))
@@ -288,12 +285,6 @@ def main(argv=None):
         a.out = str(ROOT / "validation" / "results" / {"causes": "seed000_candidates"}.get(a.study, f"seed000_{a.study}"))
     if not 1 <= a.packings <= len(PACKINGS):
         ap.error(f"--packings must be 1..{len(PACKINGS)}")
-    earlier = []
-    for f in a.from_json:
-        try:
-            earlier += json.loads(Path(f).read_text())["results"]
-        except (OSError, ValueError, KeyError) as exc:
-            ap.error(f"--from-json {f}: not a results file of this command ({exc})")
     names = a.only if a.only is not None else list(study)
     items = [(n, k) for k in range(a.packings) for n in names]
     prog = X.Progress("seed000 candidates", expected=len(items), jobs=a.jobs)
@@ -308,8 +299,6 @@ def main(argv=None):
               f"{res['first_failed_stage_kPa'] or 'none'}", flush=True)
         return res
     results = [r for r in (X.pmap(go, items, workers=a.jobs) if items else []) if r is not None]
-    done = {(r["candidate"], r["packing"]) for r in results}
-    results += [r for r in earlier if (r["candidate"], r["packing"]) not in done]
     order = list(study)
     results.sort(key=lambda r: (order.index(r["candidate"]) if r["candidate"] in order else len(order),
                                 r["packing"]))

@@ -31,7 +31,7 @@ from .. import ROOT
 from .. import direct_shear as DS
 from ..analysis import creep as C
 from ..validation import calibrate as CAL
-from .seed000_direct_shear import instant_strain_target, read_calibration, table1
+from .seed000_direct_shear import _kv, instant_strain_target, read_calibration, table1
 from .seed000_predict import PACKINGS
 
 TOL = 0.05          # the issue's goal: c and tan phi within 5 % of Table 1
@@ -95,7 +95,7 @@ def final_quick(c, mu_p, scale="ci", out=None, dump_sigma=4.0e5, dump_every=None
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m tools.seeds.seed000_quick_replicas",
                                  description=__doc__.split("\n")[0])
-    ap.add_argument("--packings", type=int, default=3, help=f"1..{len(PACKINGS)} (default 3)")
+    ap.add_argument("--packings", type=int, default=3, help=f"2..{len(PACKINGS)} (default 3)")
     ap.add_argument("--iters", type=int, default=0, help="calibration updates (default 0: spread only)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="start values / fixed deck parameters (default: the calibrated model R')")
@@ -107,15 +107,10 @@ def main(argv=None):
         ap.error(f"--packings must be 2..{len(PACKINGS)} (a spread needs two), got {a.packings}")
     if a.iters < 0:
         ap.error(f"--iters must be >= 0, got {a.iters}")
-    base = {}
-    for kv in a.set:
-        k, sep, v = kv.partition("=")
-        if not sep:
-            ap.error(f"--set {kv!r}: expected KEY=VALUE")
-        try:
-            base[k] = float(v)
-        except ValueError:
-            base[k] = v
+    bad = [kv for kv in a.set if "=" not in kv]
+    if bad:
+        ap.error(f"--set {bad[0]!r}: expected KEY=VALUE")
+    base = _kv(a.set)
     cal = read_calibration()["params"]
     start = {"c": float(base.pop("c", cal["c"])), "rolling_eta": float(base.pop("rolling_eta", cal["rolling_eta"]))}
     sig, tau = table1()
@@ -145,11 +140,8 @@ def main(argv=None):
     res = CAL.noise_aware(ev, [start["c"], start["rolling_eta"]], update, range(a.packings),
                           a.iters, tol=TOL, tol_se=2.0)
     steps = []
-    for x, m, se, rs in res.history:
-        k = [e for e in evals if e["params"]["c"] == float(f"{x[0]:.6g}")
-             and e["params"]["rolling_eta"] == float(f"{x[1]:.6g}")][-a.packings:]
-        cs = np.array([e["c_Pa"] for e in k])
-        ts = np.array([e["tan_phi"] for e in k])
+    for x, m, se, rs in res.history:       # per-packing fits from the residuals (relative errors)
+        cs, ts = (1.0 + rs[:, 0]) * lab.c, (1.0 + rs[:, 1]) * lab.tan_phi
         steps.append({"c": float(x[0]), "rolling_eta": float(x[1]),
                       "c_fit_Pa": cs.tolist(), "tan_phi_fit": ts.tolist(),
                       "c_mean_Pa": float(cs.mean()), "c_sd_Pa": float(cs.std(ddof=1)),
