@@ -25,9 +25,10 @@ GAP = 1e-6          # initial surface gap of bonded neighbours [m]
 DT = 1e-7
 
 
-def header(ntypes=1, extra_props="", box=0.01, boundary="f f f", procs=""):
+def header(ntypes=1, extra_props="", box=0.01, boundary="f f f", procs="", sc_sd=0):
     return scripted.render("test_bond_header", ntypes=ntypes, extra_props=extra_props, box=box,
-                           boundary=boundary, procs=procs, kn=KN, ks=KS, sc=SC, tc=TC, dt=DT)
+                           boundary=boundary, procs=procs, kn=KN, ks=KS, sc=SC, sc_sd=sc_sd, tc=TC,
+                           dt=DT)
 
 
 def pair_deck(moves, nsteps, extra="", fixpb="fix pb all parallel/bond seed 1 gap 1e-5 file cracks.txt"):

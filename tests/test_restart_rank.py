@@ -122,9 +122,8 @@ def block_setup(degradation, procs="", strength_sd=0.15, props=None):
     L = 2 * R + GAP
     sites = [((i - NB/2)*L, (j - NB/2)*L, (k - NB/2)*L) for k in range(NB) for j in range(NB) for i in range(NB)]
     zb, zt = (-NB/2) * L, (NB/2 - 1) * L
-    deck = header(extra_props=block_props(degradation) if props is None else props, box=0.02, procs=procs)
-    deck = deck.replace("pbTensileStrengthSD peratomtypepair 1 0",
-                        f"pbTensileStrengthSD peratomtypepair 1 {strength_sd*SC}")
+    deck = header(extra_props=block_props(degradation) if props is None else props, box=0.02, procs=procs,
+                  sc_sd=strength_sd * SC)
     return deck + scripted.render("test_restart_block", sites=sites, diameter=2 * R, density=DENSITY,
                                   zbot=zb + 0.5*L, ztop=zt - 0.5*L)
 
