@@ -142,6 +142,27 @@ def test_a_caller_named_folder_is_reused_only_for_its_own_key(tmp_path, fake):
     assert c.upstream == b.key
 
 
+def test_a_scripted_deck_is_cached_by_its_context(tmp_path, fake):
+    """templates/scripted/<name>.in.j2 with a context (tools.bonded.count_bonds): the rendered
+    text is the deck, a changed context misses the cache, overrides are refused."""
+    ctx = dict(box=0.01, zbox=0.01, kn=1e12, ks=4e11, sc=1e7, sc_sd=0.0, tc=1.5e7, extra_props=[],
+               dt=1e-7)
+    from tools import scripted
+    a = X.run("test_bond_header", "ci", runs_root=tmp_path, scripted=dict(ctx, ntypes=1, boundary="f f f",
+              procs=""))
+    assert a.deck.name == "test_bond_header.in" and fake["calls"] == 1
+    assert a.deck.read_text() == scripted.render("test_bond_header", **dict(ctx, ntypes=1,
+                                                 boundary="f f f", procs=""))
+    b = X.run("test_bond_header", "ci", runs_root=tmp_path, scripted=dict(ctx, ntypes=1, boundary="f f f",
+              procs=""))
+    assert b.cached and fake["calls"] == 1
+    c = X.run("test_bond_header", "ci", runs_root=tmp_path, scripted=dict(ctx, ntypes=2, boundary="f f f",
+              procs=""))
+    assert not c.cached and c.key != a.key and fake["calls"] == 2
+    with pytest.raises(ValueError, match="overrides"):
+        X.run("test_bond_header", "ci", {"sigma_n": 1.0}, runs_root=tmp_path, scripted=ctx)
+
+
 def test_progress_line_counts_runs_and_estimates_what_is_left():
     import io
     from tools.experiment import Progress

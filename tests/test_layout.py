@@ -40,10 +40,8 @@ def test_matplotlib_is_used_only_under_tools_plots_and_the_report_writer():
     assert set(users) <= {"validation/report.py"}, users
 
 
-# run_liggghts outside the run layer: benchmarks (they time every run, a cache would be wrong)
-# and bonded.count_bonds (its deck is templates/scripted/bond_count.in.j2; it still calls
-# run_liggghts itself, in the caller's folder, outside the run layer's cache)
-RUN_LIGGGHTS_OUTSIDE_RUN_LAYER = {"bench.py", "bench_contact.py", "bonded.py"}
+# run_liggghts outside the run layer: benchmarks only (they time every run, a cache would be wrong)
+RUN_LIGGGHTS_OUTSIDE_RUN_LAYER = {"bench.py", "bench_contact.py"}
 
 
 def test_decks_are_run_through_the_run_layer():
@@ -51,5 +49,3 @@ def test_decks_are_run_through_the_run_layer():
              if any(isinstance(x, ast.ImportFrom) and any(a.name == "run_liggghts" for a in x.names)
                     for x in ast.walk(tree))}
     assert users <= RUN_LIGGGHTS_OUTSIDE_RUN_LAYER, sorted(users - RUN_LIGGGHTS_OUTSIDE_RUN_LAYER)
-    src = (TOOLS / "bonded.py").read_text()
-    assert src.count("run_liggghts(") == 1          # count_bonds only

@@ -44,7 +44,6 @@ from . import experiment as X
 from . import scripted
 from .readers import read_frames
 from .readers import read_print_array as read_print
-from .runner import run_liggghts
 
 N_OUT = 8            # entries per wall of fix servo/wall/stress
 PLATE_SPAN = 1.6     # seed 002 wall plate side / specimen size (lateral plates 1.6 H, platens 1.6 W)
@@ -389,31 +388,33 @@ def strengths(sigma_inter, ratio=SHEAR_NORMAL_RATIO, intra=INTRA_STRENGTH, sd_fr
     return intra_d, inter
 
 
-def bond_count_deck(asm: C.Assembly, mat: Material, gap: float, intra_only: bool, seed=4711) -> str:
-    """templates/scripted/bond_count.in.j2: read the data file, create the bonds (intra-cluster
-    pairs only when intra_only: the off-diagonal type pairs are made unbondable), run 1 step,
-    print the number created. No wall type (the bond model reads ntypes x ntypes entries)."""
+def bond_count_context(asm: C.Assembly, mat: Material, gap: float, intra_only: bool, seed=4711) -> dict:
+    """Context of templates/scripted/bond_count.in.j2: read the data file, create the bonds
+    (intra-cluster pairs only when intra_only: the off-diagonal type pairs are made unbondable),
+    run 1 step, print the number created. No wall type (the bond model reads ntypes x ntypes entries)."""
     nt = asm.ntypes
     intra, inter = strengths(10e6)
     sm = C.strength_matrices(nt, intra, inter, False, nt > 1)
     kn = mat.pb_modulus / (2 * float(asm.r.mean()))
     bondable = [1.0 if (a == b or not intra_only) else 0.0 for a in range(nt) for b in range(nt)]
-    return scripted.render("bond_count", nt=nt, data="specimen.data", skin=0.4 * asm.r.min(),
-                           young=mat.young, poisson=mat.poisson, restitution=mat.restitution,
-                           friction=mat.friction, lam=mat.pb_lambda, kn=kn, ks=mat.pb_kratio * kn,
-                           sigma=sm["sigma"], sigma_sd=sm["sigma_sd"], tau=sm["tau"], tau_sd=sm["tau_sd"],
-                           bondable=bondable, dt=time_step(asm, mat, mat.density, 0.1), seed=seed, gap=gap)
+    return dict(nt=nt, data="specimen.data", skin=0.4 * asm.r.min(), young=mat.young,
+                poisson=mat.poisson, restitution=mat.restitution, friction=mat.friction,
+                lam=mat.pb_lambda, kn=kn, ks=mat.pb_kratio * kn, sigma=sm["sigma"],
+                sigma_sd=sm["sigma_sd"], tau=sm["tau"], tau_sd=sm["tau_sd"], bondable=bondable,
+                dt=time_step(asm, mat, mat.density, 0.1), seed=seed, gap=gap)
 
 
 def count_bonds(asm, mat, gap, intra_only, workdir, np_=1):
-    workdir = Path(workdir)
-    workdir.mkdir(parents=True, exist_ok=True)
-    C.write_data(asm, workdir / "specimen.data", mat.density, ntypes=asm.ntypes)
-    res = run_liggghts(bond_count_deck(asm, mat, gap, intra_only), workdir, np=np_)
-    for ln in res.log.read_text().splitlines():
+    """Number of bonds LIGGGHTS creates in `asm` (bond_count_context), run by tools.experiment
+    in the folder workdir."""
+    r = X.run("bond_count", "ci", np=np_, folder=workdir,
+              scripted=bond_count_context(asm, mat, gap, intra_only),
+              inputs=lambda d: C.write_data(asm, d / "specimen.data", mat.density, ntypes=asm.ntypes))
+    log = r.path("log.liggghts")
+    for ln in log.read_text().splitlines():
         if ln.startswith("bonds_created"):
             return int(float(ln.split()[1]))
-    raise RuntimeError(f"no bonds_created line in {res.log}")
+    raise RuntimeError(f"no bonds_created line in {log}")
 
 
 def envelope_slope(results):

@@ -210,8 +210,13 @@ def run(template: str, scale: str = "ci", overrides: dict | None = None, np: int
         upstream=None, *, runs_root=None, case: str | None = None, upstream_files=(),
         inputs=None, variables: dict | None = None, timeout: float = 3600, slots=None,
         quiet: bool = True, binary=None, tag: str = "", force: bool = False,
-        cached_only: bool = False, folder=None, progress: Progress | None = None) -> Run | None:
+        cached_only: bool = False, folder=None, progress: Progress | None = None,
+        scripted: dict | None = None) -> Run | None:
     """Render ``template`` at ``scale`` with ``overrides`` and run it on ``np`` ranks (cached).
+
+    ``scripted``: the context of a small deck of ``templates/scripted/<template>.in.j2`` (rendered
+    by :func:`tools.scripted.render`; no parameter file, so ``overrides`` must be empty and
+    ``scale`` is only a label of the folder name); the key, lock, done marker and log are the same.
 
     ``upstream``: the :class:`Run` (or run folder) this one restarts from; its key enters this
     key and ``upstream_files`` (e.g. ``("specimen.restart",)``) are copied from its folder.
@@ -232,7 +237,15 @@ def run(template: str, scale: str = "ci", overrides: dict | None = None, np: int
     # a private render folder: other threads/processes may render the same template at once
     tmp = Path(tempfile.mkdtemp(prefix="_render-", dir=root))
     try:
-        deck = render(template, scale, dict(overrides or {}), outdir=tmp)
+        if scripted is not None:
+            if overrides:
+                raise ValueError(f"experiment.run: scripted deck {template!r} takes its values from "
+                                 f"the scripted context, not overrides ({sorted(overrides)})")
+            from .. import scripted as _scripted
+            deck = tmp / f"{Path(template).name}.in"
+            deck.write_text(_scripted.render(template, **scripted))
+        else:
+            deck = render(template, scale, dict(overrides or {}), outdir=tmp)
         if inputs is not None:
             inputs(tmp)
         text = deck.read_text()
