@@ -76,6 +76,20 @@ def test_corpus_size():
     assert len(texts) == len(CASES)
 
 
+def test_the_committed_corpus_is_what_the_generator_writes(tmp_path):
+    """tests/bad_input/*.in are written by generate.py from templates/scripted/bad_input.in.j2 and
+    the templates whose lines they check: a changed template or case list without a regenerated
+    corpus would test stale decks."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("bad_input_generate", CORPUS / "generate.py")
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    n = gen.write_all(tmp_path)
+    assert n == len(CASES)
+    stale = [p.name for p in CASES if (tmp_path / p.name).read_text() != p.read_text()]
+    assert not stale, f"regenerate the corpus (python tests/bad_input/generate.py): {stale[:5]}"
+
+
 def test_numeric_match_can_fail():
     w = "WARNING: x: inertia number I=0.004 > 1e-3 (not quasi-static): rate <= 9.325 1/s"
     assert matches_numerically(w, w.replace("0.004", "0.00399999999999999") + " meets I <= 1e-3")

@@ -1,8 +1,10 @@
 """Writes the bad-input corpus tests/bad_input/*.in (run: python tests/bad_input/generate.py).
 
 Each case is one small deck with a header line `# expect: <substring of the ERROR line>`; the
-decks, not this script, are what tests/test_bad_input.py runs (the script only keeps the shared
-deck heads in one place). A case differs from a valid deck of its base in one argument.
+decks, not this script, are what tests/test_bad_input.py runs. Every deck is the scripted
+template templates/scripted/bad_input.in.j2 (box, materials, pair style, two spheres, run); this
+script only names the cases and the lines under test. A case differs from a valid deck of its
+kind in one argument.
 """
 from __future__ import annotations
 
@@ -10,46 +12,40 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 
-PREAMBLE = """atom_style sphere
-atom_modify map array
-boundary f f f
-newton off
-communicate single vel yes
-units si
-region box block -0.02 0.02 -0.02 0.02 -0.02 0.02 units box
-create_box 2 box
-neighbor 0.0002 bin
-neigh_modify delay 0 every 1 check no
-fix m1 all property/global youngsModulus peratomtype 1e8 1e8
-fix m2 all property/global poissonsRatio peratomtype 0.25 0.25
-fix m3 all property/global coefficientRestitution peratomtypepair 2 0.5 0.5 0.5 0.5
-fix m4 all property/global coefficientFriction peratomtypepair 2 0.5 0.5 0.5 0.5
-"""
+import sys
+
+sys.path.insert(0, str(HERE.parent.parent))
+from tools import scripted  # noqa: E402  (the decks are templates/scripted/bad_input.in.j2)
+
+RUN = "fix nve all nve/sphere\nrun 5\n"
+HISTORY_PAIR = "pair_style gran model hertz tangential history"
+
+
+def deck(pair=HISTORY_PAIR, props=(), body="", run=RUN, atoms="two", atom_style="sphere",
+         friction="0.5", pre_pair="", restart_check=None) -> str:
+    """templates/scripted/bad_input.in.j2 (its header names every field)."""
+    return scripted.render("bad_input", atom_style=atom_style, friction=friction, props=list(props),
+                           pre_pair=pre_pair, pair=pair, atoms=atoms, body=body, run=run,
+                           restart_check=restart_check)
+
+
+def prop_lines(prefix: str, props: dict) -> list:
+    return [(prefix, k, v) for k, v in props.items()]
+
 
 PB_PROPS = {
     "pbRadiusMultiplier": "1.0", "pbNormalStiffness": "1e12", "pbShearStiffness": "4e11",
     "pbTensileStrength": "1e7", "pbTensileStrengthSD": "0", "pbShearStrength": "1.5e7",
     "pbShearStrengthSD": "0",
 }
-TWO_ATOMS = """create_atoms 1 single 0 0 0 units box
-create_atoms 1 single 0.002001 0 0 units box
-set atom * diameter 0.002 density 2500
-"""
-RUN = "fix nve all nve/sphere\nrun 5\n"
-
-
-def pb_props(over: dict | None = None, extra: dict | None = None) -> str:
-    props = dict(PB_PROPS, **(over or {}))
-    props.update(extra or {})
-    return "".join(f"fix p_{k} all property/global {k} peratomtypepair 2 {v} {v} {v} {v}\n"
-                   for k, v in props.items())
 
 
 def bond_deck(fixpb="fix pb all parallel/bond seed 1", props=None, extra_props=None,
               pair="pair_style gran model hertz tangential history cohesion parallel/bond", after="",
-              run=RUN) -> str:
-    return (PREAMBLE + pb_props(props, extra_props) + pair + "\npair_coeff * *\ntimestep 1e-7\n" +
-            TWO_ATOMS + fixpb + "\n" + after + run)
+              run=RUN, **kw) -> str:
+    pb = dict(PB_PROPS, **(props or {}))
+    pb.update(extra_props or {})
+    return deck(pair, prop_lines("p", pb), fixpb + "\n" + after, run, **kw)
 
 
 # PSC bonds (time-dependent): a valid creep/clock deck differs only in the clock line
@@ -60,10 +56,8 @@ def clock_deck(opts: str) -> str:
     return bond_deck(extra_props=PSC, after=f"fix cc all creep/clock {opts}\n")
 
 
-def contact_deck(pair: str, props: dict, wall="") -> str:
-    lines = "".join(f"fix q_{k} all property/global {k} peratomtypepair 2 {v} {v} {v} {v}\n"
-                    for k, v in props.items())
-    return (PREAMBLE + lines + pair + "\npair_coeff * *\ntimestep 1e-7\n" + TWO_ATOMS + wall + RUN)
+def contact_deck(pair: str, props: dict, wall="", **kw) -> str:
+    return deck(pair, prop_lines("q", props), wall, **kw)
 
 
 BURGERS = {"burgersViscosityMaxwell": "1e9", "burgersViscosityKelvin": "1e8"}
@@ -75,8 +69,7 @@ MEMBRANE_OK = "radius 0.005 zlo -0.005 zhi 0.005 nseg 16"
 
 
 def membrane_deck(opts: str, base=MEMBRANE_OK, head="") -> str:
-    return (PREAMBLE + "pair_style gran model hertz tangential history\npair_coeff * *\ntimestep 1e-7\n" +
-            head + f"fix mem all membrane/flexible {base} {opts}\n" + RUN)
+    return deck(atoms="none", body=head + f"fix mem all membrane/flexible {base} {opts}\n")
 
 
 SERVO_HEAD = ("fix top all mesh/surface/stress file plate.stl type 2\n"
@@ -85,8 +78,7 @@ SERVO_WALL = "wall top axis 0 0 -1 target 1e5 area 1e-4"
 
 
 def servo_deck(opts: str) -> str:
-    return (PREAMBLE + "pair_style gran model hertz tangential history\npair_coeff * *\ntimestep 1e-7\n" +
-            TWO_ATOMS + SERVO_HEAD + f"fix sv all servo/wall/stress {opts}\n" + RUN)
+    return deck(body=SERVO_HEAD + f"fix sv all servo/wall/stress {opts}\n")
 
 
 CASES: dict[str, tuple[str, str]] = {}
@@ -159,7 +151,7 @@ case("coh_corrosion_above_strength", "pbCorrosionThreshold must be below pbTensi
 case("coh_beta1_negative", "cohesion model parallel/bond: pbBeta1", bond_deck(extra_props=dict(PSC, pbBeta1="-1")))
 case("coh_no_bond_fix", "requires a fix parallel/bond", bond_deck(fixpb=""))
 case("pb_atom_style_atomic", "Illegal fix parallel/bond command: requires atom_style sphere",
-     bond_deck().replace("atom_style sphere", "atom_style atomic").replace("set atom * diameter 0.002 density 2500\n", ""))
+     bond_deck(atom_style="atomic", atoms="points"))
 
 # property/global values (every model parameter): whole finite numbers (patch 0006)
 PG = "Illegal fix property/global command: value 1 of"
@@ -172,8 +164,7 @@ case("prop_pb_radius_multiplier_trailing", f"{PG} pbRadiusMultiplier expects a f
 case("prop_burgers_maxwell_overflow", f"{PG} burgersViscosityMaxwell expects a finite number",
      contact_deck(BURGERS_PAIR, dict(BURGERS, burgersViscosityMaxwell="1e400")))
 case("prop_friction_overflow", f"{PG} coefficientFriction expects a finite number",
-     contact_deck(BURGERS_PAIR, BURGERS).replace("coefficientFriction peratomtypepair 2 0.5 0.5 0.5 0.5",
-                                                  "coefficientFriction peratomtypepair 2 1e400 1e400 1e400 1e400"))
+     contact_deck(BURGERS_PAIR, BURGERS, friction="1e400"))
 
 # ---------------------------------------------------------------- non-compiled model combinations
 case("combo_burgers_with_bond", "is not compiled into this build",
@@ -264,7 +255,7 @@ case("burgers_stiffness_factor_zero", "parameter burgersStiffnessFactorMaxwell m
 case("burgers_kelvin_factor_zero", "parameter burgersStiffnessFactorKelvin must be > 0",
      contact_deck(BURGERS_PAIR, dict(BURGERS, burgersStiffnessFactorKelvin="0")))
 case("burgers_creep_two", "parameter burgersCreep must be 0 (Hertz-Mindlin) or 1 (creep)",
-     contact_deck(BURGERS_PAIR, BURGERS).replace("pair_style", "fix cr all property/global burgersCreep scalar 2\npair_style"))
+     contact_deck(BURGERS_PAIR, BURGERS, pre_pair="fix cr all property/global burgersCreep scalar 2\n"))
 case("combo_hooke_burgers", "'model hooke tangential burgers cohesion off rolling_friction off surface default' is not compiled",
      contact_deck("pair_style gran model hooke tangential burgers", BURGERS))
 case("roll_jn_negative", "parameter coefficientRollingJn (Jn) must be >= 0",
@@ -329,24 +320,12 @@ def restart_case(writer: str, writer_scale: str, reader: str, reader_scale: str,
     """One deck: writes a restart tagged by `writer` at `writer_scale` (the template's tag line;
     writer None: no tag), clears, reads it back in a deck `reader` at `reader_scale` with the
     template's check lines."""
-    import sys
-    sys.path.insert(0, str(HERE.parent.parent))
     from tools.deck import _env             # the renderer's own Jinja settings
     tmpl = _env().get_template("_restart_tag.j2")
     tag = tmpl.make_module({"case": writer, "scale": writer_scale}).restart_tag() if writer else ""
     check = tmpl.make_module({"case": reader, "scale": reader_scale}).restart_check("tagged.restart", expect)
-    return (PREAMBLE + "pair_style gran model hertz tangential history\npair_coeff * *\ntimestep 1e-7\n" +
-            TWO_ATOMS + str(tag) + "\nwrite_restart tagged.restart\nclear\n" + RESTART_HEAD +
-            str(check) + "\n" + RUN_AFTER_RESTART)
+    return deck(body=str(tag), restart_check=str(check))
 
-
-RESTART_HEAD = ("atom_style sphere\natom_modify map array\nboundary f f f\nnewton off\n"
-                "communicate single vel yes\nunits si\nread_restart tagged.restart\n")
-RUN_AFTER_RESTART = ("fix m1 all property/global youngsModulus peratomtype 1e8 1e8\n"
-                     "fix m2 all property/global poissonsRatio peratomtype 0.25 0.25\n"
-                     "fix m3 all property/global coefficientRestitution peratomtypepair 2 0.5 0.5 0.5 0.5\n"
-                     "fix m4 all property/global coefficientFriction peratomtypepair 2 0.5 0.5 0.5 0.5\n"
-                     "pair_style gran model hertz tangential history\npair_coeff * *\ntimestep 1e-7\n" + RUN)
 
 R = "tagged.restart was written by"
 case("restart_other_deck", f"ERROR: sand_triaxial (scale ci): {R} specimen_box (scale ci), this deck reads a restart of "
@@ -363,9 +342,7 @@ case("restart_specimen_for_aggregate", f"ERROR: aggregate_oedometer (scale paper
 def cut_deck(name: str, overrides: dict) -> str:
     """The template `name` rendered (CI scale) with `overrides`, up to and including its inertia
     WARNING line (both the periodic cell and the direct shear state I before any geometry)."""
-    import sys
     import tempfile
-    sys.path.insert(0, str(HERE.parent.parent))
     from tools.deck import render
     with tempfile.TemporaryDirectory() as tmp:
         text = render(name, "ci", overrides, outdir=Path(tmp)).read_text()
