@@ -111,11 +111,37 @@ def _clock_sigma_a() -> dict:
     return out
 
 
-STUDIES = {"causes": lambda: {**CANDIDATES, **SCALE_CANDIDATES}, "clock_sigma_a": _clock_sigma_a, "sensitivity": _sensitivity, "axial_beta1": _axial_beta1}
+# the rate law on the converged clock: the 300 kPa failure time does not move with sigma_a (above),
+# so it is set by how fast the most loaded bonds corrode, beta1 exp(beta2 sigma / sigma_c); beta1
+# scaled down, and beta2 lowered with beta1 raised so that the rate at sigma / sigma_c = 0.2 (a
+# lightly loaded bond) is unchanged while a bond near its strength corrodes e^(0.8 dbeta2) slower
+RATE_REF = 0.2
+
+
+def _clock_rate_law() -> dict:
+    import math
+    from .seed000_direct_shear import read_calibration
+    p = read_calibration()["params"]
+    b1, b2 = float(p["psc_beta1"]), float(p["psc_beta2"])
+    clock = dict(CANDIDATES["quasi_static_clock"][0])
+    out = {"quasi_static_clock": (clock, "R' on the converged clock (tol 1e-3)"),
+           "quasi_static_clock_beta1_x0.1": ({**clock, "psc_beta1": float(f"{0.1 * b1:.6g}")},
+                                             f"converged clock, beta1 x 0.1 ({0.1 * b1:g})")}
+    for nb2 in (7.5, 5.0):
+        nb1 = float(f"{b1 * math.exp((b2 - nb2) * RATE_REF):.6g}")
+        out[f"quasi_static_clock_beta2_{nb2:g}"] = (
+            {**clock, "psc_beta2": nb2, "psc_beta1": nb1},
+            f"converged clock, beta2 {b2:g} -> {nb2:g}, beta1 {b1:g} -> {nb1:g} (same rate at sigma/sigma_c {RATE_REF:g})")
+    return out
+
+
+STUDIES = {"causes": lambda: {**CANDIDATES, **SCALE_CANDIDATES}, "clock_sigma_a": _clock_sigma_a,
+           "clock_rate_law": _clock_rate_law, "sensitivity": _sensitivity, "axial_beta1": _axial_beta1}
 TITLES = {"causes": "Seed 000 candidate causes, one controlled change each (issue 16, item 1)",
           "sensitivity": "Seed 000 creep sensitivity to the PSC parameters sigma_a, beta1, beta2 (issue 16, item 4)",
           "axial_beta1": "Seed 000: axial-stress corrosion with its rate coefficient beta1 re-scaled (issue 16, items 1-2)",
-          "clock_sigma_a": "Seed 000: the corrosion threshold sigma_a on the converged creep clock (issue 16, items 1-2)"}
+          "clock_sigma_a": "Seed 000: the corrosion threshold sigma_a on the converged creep clock (issue 16, items 1-2)",
+          "clock_rate_law": "Seed 000: the corrosion rate law (beta1, beta2) on the converged creep clock (issue 16, items 1-2)"}
 from .seed000_direct_shear import PACKINGS   # (insertion seed, size seed); the first: the decks' own
 
 CALIBRATION_STAGES_KPA = (100.0, 200.0)
@@ -267,7 +293,8 @@ def main(argv=None):
                     help="causes: the candidate causes (item 1, default); sensitivity: each PSC "
                          "parameter halved and doubled (item 4); axial_beta1: axial-stress corrosion "
                          "with beta1 x 3, 10, 30; clock_sigma_a: sigma_a halved and doubled on the "
-                         "converged clock")
+                         "converged clock; clock_rate_law: beta1 x 0.1, beta2 7.5 and 5 at the same "
+                         "rate for a lightly loaded bond, on the converged clock")
     ap.add_argument("--only", nargs="*", help="candidates of the study to run (default: all)")
     ap.add_argument("--packings", type=int, default=2, help="packings per candidate (1..%d, default 2)" % len(PACKINGS))
     ap.add_argument("--scale", default="ci", choices=["ci", "paper"])
