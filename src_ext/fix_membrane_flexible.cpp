@@ -49,7 +49,7 @@
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
-namespace mk = membrane_kernel;
+namespace mk = geomech::membrane;
 
 namespace {
 // seed 001 Table 1 (rubber membrane of the large triaxial cell)

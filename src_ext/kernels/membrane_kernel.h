@@ -20,7 +20,8 @@
 #include <cmath>
 #include <vector>
 
-namespace membrane_kernel {
+namespace geomech {
+namespace membrane {
 
 // ---------------------------------------------------------------- small vector helpers
 inline double dot3(const double *a, const double *b) { return a[0]*b[0] + a[1]*b[1] + a[2]*b[2]; }
@@ -373,9 +374,11 @@ inline double uniaxial_axial_force(double lam, double perimeter, double E, doubl
 // delta sigma_1 = 4 Em tm eps1 / D
 inline double membrane_correction(double Em, double tm, double eps1, double D) { return 4.0 * Em * tm * eps1 / D; }
 
-}  // namespace membrane_kernel
+}  // namespace membrane
+}  // namespace geomech
 
-namespace membrane_kernel {
+namespace geomech {
+namespace membrane {
 
 // Intersection of the horizontal ray from (cx, cy, z) in the unit direction (dx, dy, 0) with
 // the triangle (a, b, c); returns the ray parameter s >= 0 (distance from the axis) or -1 when
@@ -401,4 +404,5 @@ inline double radial_ray_hit(double cx, double cy, double z, double dx, double d
   return s >= 0.0 ? s : -1.0;
 }
 
-}  // namespace membrane_kernel
+}  // namespace membrane
+}  // namespace geomech

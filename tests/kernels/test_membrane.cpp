@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <vector>
 
-using namespace membrane_kernel;
+using namespace geomech::membrane;
 
 static const double PI = 3.14159265358979323846;
 // seed 001 Table 1 membrane
