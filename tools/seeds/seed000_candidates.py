@@ -183,11 +183,23 @@ def one(name: str, packing: int, scale: str, slots=None, progress=None, cached_o
     # creep failure: the deck's strain_fail reached (summary 'failed'), in the last stage reached
     failure_stage = reached if raw["failed"] else None
     return {"candidate": name, "packing": packing, "scale": scale, "overrides": ov, "why": why,
-            "natoms": _natoms(r.folder), "run_wall_s": _run_wall(r.folder),
+            "natoms": _natoms(r.folder), "intact_bonds": intact_bonds(r.folder), "run_wall_s": _run_wall(r.folder),
             "run": str(r.folder.relative_to(ROOT)) if r.folder.is_relative_to(ROOT) else str(r.folder),
             "wall_s": round(time.time() - t0, 1), "cached": r.cached,
             "stages": rows, "first_failed_stage_kPa": min(failed) if failed else None,
             "creep_failure_stage_kPa": failure_stage}
+
+
+def intact_bonds(folder) -> dict:
+    """Intact parallel bonds when the shear load starts (key "0") and at the end of each stage
+    ("1" ... "5"; the deck's n_intact column of shear.print)."""
+    from .. import direct_shear as DS
+    pr = DS.read_shear_print(folder)
+    st = pr["stage"].astype(int)
+    out = {}
+    for k in sorted(set(st)):
+        out[str(k)] = int(pr["n_intact"][st == k][-1])
+    return out
 
 
 def _natoms(folder):
@@ -212,11 +224,19 @@ def _fmt(v, f="{:.2e}"):
     return f.format(v)
 
 
+def _intact(ib) -> str:
+    if not ib or not ib.get("0"):
+        return "—"
+    n0 = ib["0"]
+    return " / ".join(f"{100 * ib[k] / n0:.0f}" for k in sorted(ib, key=int) if k != "0")
+
+
 def table(results: list, lab: dict) -> str:
     head = ("| candidate | packing | ε_c 100 kPa | ε_c 200 kPa | t_d 100 / 200 (h) | share 100 / 200 | "
             "median τ / target, stages 100 … 500 kPa (%) | creep time reached per stage (h; * truncated) | "
-            "first stage < 95 % | creep failure (strain_fail) | run wall (s, 1 rank) |")
-    lines = [head, "|" + "---|" * 11]
+            "first stage < 95 % | creep failure (strain_fail) | bonds intact after stages 1 … 5 (% of the initial) | "
+            "run wall (s, 1 rank) |")
+    lines = [head, "|" + "---|" * 12]
     l1, l2 = lab.get(100.0, {}), lab.get(200.0, {})
 
     def lab_v(d, k):
@@ -228,7 +248,7 @@ def table(results: list, lab: dict) -> str:
                  f"{_fmt(lab_v(l2, 'creep_strain_after_decel_1'))} | "
                  f"{_fmt(lab_v(l1, 'decel_duration_h'), '{:.0f}')} / {_fmt(lab_v(l2, 'decel_duration_h'), '{:.0f}')} | "
                  f"{_fmt(lab_v(l1, 'creep_share_1'), '{:.2f}')} / {_fmt(lab_v(l2, 'creep_share_1'), '{:.2f}')} | "
-                 "100 … 400 held (paper's text) | 168 each | — | 500 kPa stage (paper's text) | — |")
+                 "100 … 400 held (paper's text) | 168 each | — | 500 kPa stage (paper's text) | — | — |")
     for r in results:
         st = {round(p["tau_kPa"]): p for p in r["stages"]}
         a, b = st.get(100, {}), st.get(200, {})
@@ -245,7 +265,7 @@ def table(results: list, lab: dict) -> str:
                                   for p in sorted(r["stages"], key=lambda p: p["tau_kPa"])) + " | "
                      f"{'none' if fs is None else _fmt(fs, '{:.0f}')} | "
                      f"{'none' if r.get('creep_failure_stage_kPa') is None else _fmt(r['creep_failure_stage_kPa'], '{:.0f}')} | "
-                     f"{_fmt(r.get('run_wall_s'), '{:.0f}')} |")
+                     f"{_intact(r.get('intact_bonds'))} | {_fmt(r.get('run_wall_s'), '{:.0f}')} |")
     return "\n".join(lines)
 
 
