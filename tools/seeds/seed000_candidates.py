@@ -10,13 +10,13 @@ the calibration stages' creep strain after deceleration, t_d and creep share nex
 never read), and the first stage whose stress is not held (the paper's text: every stage from 100
 to 400 kPa held, failure in the 500 kPa stage).
 
-    python -m tools.seeds.seed000_candidates [--study causes|sensitivity|axial_beta1|clock_sigma_a]
+    python -m tools.seeds.seed000_candidates [--study causes|sensitivity|axial_beta1|clock_sigma_a|clock_rate_law]
         [--only NAME ...] [--packings 2] [--scale ci]
         [--jobs 1] [--out validation/results/seed000_candidates]
 
 writes ``<out>.json`` (every number, the run folders, the command line), ``<out>.md`` (the
 table; the sensitivity study adds the elasticities) and ``<out>.png`` (the five-stage curves,
-tools.plots.seed000.plot_candidates). Runs go through tools.experiment (cached by deck text, ranks and binary), one progress
+tools.plots.seed000.plot_candidates). The studies are defined in ``seed000_studies``. Runs go through tools.experiment (cached by deck text, ranks and binary), one progress
 line per run.
 """
 from __future__ import annotations
@@ -31,117 +31,8 @@ from pathlib import Path
 from .. import ROOT
 from .. import experiment as X
 
-TEMPLATE = "mudstone_shear_creep"
-
-# one controlled change each, on R' (the template defaults); the reason is the issue's wording
-CANDIDATES = {
-    "baseline": ({}, "R' as calibrated (PFC linear + parallel bond + PSC on sigma_max + rolling)"),
-    "corrosion_axial": ({"psc_corrosion_stress": "axial"},
-                        "PSC driven by the axial bond stress only (bending breaks, does not corrode)"),
-    "strength_weibull": ({"bond_strength_distribution": "weibull", "bond_sd_ratio": 0.3},
-                         "bond strengths Weibull, SD 0.3 x mean (a weak tail of thresholds)"),
-    "strength_normal": ({"bond_sd_ratio": 0.3},
-                        "bond strengths normal, SD 0.3 x mean (the Weibull candidate's control)"),
-    "quasi_static_clock": ({"cc_tol": 1.0e-3, "cc_max_steps": 600, "max_steps_stage": 150000},
-                           "creep clock equilibrium tolerance 1e-2 -> 1e-3 (a cascade a quasi-static "
-                           "process would not produce); step cap 12,000 -> 150,000 per stage so that "
-                           "the stages reach their 168 h (at 12,000 they stop at 19 h)"),
-    "damping_high": ({"restitution": 0.1},
-                     "contact damping: restitution 0.2 -> 0.1 (damping ratio 0.46 -> 0.59; LIGGGHTS "
-                     "requires e > 0.05)"),
-    "contact_creep_burgers": ({"tangential_model": "burgers"},
-                              "Burgers contact creep with the bonds, in creep time (Km = ks, Kk = 2 ks, "
-                              "Kelvin time 40 h, Maxwell time 1e6 h)"),
-}
-# the specimen-scale candidate: the paper's particle sizes (r 2.0-2.5 mm, ~13,400 spheres) with
-# every other deck value at its CI value (mass scaling and the creep clock's settings differ
-# between the scales too; they are held at CI's, so that the one change is the particle size)
-SCALE_CANDIDATES = {
-    "specimen_scale": ({}, "paper-scale particles (r 2.0-2.5 mm, ~13,400 spheres), CI mass scaling and creep clock"),
-    "specimen_scale_axial": ({"psc_corrosion_stress": "axial"},
-                             "paper-scale particles and PSC on the axial stress (the best CI candidate)"),
-}
-SIZE_KEYS = ("r_min", "r_max")
-
-
-def scale_overrides() -> dict:
-    """Overrides that make the paper scale differ from CI in the particle sizes only."""
-    from ..deck import ParamSet, params_file
-    ps = ParamSet(params_file(TEMPLATE))
-    ci, paper = ps.resolve("ci", {}), ps.resolve("paper", {})
-    return {k: ci[k] for k in ci if ci[k] != paper.get(k) and k not in SIZE_KEYS}
-
-
-# sensitivity of the creep response to the PSC parameters (the paper's conclusion 2): each halved
-# and doubled on R' (the calibrated values: seed000_calibration.json), everything else unchanged
-def _sensitivity() -> dict:
-    from .seed000_direct_shear import read_calibration
-    p = read_calibration()["params"]
-    out = {"baseline": ({}, "R' as calibrated")}
-    for k, label in (("psc_sigma_a_ratio", "sigma_a / sigma_c"), ("psc_beta1", "beta1"), ("psc_beta2", "beta2")):
-        for f, tag in ((0.5, "half"), (2.0, "double")):
-            out[f"{k}_{tag}"] = ({k: float(f"{f * float(p[k]):.6g}")},
-                                 f"{label} x {f:g} ({float(p[k]):g} -> {f * float(p[k]):g})")
-    return out
-
-
-# the best-holding cause (corrosion on the axial stress) creeps far less than the lab at the same
-# beta1: its rate coefficient re-scaled (the one parameter the change re-opens), on the 100 kPa stage
-def _axial_beta1() -> dict:
-    from .seed000_direct_shear import read_calibration
-    b1 = float(read_calibration()["params"]["psc_beta1"])
-    out = {"baseline": ({}, "R' as calibrated"),
-           "corrosion_axial": ({"psc_corrosion_stress": "axial"}, f"axial PSC, beta1 {b1:g} (R')")}
-    for f in (3.0, 10.0, 30.0):
-        out[f"corrosion_axial_beta1_x{f:g}"] = ({"psc_corrosion_stress": "axial", "psc_beta1": float(f"{f * b1:.6g}")},
-                                                f"axial PSC, beta1 x {f:g} ({f * b1:g} 1/s)")
-    return out
-
-
-# the corrosion threshold on the converged clock (the quasi_static_clock candidate's settings):
-# sigma_a sets the creep amount (the sensitivity study), the clock changed the 200 kPa stage
-def _clock_sigma_a() -> dict:
-    from .seed000_direct_shear import read_calibration
-    sa = float(read_calibration()["params"]["psc_sigma_a_ratio"])
-    clock = dict(CANDIDATES["quasi_static_clock"][0])
-    out = {"quasi_static_clock": (clock, "R' on the converged clock (tol 1e-3)")}
-    for f, tag in ((0.5, "half"), (2.0, "double")):
-        out[f"quasi_static_clock_sigma_a_{tag}"] = ({**clock, "psc_sigma_a_ratio": float(f"{f * sa:.6g}")},
-                                                   f"converged clock, sigma_a / sigma_c x {f:g} ({f * sa:g})")
-    return out
-
-
-# the rate law on the converged clock: the 300 kPa failure time does not move with sigma_a (above),
-# so it is set by how fast the most loaded bonds corrode, beta1 exp(beta2 sigma / sigma_c); beta1
-# scaled down, and beta2 lowered with beta1 raised so that the rate at sigma / sigma_c = 0.2 (a
-# lightly loaded bond) is unchanged while a bond near its strength corrodes e^(0.8 dbeta2) slower
-RATE_REF = 0.2
-
-
-def _clock_rate_law() -> dict:
-    import math
-    from .seed000_direct_shear import read_calibration
-    p = read_calibration()["params"]
-    b1, b2 = float(p["psc_beta1"]), float(p["psc_beta2"])
-    clock = dict(CANDIDATES["quasi_static_clock"][0])
-    out = {"quasi_static_clock": (clock, "R' on the converged clock (tol 1e-3)"),
-           "quasi_static_clock_beta1_x0.1": ({**clock, "psc_beta1": float(f"{0.1 * b1:.6g}")},
-                                             f"converged clock, beta1 x 0.1 ({0.1 * b1:g})")}
-    for nb2 in (7.5, 5.0):
-        nb1 = float(f"{b1 * math.exp((b2 - nb2) * RATE_REF):.6g}")
-        out[f"quasi_static_clock_beta2_{nb2:g}"] = (
-            {**clock, "psc_beta2": nb2, "psc_beta1": nb1},
-            f"converged clock, beta2 {b2:g} -> {nb2:g}, beta1 {b1:g} -> {nb1:g} (same rate at sigma/sigma_c {RATE_REF:g})")
-    return out
-
-
-STUDIES = {"causes": lambda: {**CANDIDATES, **SCALE_CANDIDATES}, "clock_sigma_a": _clock_sigma_a,
-           "clock_rate_law": _clock_rate_law, "sensitivity": _sensitivity, "axial_beta1": _axial_beta1}
-TITLES = {"causes": "Seed 000 candidate causes, one controlled change each (issue 16, item 1)",
-          "sensitivity": "Seed 000 creep sensitivity to the PSC parameters sigma_a, beta1, beta2 (issue 16, item 4)",
-          "axial_beta1": "Seed 000: axial-stress corrosion with its rate coefficient beta1 re-scaled (issue 16, items 1-2)",
-          "clock_sigma_a": "Seed 000: the corrosion threshold sigma_a on the converged creep clock (issue 16, items 1-2)",
-          "clock_rate_law": "Seed 000: the corrosion rate law (beta1, beta2) on the converged creep clock (issue 16, items 1-2)"}
+from .seed000_studies import (CANDIDATES, SCALE_CANDIDATES, STUDIES, TEMPLATE, TITLES,  # noqa: F401
+                              scale_overrides)
 from .seed000_direct_shear import PACKINGS   # (insertion seed, size seed); the first: the decks' own
 
 CALIBRATION_STAGES_KPA = (100.0, 200.0)
