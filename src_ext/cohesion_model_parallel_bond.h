@@ -70,6 +70,7 @@ COHESION_MODEL(COHESION_PARALLEL_BOND,parallel/bond,23)
 #include "atom.h"
 #include "parallel_bond_kernel.h"
 #include "bond_degradation_kernel.h"
+#include "bond_kelvin_kernel.h"
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -96,6 +97,8 @@ namespace MODEL_PARAMS
   PB_MATRIX_CREATOR(createPbAgeingRate, "pbAgeingRate")
   PB_MATRIX_CREATOR(createPbCorrosionStress, "pbCorrosionStress")
   PB_MATRIX_CREATOR(createPbStrengthDistribution, "pbStrengthDistribution")
+  PB_MATRIX_CREATOR(createPbKelvinRatio, "pbKelvinRatio")
+  PB_MATRIX_CREATOR(createPbKelvinTime, "pbKelvinTime")
   // deprecated names (read with a warning, see connect_renamed)
   PB_MATRIX_CREATOR(createPbBeta1, "pbBeta1")
   PB_MATRIX_CREATOR(createPbBeta2, "pbBeta2")
@@ -112,7 +115,9 @@ namespace ContactModels {
     // pair states in history slot 0
     static const int STATE_NONE = 0, STATE_BONDED = 1, STATE_BROKEN = 2;
     // history slots relative to history_offset
-    enum { H_STATE = 0, H_R, H_SC, H_TC, H_SC0, H_TC0, H_G, H_FN, H_FS, H_MT = H_FS + 3, H_MB, H_N = H_MB + 3 };
+    // H_KN, H_KS: the Kelvin element's state (bond_kelvin_kernel.h: K = k̄·A·u_k, normal and shear)
+    enum { H_STATE = 0, H_R, H_SC, H_TC, H_SC0, H_TC0, H_G, H_FN, H_FS, H_MT = H_FS + 3, H_MB,
+           H_KN = H_MB + 3, H_KS, H_N = H_KS + 3 };
     static constexpr double kSeparationBreakRatio = 0.95;     // of cdf*(Ri+Rj)
     static constexpr double kMinContactDistanceFactor = 1.1;
     static constexpr int kStreamTensile = 0, kStreamShear = 1; // random streams of the draws
@@ -123,13 +128,15 @@ namespace ContactModels {
       lambda(NULL), kn(NULL), ks(NULL), sc_mean(NULL), sc_sd(NULL), tc_mean(NULL), tc_sd(NULL),
       bondable(NULL), degradation(NULL), sigma_a(NULL), psc_rate(NULL), psc_exponent(NULL),
       ageing_threshold(NULL), ageing_exponent(NULL), ageing_rate(NULL), corrosion_stress_(NULL),
-      strength_dist_(NULL), warned_deprecated_(false)
+      strength_dist_(NULL), kelvin_ratio_(NULL), kelvin_time_(NULL), warned_deprecated_(false)
     {
       if (is_wall_) return;   // walls: the bond model does nothing (no history slots)
       const char *names[H_N] = {"pbState","pbRadius","pbSigmaC","pbTauC","pbSigmaC0","pbTauC0",
-        "pbAgeing","pbFn","pbFsx","pbFsy","pbFsz","pbMt","pbMbx","pbMby","pbMbz"};
+        "pbAgeing","pbFn","pbFsx","pbFsy","pbFsz","pbMt","pbMbx","pbMby","pbMbz",
+        "pbKelvinFn","pbKelvinFsx","pbKelvinFsy","pbKelvinFsz"};
       for (int h = 0; h < H_N; ++h) {
-        const bool flips = (h >= H_FS && h < H_FS + 3) || (h >= H_MB && h < H_MB + 3);
+        const bool flips = (h >= H_FS && h < H_FS + 3) || (h >= H_MB && h < H_MB + 3) ||
+                           (h >= H_KS && h < H_KS + 3);
         const int off = hsetup->add_history_value(names[h], flips ? "1" : "0");
         if (h == 0) history_offset = off;
         else if (off != history_offset + h)
@@ -160,6 +167,17 @@ namespace ContactModels {
       const bool has_degr = optional(registry, "pbDegradation", &MODEL_PARAMS::createPbDegradation, degradation, caller);
       has_strength_dist_ = optional(registry, "pbStrengthDistribution", &MODEL_PARAMS::createPbStrengthDistribution,
                                     strength_dist_, caller);
+      // bond creep (Kelvin element): both properties or neither
+      const bool has_kr = has_property("pbKelvinRatio", caller), has_kt = has_property("pbKelvinTime", caller);
+      if (has_kr != has_kt)
+        error->all(FLERR, has_kr ? "cohesion model parallel/bond: pbKelvinRatio is given without pbKelvinTime "
+                                   "(the Kelvin retardation time [s]): give both or neither"
+                                 : "cohesion model parallel/bond: pbKelvinTime is given without pbKelvinRatio "
+                                   "(the Kelvin creep ratio [-]): give both or neither");
+      if (has_kr) {
+        connect(registry, "pbKelvinRatio", &MODEL_PARAMS::createPbKelvinRatio, kelvin_ratio_, caller);
+        connect(registry, "pbKelvinTime", &MODEL_PARAMS::createPbKelvinTime, kelvin_time_, caller);
+      }
 
       // the registry sizes per-type-pair matrices by the largest type in use (particles and
       // walls), which can be below atom->ntypes when a declared type is unused
@@ -188,6 +206,21 @@ namespace ContactModels {
           }
         }
       any_degradation_ = any_psc || any_ageing;
+      any_kelvin_ = false;
+      if (has_kr)
+        for (int a = 1; a <= nt; ++a)
+          for (int b = 1; b <= nt; ++b) {
+            const geomech::bkelvin::KelvinParams kp = {kelvin_ratio_[a][b], kelvin_time_[a][b]};
+            if (!(kp.ratio >= 0.0)) param_error("pbKelvinRatio", "(Kelvin creep ratio) must be >= 0", a, b);
+            if (!geomech::bkelvin::params_valid(kp))
+              param_error("pbKelvinTime", "(Kelvin retardation time) must be > 0 where pbKelvinRatio > 0", a, b);
+            if (geomech::bkelvin::active(kp)) {
+              if (!(has_degr && degradation[a][b] != geomech::bdeg::DEGRADE_NONE))
+                param_error("pbKelvinRatio", "> 0 needs pbDegradation 1 (psc) or 2 (ageing) on the type pair: "
+                            "the creep clock advances creep time for time-dependent bonds only", a, b);
+              any_kelvin_ = true;
+            }
+          }
       // per-law parameters; the deprecated pbBeta1/2/3 stand for the quantity of the law of the
       // type pair (connect_renamed: WARNING for an old name, ERROR for old and new together)
       bool deprecated = false;
@@ -382,17 +415,32 @@ namespace ContactModels {
         const geomech::pbond::Stiffness k = {kn[itype][jtype], ks[itype][jtype]};
         double vrel[3];
         geomech::pbond::rotate_with_bond_plane(s, n, wi, wj, dt);
+        if (DEGRADE && any_kelvin_ && kelvin_ratio_[itype][jtype] > 0.0)
+          geomech::bkelvin::carry_with_bond_plane(&h[H_KS], n, wi, wj, dt);
         geomech::pbond::contact_velocity(n, di, dj, vi, vj, wi, wj, vrel);
         geomech::pbond::increment(s, g, k, n, vrel, wi, wj, dt);
       }
 
       geomech::pbond::Stress st = {0.0, 0.0};
-      double max_cdt = geomech::bdeg::unlimited();
+      double max_cdt = geomech::bdeg::unlimited(), max_kelvin_cdt = geomech::bdeg::unlimited();
       if (DEGRADE) {
         // time-dependent degradation over the creep increment of this force evaluation
         st = geomech::pbond::max_stress(s, geomech::pbond::stress_factors(g));
         const int mode_d = (int) degradation[itype][jtype];
         const double cdt = fix_->creep_dt_now();
+        if (any_kelvin_) {
+          // bond creep: the Kelvin element takes up load from the springs over the increment
+          const geomech::bkelvin::KelvinParams kp = {kelvin_ratio_[itype][jtype], kelvin_time_[itype][jtype]};
+          if (geomech::bkelvin::active(kp)) {
+            if (cdt > 0.0) {
+              const double a = geomech::bkelvin::step_fraction(cdt, kp);
+              geomech::bkelvin::step(s.Fn, h[H_KN], kp.ratio, a);
+              geomech::bkelvin::step3(s.Fs, &h[H_KS], kp.ratio, a);
+              st = geomech::pbond::max_stress(s, geomech::pbond::stress_factors(g));
+            }
+            max_kelvin_cdt = geomech::bkelvin::max_dt(kp, fix_->creep_fraction());
+          }
+        }
         if (mode_d == geomech::bdeg::DEGRADE_PSC) {
           const geomech::bdeg::PscParams p = {sigma_a[itype][jtype], psc_rate[itype][jtype], psc_exponent[itype][jtype]};
           const int cmode = has_corrosion_stress_ ? (int) corrosion_stress_[itype][jtype] : geomech::pbond::CORROSION_MAX;
@@ -417,6 +465,7 @@ namespace ContactModels {
           }
           max_cdt = geomech::bdeg::ageing_max_dt(h[H_G], st.sigma, h[H_SC0], p, fix_->creep_fraction());
         }
+        if (max_kelvin_cdt < max_cdt) max_cdt = max_kelvin_cdt;
       }
 
       // break check: the exact stresses only where the division-free pre-test cannot exclude
@@ -480,6 +529,8 @@ namespace ContactModels {
     double **ageing_threshold, **ageing_exponent, **ageing_rate; // ageing: β1 [-], β2 [-], β3 [1/s]
     double **corrosion_stress_;                                  // psc: 0 σ̄max, 1 axial (optional)
     double **strength_dist_;                                     // 0 normal, 1 Weibull (optional)
+    double **kelvin_ratio_, **kelvin_time_;                      // bond creep: φ [-], τ [s] (optional)
+    bool any_kelvin_ = false;                                    // some type pair has pbKelvinRatio > 0
     bool has_corrosion_stress_ = false, has_strength_dist_ = false;
     std::string name_psc_rate_, name_psc_exponent_;              // the deck's names (old or new)
     std::string name_ageing_threshold_, name_ageing_exponent_, name_ageing_rate_;

@@ -40,7 +40,7 @@ def check_exact(run_deck, make, nhist, name):
     return res
 
 
-@pytest.mark.parametrize("rolling,nhist", [("", 18), (" rolling_friction iwashita_oda", 22)])
+@pytest.mark.parametrize("rolling,nhist", [("", 22), (" rolling_friction iwashita_oda", 26)])
 def test_bonded_pair_history(run_deck, rolling, nhist):
     normal = "hertz" if not rolling else "hooke/stiffness"
     model = f"{normal} tangential history cohesion parallel/bond{rolling}"
@@ -50,10 +50,12 @@ def test_bonded_pair_history(run_deck, rolling, nhist):
     # 1-15 bond: state bonded, radius, strengths (current and initial), G, Fn, Fs(3), Mt, Mb(3)
     assert h[0] == 1 and h[1] == pytest.approx(R) and (h[2], h[3], h[4], h[5]) == (SC, TC, SC, TC)
     assert h[7] != 0.0 and np.any(h[8:11] != 0.0)          # bond normal and shear force
-    # 16-18 tangential shear displacement (sphere 2 moved along y at the contact)
-    assert np.any(h[15:18] != 0.0)
-    if nhist == 22:
-        assert np.any(h[18:22] != 0.0)                     # rolling moment (sphere 1 spins, not integrated)
+    # 16-19 the Kelvin element's state: zero without bond creep
+    assert np.all(h[15:19] == 0.0)
+    # 20-22 tangential shear displacement (sphere 2 moved along y at the contact)
+    assert np.any(h[19:22] != 0.0)
+    if nhist == 26:
+        assert np.any(h[22:26] != 0.0)                     # rolling moment (sphere 1 spins, not integrated)
 
 
 @pytest.mark.parametrize("tangential,nhist", [("history", 7), ("burgers", 12)])

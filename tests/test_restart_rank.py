@@ -65,9 +65,9 @@ def read_atoms(workdir):
 
 
 # columns of a bonded pair row that are vectors "on atom 1" (bond shear force Fs, bending moment
-# Mb, tangential shear history): they change sign when the pair is listed as (id2, id1), as it is
+# Mb, Kelvin shear state Ks, tangential shear history): they change sign when the pair is listed as (id2, id1), as it is
 # for some pairs on 2 ranks (measured: the scalars Fn, Mt, R, strengths, G are the same)
-BOND_FLIP = [11, 12, 13, 15, 16, 17, 18, 19, 20]
+BOND_FLIP = [11, 12, 13, 15, 16, 17, 19, 20, 21, 22, 23, 24]
 
 
 def read_pairs(workdir, flip=()):
@@ -143,9 +143,9 @@ def model_lines(deck):
 
 # ---------------------------------------------------------------- (a) PSC / ageing bond state
 # compute pair/gran/local id history of `hertz tangential history cohesion parallel/bond`:
-# id1 id2 periodic-flag, then 15 bond values and 3 tangential values (measured: c_pgl[22] is
-# "accessed out-of-range")
-BOND_PAIR_COLS = 3 + 15 + 3
+# id1 id2 periodic-flag, then 19 bond values (15 + the Kelvin state) and 3 tangential values
+# (measured: c_pgl[26] is "accessed out-of-range")
+BOND_PAIR_COLS = 3 + 19 + 3
 N_A, M_A = 1500, 1500
 CREEP_DT = {"psc": 20.0, "ageing": 0.5}     # s of creep time per step (constant increment)
 LOAD_A = 0.3                                 # top-layer pull / (sigma_c A)

@@ -149,6 +149,17 @@ case("coh_degradation_three", "pbDegradation must be 0 (none), 1 (psc) or 2 (age
 case("coh_corrosion_above_strength", "pbCorrosionThreshold must be below pbTensileStrength",
      bond_deck(extra_props=dict(PSC, pbCorrosionThreshold="2e7")))
 case("coh_beta1_negative", "cohesion model parallel/bond: pbBeta1", bond_deck(extra_props=dict(PSC, pbBeta1="-1")))
+KELVIN = {"pbKelvinRatio": "1.0", "pbKelvinTime": "3600"}
+case("coh_kelvin_ratio_negative", "pbKelvinRatio (Kelvin creep ratio) must be >= 0",
+     bond_deck(extra_props={**PSC, **KELVIN, "pbKelvinRatio": "-1"}))
+case("coh_kelvin_time_zero", "pbKelvinTime (Kelvin retardation time) must be > 0 where pbKelvinRatio > 0",
+     bond_deck(extra_props={**PSC, **KELVIN, "pbKelvinTime": "0"}))
+case("coh_kelvin_ratio_without_time", "pbKelvinRatio is given without pbKelvinTime",
+     bond_deck(extra_props=dict(PSC, pbKelvinRatio="1.0")))
+case("coh_kelvin_time_without_ratio", "pbKelvinTime is given without pbKelvinRatio",
+     bond_deck(extra_props=dict(PSC, pbKelvinTime="3600")))
+case("coh_kelvin_without_degradation", "pbKelvinRatio > 0 needs pbDegradation 1 (psc) or 2 (ageing)",
+     bond_deck(extra_props=KELVIN))
 case("coh_no_bond_fix", "requires a fix parallel/bond", bond_deck(fixpb=""))
 case("pb_atom_style_atomic", "Illegal fix parallel/bond command: requires atom_style sphere",
      bond_deck(atom_style="atomic", atoms="points"))

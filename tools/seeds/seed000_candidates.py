@@ -205,7 +205,8 @@ def main(argv=None):
                          "parameter halved and doubled (item 4); axial_beta1: axial-stress corrosion "
                          "with beta1 x 3, 10, 30; clock_sigma_a: sigma_a halved and doubled on the "
                          "converged clock; clock_rate_law: beta1 x 0.1, beta2 7.5 and 5 at the same "
-                         "rate for a lightly loaded bond, on the converged clock")
+                         "rate for a lightly loaded bond, on the converged clock; bond_creep: a Kelvin "
+                         "element in the parallel bond (phi 1, 3), with R' corrosion, axial corrosion, none")
     ap.add_argument("--only", nargs="*", help="candidates of the study to run (default: all)")
     ap.add_argument("--packings", type=int, default=2, help="packings per candidate (1..%d, default 2)" % len(PACKINGS))
     ap.add_argument("--scale", default="ci", choices=["ci", "paper"])

@@ -5,7 +5,8 @@ A study is a dict name -> (overrides of templates/mudstone_shear_creep, reason);
 applies each on the same packings and writes one table per study. ``causes``: the candidate
 causes of issue 16 item 1; ``sensitivity``: each PSC parameter halved and doubled (item 4);
 ``axial_beta1``: axial-stress corrosion with beta1 re-scaled; ``clock_sigma_a`` and
-``clock_rate_law``: the corrosion threshold and rate law on the converged creep clock.
+``clock_rate_law``: the corrosion threshold and rate law on the converged creep clock;
+``bond_creep``: a Kelvin element in the parallel bond, with and without corrosion.
 """
 from __future__ import annotations
 
@@ -114,10 +115,30 @@ def _clock_rate_law() -> dict:
     return out
 
 
+# bond creep (a Kelvin element in the parallel bond, src_ext/kernels/bond_kelvin_kernel.h) on the
+# converged clock: creep that does not consume the bonds ("Where the bonds go", seed000.md), with
+# R''s corrosion, with corrosion on the axial stress (which spares most bonds), and alone
+KELVIN_TIME_H = 40.0          # the lab's deceleration time at 100 kPa (mudstone_creep_stages.csv)
+
+
+def _bond_creep() -> dict:
+    clock = dict(CANDIDATES["quasi_static_clock"][0])
+    out = {"quasi_static_clock": (clock, "R' on the converged clock (tol 1e-3)")}
+    for phi in (1.0, 3.0):
+        kel = {**clock, "bond_kelvin_ratio": phi, "bond_kelvin_time_h": KELVIN_TIME_H}
+        out[f"bond_creep_{phi:g}"] = (kel, f"bond Kelvin creep phi {phi:g}, tau {KELVIN_TIME_H:g} h, R' corrosion")
+        out[f"bond_creep_{phi:g}_axial"] = ({**kel, "psc_corrosion_stress": "axial"},
+                                          f"bond Kelvin creep phi {phi:g}, tau {KELVIN_TIME_H:g} h, corrosion on the axial stress")
+    out["bond_creep_3_no_corrosion"] = ({**clock, "bond_kelvin_ratio": 3.0, "bond_kelvin_time_h": KELVIN_TIME_H,
+                                         "psc_beta1": 0.0}, f"bond Kelvin creep phi 3, tau {KELVIN_TIME_H:g} h, no corrosion")
+    return out
+
+
 STUDIES = {"causes": lambda: {**CANDIDATES, **SCALE_CANDIDATES}, "clock_sigma_a": _clock_sigma_a,
-           "clock_rate_law": _clock_rate_law, "sensitivity": _sensitivity, "axial_beta1": _axial_beta1}
+           "clock_rate_law": _clock_rate_law, "bond_creep": _bond_creep, "sensitivity": _sensitivity, "axial_beta1": _axial_beta1}
 TITLES = {"causes": "Seed 000 candidate causes, one controlled change each (issue 16, item 1)",
           "sensitivity": "Seed 000 creep sensitivity to the PSC parameters sigma_a, beta1, beta2 (issue 16, item 4)",
           "axial_beta1": "Seed 000: axial-stress corrosion with its rate coefficient beta1 re-scaled (issue 16, items 1-2)",
           "clock_sigma_a": "Seed 000: the corrosion threshold sigma_a on the converged creep clock (issue 16, items 1-2)",
-          "clock_rate_law": "Seed 000: the corrosion rate law (beta1, beta2) on the converged creep clock (issue 16, items 1-2)"}
+          "clock_rate_law": "Seed 000: the corrosion rate law (beta1, beta2) on the converged creep clock (issue 16, items 1-2)",
+          "bond_creep": "Seed 000: bond creep (Kelvin element in the parallel bond) on the converged creep clock (issue 16, items 1-2)"}
