@@ -100,6 +100,18 @@ def packing(tmp_path_factory, liggghts_bin):
     return B.rock_specimen(wd, steps=50000)
 
 
+@pytest.mark.slow
+def test_compacted_packing_is_a_monolayer_at_its_stress(packing):
+    """The compaction keeps the discs in the x-z plane (fix planeforce; without it the paper
+    packing buckled to |y| 1.75 mm with the walls stuck at 0.28 / 0.48 MPa) and brings both wall
+    pairs near sigma0 = 1 MPa (tolerance 25 %: the deck runs a fixed number of steps and warns
+    below 2 %; measured 25 Dec 2026: 0.88 / 1.10 MPa after 50,000 steps, 0.99 / 1.06 after 60,000)."""
+    m = packing.meta
+    assert m["ymax"] == 0.0
+    for k in ("sigma_x", "sigma_z"):
+        assert m[k] == pytest.approx(1e6, rel=0.25), (k, m[k])
+
+
 @pytest.fixture(scope="module")
 def biaxial_runs(packing, tmp_path_factory):
     wd = tmp_path_factory.mktemp("biax")
