@@ -129,8 +129,10 @@ def _bond_creep() -> dict:
         out[f"bond_creep_{phi:g}"] = (kel, f"bond Kelvin creep phi {phi:g}, tau {KELVIN_TIME_H:g} h, R' corrosion")
         out[f"bond_creep_{phi:g}_axial"] = ({**kel, "psc_corrosion_stress": "axial"},
                                           f"bond Kelvin creep phi {phi:g}, tau {KELVIN_TIME_H:g} h, corrosion on the axial stress")
-    out["bond_creep_3_no_corrosion"] = ({**clock, "bond_kelvin_ratio": 3.0, "bond_kelvin_time_h": KELVIN_TIME_H,
-                                         "psc_beta1": 0.0}, f"bond Kelvin creep phi 3, tau {KELVIN_TIME_H:g} h, no corrosion")
+    for phi in (3.0, 10.0, 30.0):
+        out[f"bond_creep_{phi:g}_no_corrosion"] = (
+            {**clock, "bond_kelvin_ratio": phi, "bond_kelvin_time_h": KELVIN_TIME_H, "psc_beta1": 0.0},
+            f"bond Kelvin creep phi {phi:g}, tau {KELVIN_TIME_H:g} h, no corrosion")
     return out
 
 
