@@ -133,6 +133,10 @@ def _bond_creep() -> dict:
         out[f"bond_creep_{phi:g}_no_corrosion"] = (
             {**clock, "bond_kelvin_ratio": phi, "bond_kelvin_time_h": KELVIN_TIME_H, "psc_beta1": 0.0},
             f"bond Kelvin creep phi {phi:g}, tau {KELVIN_TIME_H:g} h, no corrosion")
+    # the contacts' side of the sustained load: Burgers tangential creep with the bond creep
+    out["bond_creep_3_no_corrosion_burgers"] = (
+        {**out["bond_creep_3_no_corrosion"][0], "tangential_model": "burgers"},
+        f"bond Kelvin creep phi 3, tau {KELVIN_TIME_H:g} h, no corrosion, Burgers contact creep")
     return out
 
 
