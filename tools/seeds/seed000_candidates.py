@@ -31,8 +31,8 @@ from pathlib import Path
 from .. import ROOT
 from .. import experiment as X
 
-from .seed000_studies import (CANDIDATES, SCALE_CANDIDATES, STUDIES, TEMPLATE, TITLES,  # noqa: F401
-                              scale_overrides)
+from .seed000_studies import (CANDIDATES, PAPER_PARTICLE_CANDIDATES, SCALE_CANDIDATES,  # noqa: F401
+                              STUDIES, TEMPLATE, TITLES, scale_overrides)
 from .seed000_direct_shear import PACKINGS   # (insertion seed, size seed); the first: the decks' own
 
 CALIBRATION_STAGES_KPA = (100.0, 200.0)
@@ -55,7 +55,7 @@ def one(name: str, packing: int, scale: str, slots=None, progress=None, cached_o
     over, why = (study or CANDIDATES)[name]
     seed, seed_sizes = PACKINGS[packing]
     ov = dict(over)
-    if name in SCALE_CANDIDATES:
+    if name in PAPER_PARTICLE_CANDIDATES:
         scale = "paper"
         ov.update(scale_overrides())
     ov.update(seed=seed, seed_sizes=seed_sizes)

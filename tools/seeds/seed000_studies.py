@@ -43,6 +43,8 @@ SCALE_CANDIDATES = {
                              "paper-scale particles and PSC on the axial stress (the best CI candidate)"),
 }
 SIZE_KEYS = ("r_min", "r_max")
+# candidates run with the paper's particle sizes and every other value at CI's (scale_overrides)
+PAPER_PARTICLE_CANDIDATES = set(SCALE_CANDIDATES) | {"bond_creep_3_no_corrosion_paper_particles"}
 
 
 def scale_overrides() -> dict:
@@ -133,6 +135,10 @@ def _bond_creep() -> dict:
         out[f"bond_creep_{phi:g}_no_corrosion"] = (
             {**clock, "bond_kelvin_ratio": phi, "bond_kelvin_time_h": KELVIN_TIME_H, "psc_beta1": 0.0},
             f"bond Kelvin creep phi {phi:g}, tau {KELVIN_TIME_H:g} h, no corrosion")
+    # the best candidate at the paper's particle sizes (issue 16 item 1: baseline and best at paper scale)
+    out["bond_creep_3_no_corrosion_paper_particles"] = (
+        dict(out["bond_creep_3_no_corrosion"][0]),
+        f"bond Kelvin creep phi 3, tau {KELVIN_TIME_H:g} h, no corrosion, paper particles (r 2.0-2.5 mm)")
     # the contacts' side of the sustained load: Burgers tangential creep with the bond creep
     out["bond_creep_3_no_corrosion_burgers"] = (
         {**out["bond_creep_3_no_corrosion"][0], "tangential_model": "burgers"},
