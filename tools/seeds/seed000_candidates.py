@@ -54,10 +54,13 @@ def one(name: str, packing: int, scale: str, slots=None, progress=None, cached_o
         study: dict | None = None) -> dict | None:
     over, why = (study or CANDIDATES)[name]
     seed, seed_sizes = PACKINGS[packing]
-    ov = dict(over)
+    ov = {}
     if name in PAPER_PARTICLE_CANDIDATES:
+        # paper particle sizes, every other value at CI's -- except what the candidate itself sets
+        # (e.g. the converged clock of the bond-creep candidate), which is applied on top
         scale = "paper"
         ov.update(scale_overrides())
+    ov.update(over)
     ov.update(seed=seed, seed_sizes=seed_sizes)
     t0 = time.time()
     r = X.run(TEMPLATE, scale, ov, 1, slots=slots, timeout=4 * 3600, quiet=True, progress=progress,
