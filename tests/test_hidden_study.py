@@ -19,10 +19,42 @@ def test_eta_equivalent_polydisperse_above_half():
     assert 0.5 < r < 0.6
 
 
-def test_only_rolling_resistance_applies_to_the_periodic_deck():
+def test_rolling_and_contact_creep_apply_to_the_periodic_deck():
     yes, no = S.applicable_candidates("periodic_triaxial")
-    assert yes == ["rolling_resistance"]
-    assert "burgers_contact_creep" in no
+    assert sorted(yes) == ["burgers_contact_creep", "rolling_resistance"]
+    assert "bond_stress_corrosion" in no and "boundary_type" in no
+
+
+def test_every_study_case_offers_the_same_candidates_and_experiments():
+    """The experiment set and the candidate list reveal nothing: identical in every study case."""
+    from tools.validation import load_case
+    cases = sorted(S.STUDY_CASES.glob("lammps_beads_S*.toml"))
+    assert len(cases) >= 15
+    sig = set()
+    for p in cases:
+        c = load_case(p)
+        sig.add((tuple(sorted(x.name for x in c.candidates)),
+                 tuple(sorted((d.id, d.test, len(d.data.raw)) for d in c.datasets.values())),
+                 tuple(sorted(f"{o.dataset}.{o.name}" for o in c.observables))))
+    assert len(sig) == 1, sig
+
+
+def test_score_creep_sets_and_their_recovery():
+    truth = {"S01": {"rolling": None, "creep": {"eps_T": 1e-3, "m": 0.7}},
+             "S02": {"rolling": None, "creep": {"eps_T": 2e-3, "m": 0.8}},
+             "S03": {"rolling": None, "creep": None}}
+    pc = [{"name": "creep_strain_end", "x": 1e5, "measured": 1.0e-3, "candidate": 1.2e-3}]
+    done = [{**_set("S01", "burgers_contact_creep"), "per_condition": pc},
+            {**_set("S02", "rolling_resistance", 0.1), "per_condition": []},
+            {**_set("S03", S.NONE), "per_condition": []}]
+    sc = S.score(done, truth)
+    c = sc["confusion"]
+    assert c["burgers_contact_creep"]["burgers_contact_creep"] == 1
+    assert c["burgers_contact_creep"]["rolling_resistance"] == 1     # a wrong cause is not a hit
+    assert sc["hit_rate"] == pytest.approx(0.5) and sc["false_positive_rate"] == 0.0
+    assert sc["named_right"] == pytest.approx(2 / 3)
+    assert [r["set"] for r in sc["recovery_creep"]] == ["S01"]
+    assert sc["recovery_creep"][0]["rel_error"] == pytest.approx(0.2)
 
 
 def _set(name, named, eta=None):
@@ -33,8 +65,9 @@ def test_score_confusion_false_positives_recovery():
     truth = {"S01": {"rolling": {"k_roll": 1e4, "gamma_roll": 0.0, "mu_roll": 0.2}},
              "S02": {"rolling": {"k_roll": 1e4, "gamma_roll": 0.0, "mu_roll": 0.1}},
              "S03": {"rolling": None}, "S04": {"rolling": None}}
-    done = [_set("S01", "rolling_resistance", 0.11), _set("S02", S.NONE, 0.3),
-            _set("S03", "rolling_resistance", 0.05), _set("S04", S.NONE)]
+    done = [{**d, "per_condition": []} for d in (
+        _set("S01", "rolling_resistance", 0.11), _set("S02", S.NONE, 0.3),
+        _set("S03", "rolling_resistance", 0.05), _set("S04", S.NONE))]
     sc = S.score(done, truth, 1e-3, 1e-3)
     c = sc["confusion"]
     assert c["rolling_resistance"]["rolling_resistance"] == 1 and c["rolling_resistance"]["none"] == 1
@@ -49,7 +82,7 @@ def test_score_confusion_false_positives_recovery():
 
 def test_score_counts_an_unknown_name_as_other_not_right():
     truth = {"S01": {"rolling": None}}
-    sc = S.score([_set("S01", "boundary_type")], truth)
+    sc = S.score([{**_set("S01", "boundary_type"), "per_condition": []}], truth)
     assert sc["confusion"]["none"]["other"] == 1
     assert sc["false_positive_rate"] == 1.0 and sc["named_right"] == 0.0
 
@@ -58,6 +91,7 @@ def test_study_truth_has_effects_and_controls():
     t = S.load_truth()
     labels = [S.hidden_label(v) for v in t.values()]
     assert labels.count("rolling_resistance") >= 5 and labels.count("none") >= 5
+    assert labels.count("burgers_contact_creep") >= 5
 
 
 def test_write_md_names_how_many_sets_were_scored(tmp_path):

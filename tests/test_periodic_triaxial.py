@@ -120,7 +120,7 @@ def test_truth_files_hide_the_answer(tag):
     mtt = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mtt)
     sets = list(mtt.TRUTH.values()) + list(mtt.study_truth().values())
-    hidden = [float(v) for t in sets if t["rolling"] for v in t["rolling"].values() if v]
+    hidden = [float(v) for t in sets for k in ("rolling", "creep") if t.get(k) for v in t[k].values() if v]
     assert hidden, "the generator lost its hidden set"
 
     def numbers(x):
@@ -134,15 +134,20 @@ def test_truth_files_hide_the_answer(tag):
             yield float(x)
     base = TRUTH / "study" if tag.startswith("S") else TRUTH
     for f in (base / f"triaxial_truth_{tag}.csv", base / f"triaxial_truth_{tag}.meta.json",
+              base / f"creep_truth_{tag}.csv", base / f"creep_truth_{tag}.meta.json",
               base / "cases" / f"lammps_beads_{tag}.toml"):
         text = f.read_text()
         body = text if f.suffix != ".toml" else "\n".join(
             ln for ln in text.splitlines() if not ln.startswith(("candidates", "switches")))
         assert "rolling" not in body.lower() and "sds" not in body.lower(), f
+        for word in ("singh", "mitchell", "eps_t", "burgers", "maxwell", "kelvin"):
+            assert word not in body.lower() or f.suffix == ".toml" and word in ("burgers", "maxwell",
+                                                                                "kelvin"), (f, word)
         if f.suffix == ".json":
             import json
             m = json.loads(text)
-            assert "make_triaxial_truth.py" in m["description"] and "2025.7.22" in m["description"]
+            assert "make_triaxial_truth.py" in m["description"]
+            assert "2025.7.22" in m["description"] or f.name.startswith("creep_truth_")
             for name in ("k_roll", "mu_roll", "gamma_roll"):
                 assert name not in text
             assert not [v for v in numbers(m) if any(v == pytest.approx(h, rel=1e-9) for h in hidden)], f

@@ -166,13 +166,17 @@ def _upstream_key(upstream):
 class Progress:
     """One line per finished LIGGGHTS run of a long command: n, the run, its wall time, elapsed,
     cache hits, and -- when ``expected`` (runs planned) is known -- about how long is left
-    (mean wall time per run so far, divided by the concurrent runs ``jobs``)."""
+    (mean wall time per run so far, divided by the concurrent runs ``jobs``). With
+    ``bound=True`` ``expected`` is an upper bound of the runs asked for, cache hits included
+    (an adaptive calibration stops early): the line says "of <=N" and the time left is that of
+    the requests not yet made or served (the longest it can take)."""
 
     def __init__(self, prefix: str = "experiment", expected: int | None = None, jobs: int = 1,
-                 stream=None):
+                 stream=None, bound: bool = False):
         import sys
         import time
         self.prefix, self.expected, self.jobs = prefix, expected, max(int(jobs), 1)
+        self.bound = bool(bound)
         self.stream = stream or sys.stdout
         self.t0, self.n, self.hits, self.busy_s = time.time(), 0, 0, 0.0
         self._lock = threading.Lock()
@@ -187,10 +191,12 @@ class Progress:
             self.n += 1
             self.busy_s += float(wall_s)
             el = time.time() - self.t0
-            of = f" of ~{self.expected}" if self.expected else ""
+            of = (f" of <={self.expected}" if self.bound else f" of ~{self.expected}") if self.expected else ""
             left = ""
-            if self.expected and self.expected > self.n:
-                left = f", ~{_hms((self.expected - self.n) * self.busy_s / self.n / self.jobs)} left"
+            todo = (self.expected or 0) - self.n - (self.hits if self.bound else 0)
+            if self.expected and todo > 0:
+                left = (f", {'<=' if self.bound else '~'}"
+                        f"{_hms(todo * self.busy_s / self.n / self.jobs)} left")
             line = (f"{self.prefix}: run {self.n}{of} {name} {wall_s:.1f} s (elapsed {_hms(el)}"
                     f"{left}; {self.hits} cached)")
             print(line, file=self.stream, flush=True)

@@ -144,6 +144,35 @@ def surface_nodes(case, params):
     return nodes
 
 
+def planned_runs(case, scale: str = "ci") -> int:
+    """Upper bound of the DEM runs the loop asks for on ``case`` (cache hits included): per
+    dataset row, the baseline on every replica, and per candidate (on top of the baseline's free
+    parameters) every node of its response surface, (cells + 1)^d, on the calibration replicas
+    plus the 2^d corners of the final cell on each other replica; without a surface, the
+    pre-search points and least-squares evaluations ((d + 1) per step) on the calibration
+    replicas. Cross-validation folds re-use the surface. What the progress lines count against."""
+    from .loop import DEFAULT_LOOP
+    opts = {**DEFAULT_LOOP, **case.loop}
+    n_rep = case.replicas if scale == "paper" else min(case.replicas, int(opts["ci_replicas"]))
+    n_rep = max(n_rep, 1)
+    n_cal = max(1, min(int(opts["calibration_replicas"]), n_rep))
+    rows = sum(len(next(iter(ds.conditions.values()))) for ds in case.datasets.values())
+    cells = int(K.cfg(case).get("response_surface", {}).get("cells", 0))
+    base_free = sum(1 for s in case.baseline_params.values() if s.calibrate)
+
+    def model(d):
+        if d == 0:
+            return n_rep
+        if cells > 0:
+            return n_cal * (cells + 1) ** d + (n_rep - n_cal) * 2 ** d
+        evals = int(opts["n_presearch"]) + int(opts["n_starts"]) * int(opts["max_nfev"]) * (d + 1)
+        return n_cal * evals + (n_rep - n_cal)
+    total = model(base_free)
+    for cand in case.candidates:
+        total += model(base_free + sum(1 for s in cand.params.values() if s.calibrate))
+    return rows * total
+
+
 def _simulate(ctx, case, switches, params, seed):
     """Direct DEM runs, or (``[dem].response_surface``) the multilinear interpolation of DEM
     runs at grid nodes, taken in each observable's residual space (log10 for log observables)."""

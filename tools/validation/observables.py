@@ -182,6 +182,8 @@ for _name, _tag, _unit, _floor, _desc, _fn, _sense in [
     register(Observable(_name, "triaxial_shear", _unit, _tag, "linear", _floor, _desc, _fn, _sense))
 
 #: the scalars a measured triaxial curve is reduced to (those needing eps_v only when it is given)
+CREEP_CURVE_SCALARS = ("instantaneous_strain", "creep_strain_after_decel", "creep_strain_end",
+                       "creep_share", "decel_duration", "steady_rate")   # derived from a creep_curve
 CURVE_SCALARS = ("q_peak", "phi_peak", "eps_a_peak", "phi_cs", "softening", "E50", "eps_v_end", "psi_max")
 NEEDS_EPS_V = ("eps_v_end", "psi_max")
 

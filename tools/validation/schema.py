@@ -18,8 +18,9 @@ from .. import ROOT, TEMPLATES
 from . import observables as OBS
 from .datasets import Dataset, DatasetError, check_noise, load_dataset, to_si
 
-TESTS = ("creep_stage", "quick_shear", "triaxial_shear", "triaxial_curve")
+TESTS = ("creep_stage", "quick_shear", "triaxial_shear", "triaxial_curve", "creep_curve")
 CURVE_KEYS = {"eps_a": "1", "q": "Pa", "eps_v": "1"}     # [[datasets]].curve: column map (dimension)
+CREEP_CURVE_KEYS = {"t": "s", "strain": "1"}             # creep_curve: time from the held load, strain
 UNIT_DIMENSION = {"1": "1", "-": "1", "pct": "1", "%": "1", "Pa": "Pa", "kPa": "Pa", "MPa": "Pa",
                   "GPa": "Pa", "s": "s", "min": "s", "h": "s", "1/s": "1/s", "1/h": "1/s",
                   "per_h": "1/s", "per_s": "1/s", "deg": "rad", "rad": "rad"}
@@ -292,6 +293,75 @@ def _curve_dataset(path, where, d, ds) -> DatasetSpec:
     return DatasetSpec(d["id"], "triaxial_shear", derived, conds, np.zeros(len(raw), dtype=bool), curves)
 
 
+def _creep_curve_dataset(path, where, d, ds) -> DatasetSpec:
+    """A ``creep_curve`` dataset: strain against time of creep stages as a lab writes them (one
+    curve per condition, e.g. (sigma3, q); t from the moment the held load is reached, the strain
+    the one the stage adds, or the total: the observables take differences from the first
+    sample), reduced to one ``creep_stage`` row per curve by the observables' own functions (the
+    ones that reduce a simulated stage). Each row's stage ``duration`` (s, the curve's last time)
+    becomes a condition: the simulator runs the stage for as long as the test lasted."""
+    import pandas as pd
+    cmap = d.get("curve")
+    if not isinstance(cmap, dict) or "t" not in cmap or "strain" not in cmap:
+        raise SchemaError(path, f"{where}.curve", "map the curve columns: curve = { t = \"<time "
+                          "column, from the held load>\", strain = \"<axial strain column>\" }")
+    si = {}
+    for k, col in cmap.items():
+        if k not in CREEP_CURVE_KEYS:
+            raise SchemaError(path, f"{where}.curve.{k}", f"unknown curve key (known: {', '.join(CREEP_CURVE_KEYS)})")
+        if col not in ds.raw.columns:
+            raise SchemaError(path, f"{where}.curve.{k}", f"no column {col!r} in {ds.path.name}")
+        unit = ds.units.get(col)
+        if unit is None or UNIT_DIMENSION.get(unit) != CREEP_CURVE_KEYS[k]:
+            raise SchemaError(path, f"{where}.curve.{k}", f"column {col!r} has unit {unit!r}, "
+                              f"expected a {CREEP_CURVE_KEYS[k]!r} quantity")
+        si[k] = ds.si(col)
+    for k, col in d["conditions"].items():
+        if col not in ds.raw.columns or ds.units.get(col) is None:
+            raise SchemaError(path, f"{where}.conditions.{k}", f"no numeric column {col!r} in {ds.path.name}")
+    if "duration" in d["conditions"]:
+        raise SchemaError(path, f"{where}.conditions.duration", "the stage duration is the curve's "
+                          "last time; do not map it")
+    ccols = list(d["conditions"].values())
+    rows, curves = [], []
+    for gkey, idx in ds.raw.groupby(ccols, sort=False).indices.items():
+        idx = np.sort(np.asarray(idx))
+        t = si["t"][idx]
+        col = cmap["t"]
+        if len(idx) < 5:
+            raise SchemaError(path, f"{where}.curve.t", f"{ds.path.name} rows {idx[0] + 2}-"
+                              f"{idx[-1] + 2}: a curve needs >= 5 points, this one has {len(idx)}")
+        bad = np.flatnonzero(~(np.diff(t) > 0))
+        if bad.size:
+            r = idx[bad[0] + 1]
+            raise SchemaError(path, f"{where}.curve.t", f"{ds.path.name}: row {r + 2}, column "
+                              f"'{col}': {ds.raw[col].iloc[r]} after {ds.raw[col].iloc[idx[bad[0]]]}: "
+                              "the time of a creep curve must increase strictly")
+        if t[0] < 0:
+            raise SchemaError(path, f"{where}.curve.t", f"{ds.path.name}: row {idx[0] + 2}, column "
+                              f"'{col}': negative time {ds.raw[col].iloc[idx[0]]} (t counts from the held load)")
+        rec = {"t": t - t[0], "strain": si["strain"][idx], "duration": float(t[-1] - t[0]),
+               "t_failure": math.inf}
+        row = {c: ds.raw[c].iloc[idx[0]] for c in ccols}
+        row["duration_s"] = rec["duration"]
+        for k in ("seed", "source", "kind", "note"):
+            if k in ds.raw.columns:
+                row[k] = ds.raw[k].iloc[idx[0]]
+        for name in OBS.CREEP_CURVE_SCALARS:
+            row[name] = OBS.compute(name, dict(rec))
+        rows.append(row)
+        curves.append(rec)
+    raw = pd.DataFrame(rows)
+    units = {c: ds.units[c] for c in ccols}
+    units["duration_s"] = "s"
+    units.update({c: None for c in ("seed", "source", "kind", "note") if c in raw.columns})
+    units.update({n: OBS.REGISTRY[n].unit for n in OBS.CREEP_CURVE_SCALARS})
+    derived = Dataset(ds.path, raw, dict(ds.meta), units)
+    conds = {k: derived.si(col) for k, col in d["conditions"].items()}
+    conds["duration"] = derived.si("duration_s")
+    return DatasetSpec(d["id"], "creep_stage", derived, conds, np.zeros(len(raw), dtype=bool), curves)
+
+
 def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
     """Load and validate a case file; ``simulator`` overrides [case].simulator.
 
@@ -446,6 +516,8 @@ def _one_dataset(path, i, d) -> dict:
         raise SchemaError(path, f"{where}.file", str(exc)) from exc
     if d["test"] == "triaxial_curve":
         return {d["id"]: _curve_dataset(path, where, d, ds)}
+    if d["test"] == "creep_curve":
+        return {d["id"]: _creep_curve_dataset(path, where, d, ds)}
     conds = {}
     for k, col in d["conditions"].items():
         if col not in ds.raw.columns:

@@ -1,8 +1,8 @@
 """Hidden-effect study scorer (issue 14, item 5): ``make hidden-study`` (not CI).
 
 Runs the validation loop on every study case (validation/truth/study/cases/lammps_beads_S*.toml:
-curves of another DEM code under neutral names, some with a hidden rolling-resistance term drawn
-at random, the others without), and only **after** every loop has finished imports the answers
+curves and creep stages of another DEM code under neutral names, some with a hidden rolling-resistance
+term or a hidden creep law drawn at random, the others without), and only **after** every loop has finished imports the answers
 from ``study_truth()`` of validation/truth/make_triaxial_truth.py (recomputed from its seed; never
 written where the loop reads). Writes ``validation/results/hidden_study.md``: per-set verdict and
 wall time, the confusion matrix (hidden vs named), the false-positive rate of the no-effect
@@ -31,7 +31,9 @@ STUDY_CASES = ROOT / "validation" / "truth" / "study" / "cases"
 TRUTH_SCRIPT = ROOT / "validation" / "truth" / "make_triaxial_truth.py"
 OUT_MD = ROOT / "validation" / "results" / "hidden_study.md"
 REPORTS = ROOT / "build" / "hidden_study"
-EFFECT = "rolling_resistance"       # what a hidden term of the study sets would be named as
+EFFECTS = {"rolling": "rolling_resistance",      # hidden term of a truth set -> the catalogue
+           "creep": "burgers_contact_creep"}      # candidate that should be named for it
+EFFECT = EFFECTS["rolling"]
 NONE = "none"
 
 
@@ -73,7 +75,10 @@ def run_sets(paths, jobs=None, runs=None, reports=REPORTS, budget_s=math.inf, st
         case = load_case(Path(path))
         name = case.name.rsplit("_", 1)[-1]
         r = Path(runs) if runs else Path(case.raw.get("dem", {}).get("runs", "runs"))
-        prog = Progress(f"hidden-study {name}", jobs=jobs or 1, stream=stream)
+        from .dem import planned_runs
+        prog = Progress(f"hidden-study {name}", jobs=jobs or int(case.raw.get("dem", {}).get("jobs", 1)),
+                        stream=stream, expected=planned_runs(case, str(case.raw.get("dem", {}).get("scale", "ci"))),
+                        bound=True)
         ctx = Context(runs_root=r if r.is_absolute() else Path(path).resolve().parent / r, jobs=jobs,
                       out_dir=Path(reports) / case.name, binary=binary, progress=prog)
         sim, label = get_simulator(case.simulator, ctx)
@@ -119,7 +124,8 @@ def load_truth(script=TRUTH_SCRIPT) -> dict:
 
 
 def hidden_label(truth: dict) -> str:
-    return EFFECT if truth.get("rolling") else NONE
+    hidden = [EFFECTS[k] for k in EFFECTS if truth.get(k)]
+    return "+".join(hidden) if hidden else NONE
 
 
 def eta_equivalent(mu_roll: float, d_min: float, d_max: float) -> float:
@@ -136,28 +142,42 @@ def eta_equivalent(mu_roll: float, d_min: float, d_max: float) -> float:
 
 
 def score(done: list, truth: dict, d_min=0.8e-3, d_max=1.2e-3) -> dict:
-    labels = [EFFECT, NONE]
+    """Confusion matrix (hidden vs named), rates, and the recovery of each named effect: rolling
+    as eta_r against the moment-cap equivalent of the hidden sds term; creep as the creep strain of
+    a stage predicted by the calibrated model (cross-validated where the case splits by
+    condition) against the hidden law's noise-free strain at the end of the stage."""
+    effects = list(EFFECTS.values())
+    labels = effects + [NONE]
     conf = {h: {n: 0 for n in labels + ["other"]} for h in labels}
-    rec = []
+    rec, rec_creep = [], []
     for s in done:
-        h = hidden_label(truth[s["set"]])
+        t = truth[s["set"]]
+        h = hidden_label(t)
         n = s["named"] if s["named"] in labels else "other"
-        conf[h][n] += 1
+        conf.setdefault(h, {n2: 0 for n2 in labels + ["other"]})[n] += 1
         s["hidden"] = h
-        if h == EFFECT and s["named"] == EFFECT and "eta_r" in s["params"]:
-            mu = truth[s["set"]]["rolling"]["mu_roll"]
+        if h == EFFECTS["rolling"] and s["named"] == h and "eta_r" in s["params"]:
+            mu = t["rolling"]["mu_roll"]
             eq = eta_equivalent(mu, d_min, d_max)
-            rec.append({"set": s["set"], "mu_roll": mu, "k_roll": truth[s["set"]]["rolling"]["k_roll"],
+            rec.append({"set": s["set"], "mu_roll": mu, "k_roll": t["rolling"]["k_roll"],
                         "eta_eq": eq, "eta_fit": s["params"]["eta_r"],
                         "rel_error": s["params"]["eta_r"] / eq - 1.0})
-    n_eff = sum(conf[EFFECT].values())
+        if h == EFFECTS["creep"] and s["named"] == h:
+            eT = t["creep"]["eps_T"]
+            pred = [p for p in s["per_condition"] if p["name"] == "creep_strain_end"]
+            for p in pred:
+                rec_creep.append({"set": s["set"], "eps_T": eT, "m": t["creep"]["m"],
+                                  "sigma3": p["x"], "measured": p["measured"],
+                                  "predicted": p["candidate"], "Cm": s["params"].get("Cm"),
+                                  "rel_error": p["candidate"] / eT - 1.0})
+    n_eff = sum(sum(conf[e].values()) for e in effects)
     n_ctl = sum(conf[NONE].values())
-    right = conf[EFFECT][EFFECT] + conf[NONE][NONE]
-    return {"confusion": conf, "n_effect": n_eff, "n_control": n_ctl,
+    right = sum(conf[h][h] for h in labels)
+    return {"confusion": conf, "labels": labels, "n_effect": n_eff, "n_control": n_ctl,
             "named_right": right / len(done) if done else math.nan,
-            "hit_rate": conf[EFFECT][EFFECT] / n_eff if n_eff else math.nan,
+            "hit_rate": sum(conf[e][e] for e in effects) / n_eff if n_eff else math.nan,
             "false_positive_rate": (n_ctl - conf[NONE][NONE]) / n_ctl if n_ctl else math.nan,
-            "recovery": rec}
+            "recovery": rec, "recovery_creep": rec_creep}
 
 
 def _pct(x):
@@ -178,30 +198,39 @@ def write_md(done, sc, n_cases, applicable, not_applicable, path=OUT_MD, note=""
     if note:
         L += [note, ""]
     L += ["Data: drained triaxial curves of a periodic bead cell (LAMMPS 2025.7.22 `pair granular`, "
-          "1,000 beads per cell, its own packing per set and σ3 = 100/200/400 kPa), half of the "
-          "draws with a hidden `sds` rolling-resistance term (k_roll log-uniform in 5e3–5e4 N/m, "
-          "mu_roll uniform in 0.05–0.30), the others without (no-effect controls). Loop: deck "
-          "`periodic_triaxial` (1,000 beads, own packing per σ3, solid fraction 0.64 ± 0.01), "
-          "2 replicas, observables q_peak, φp, φcs, εv at the end, ψmax, E50.", "",
+          "1,000 beads per cell, its own packing per set and σ3 = 100/200/400 kPa) and one creep "
+          "stage per σ3 (q = half the curve's peak, 10 h, strain against time). Every set is the "
+          "same experiment set. S01–S10 (drawn 18 Dec): five with a hidden `sds` rolling-resistance "
+          "term in LAMMPS (k_roll log-uniform in 5e3–5e4 N/m, mu_roll uniform in 0.05–0.30), five "
+          "without; S11–S15 (drawn 25 Dec): no rolling term, creep from an empirical law "
+          "(Singh–Mitchell, strain eps_T (t/T)^(1−m), eps_T log-uniform in 3e-4–3e-3, m uniform in "
+          "0.6–0.9) added to the stages; every other set's stages have no creep (its contact law is "
+          "rate-independent), only the reading noise (sd 1e-5). Loop: deck `periodic_triaxial` "
+          "(1,000 beads, own packing per σ3, solid fraction 0.64 ± 0.01), 2 replicas, observables "
+          "q_peak, φp, φcs, εv at the end, ψmax, E50 of the curves and the creep strain a stage adds.", "",
           f"**Candidates offered:** every catalogue candidate a periodic triaxial deck can express: "
-          f"{', '.join(applicable) or 'none'}. The others ({', '.join(not_applicable)}) need switches "
-          "the `periodic_triaxial` template does not declare (contact creep, bonds, a membrane), so "
-          "with one candidate the choice is *rolling resistance or nothing*: the study scores "
-          "detection and false alarms, not discrimination between causes.", ""]
+          f"{', '.join(applicable) or 'none'}, the same for every set. The others "
+          f"({', '.join(not_applicable)}) need switches the `periodic_triaxial` template does not "
+          "declare (bonds, a membrane).", ""]
     c = sc["confusion"]
+    labels = sc.get("labels", [EFFECT, NONE])
     L += ["## Confusion matrix (rows: hidden, columns: named)", "",
-          "| hidden \\ named | rolling_resistance | none | other |", "|---|---|---|---|"]
-    for h in (EFFECT, NONE):
-        L.append(f"| {h} ({sum(c[h].values())}) | {c[h][EFFECT]} | {c[h][NONE]} | {c[h]['other']} |")
+          "| hidden \\ named | " + " | ".join(labels) + " | other |", "|---" * (len(labels) + 2) + "|"]
+    for h in labels:
+        if h in c and sum(c[h].values()):
+            L.append(f"| {h} ({sum(c[h].values())}) | " + " | ".join(str(c[h][n]) for n in labels)
+                     + f" | {c[h]['other']} |")
     L += ["", f"- named right: **{_f(100 * sc['named_right'], 3)} %** of {len(done)} sets "
-              f"(goal ≥ 90 %); effect sets named: {c[EFFECT][EFFECT]} of {sc['n_effect']}",
+              f"(goal ≥ 90 %); effect sets named right: "
+              f"{sum(c[e][e] for e in labels if e != NONE and e in c)} of {sc['n_effect']}",
           f"- false-positive rate of the no-effect controls: **{_f(100 * sc['false_positive_rate'], 3)} %** "
           f"({sc['n_control'] - c[NONE][NONE]} of {sc['n_control']}; goal ≤ 10 %)", ""]
     L += ["## Parameter recovery (effect sets named right)", "",
-          "The hidden term is LAMMPS's `sds` rolling model, not the project's `iwashita_oda`: the "
-          "comparable number is the moment cap. `eta_eq` = mu_roll × mean R_eff/min(R1,R2) over the "
-          "bead sizes (0.5 for equal spheres; `tools.validation.study.eta_equivalent`); the rolling "
-          "stiffness k_roll has no counterpart that the loop calibrates (Jn fixed).", ""]
+          "**Rolling.** The hidden term is LAMMPS's `sds` rolling model, not the project's "
+          "`iwashita_oda`: the comparable number is the moment cap. `eta_eq` = mu_roll × mean "
+          "R_eff/min(R1,R2) over the bead sizes (0.5 for equal spheres; "
+          "`tools.validation.study.eta_equivalent`); the rolling stiffness k_roll has no counterpart "
+          "that the loop calibrates (Jn fixed).", ""]
     if sc["recovery"]:
         L += ["| set | mu_roll (hidden) | k_roll N/m (hidden) | eta_eq | eta_r fitted | error |",
               "|---|---|---|---|---|---|"]
@@ -211,7 +240,21 @@ def write_md(done, sc, n_cases, applicable, not_applicable, path=OUT_MD, note=""
         errs = [abs(r["rel_error"]) for r in sc["recovery"]]
         L += ["", f"Mean |error| {100 * sum(errs) / len(errs):.0f} %, max {100 * max(errs):.0f} %."]
     else:
-        L.append("No effect set was named right: nothing to recover.")
+        L.append("No rolling set was named right: nothing to recover.")
+    L += ["", "**Creep.** Burgers dashpots and a power law in time have no common parameter: the "
+          "comparable number is the strain a stage adds, the hidden law's eps_T (noise-free) against "
+          "the calibrated model's prediction of the stage (cross-validated: fitted without that σ3).", ""]
+    rc = sc.get("recovery_creep", [])
+    if rc:
+        L += ["| set | eps_T (hidden) | m (hidden) | σ3 kPa | measured | predicted | Cm fitted N s/m | error |",
+              "|---|---|---|---|---|---|---|---|"]
+        for r in rc:
+            L.append(f"| {r['set']} | {r['eps_T']:.3g} | {r['m']:.3g} | {r['sigma3'] / 1e3:g} | "
+                     f"{r['measured']:.3g} | {r['predicted']:.3g} | {_f(r['Cm'])} | {100 * r['rel_error']:+.0f} % |")
+        errs = [abs(r["rel_error"]) for r in rc]
+        L += ["", f"Mean |error| {100 * sum(errs) / len(errs):.0f} %, max {100 * max(errs):.0f} %."]
+    else:
+        L.append("No creep set was named right: nothing to recover.")
     L += ["", "## Per set", "",
           "RMS z before → after: the baseline's and the best candidate's, on cross-validated predictions "
           "(each σ3 predicted by a fit on the others) where the case splits by condition; gain only for a "
@@ -223,14 +266,14 @@ def write_md(done, sc, n_cases, applicable, not_applicable, path=OUT_MD, note=""
                  f"{_f(s['rms_z_before'])} → {_f(s['rms_z_after'])} | "
                  f"{_pct(s['gain'])} | "
                  f"{len(s['flags'])} | {s.get('runs_made', '—')} / {s.get('runs_cached', '—')} | {_hms(s['wall_s'])} |")
-    L += ["", "Gain per condition of the best candidate (data units; φ in degrees, q in kPa):", ""]
+    L += ["", "Gain per condition of the best candidate (data units; φ in degrees, q in kPa, creep strain in 1):", ""]
     for s in done:
-        pc = [p for p in s["per_condition"] if p["name"] in ("q_peak", "phi_peak")]
+        pc = [p for p in s["per_condition"] if p["name"] in ("q_peak", "phi_peak", "creep_strain_end")]
         if not pc:
             continue
         parts = []
         for p in pc:
-            f = 180 / math.pi if p["name"].startswith("phi") else 1e-3
+            f = 180 / math.pi if p["name"].startswith("phi") else (1.0 if p["name"].startswith("creep") else 1e-3)
             parts.append(f"{p['name']}@{p['x'] / 1e3:g} kPa {p['error_before'] * f:.3g}→{p['error_after'] * f:.3g}")
         L.append(f"- {s['set']} ({s['hidden']}): |error| " + "; ".join(parts))
     made = sum(s.get("runs_made", 0) for s in done)

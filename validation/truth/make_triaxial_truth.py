@@ -68,8 +68,8 @@ BEADS = dict(
 # set "B": spring-dashpot-slider rolling resistance of LAMMPS ('sds'), a different formulation
 #          from the project's iwashita_oda: k_roll [N/m], gamma_roll [N s/m], mu_roll [1].
 TRUTH = {
-    "A": dict(rolling=None),
-    "B": dict(rolling=dict(k_roll=2.0e4, gamma_roll=0.0, mu_roll=0.15)),
+    "A": dict(rolling=None, creep=None),
+    "B": dict(rolling=dict(k_roll=2.0e4, gamma_roll=0.0, mu_roll=0.15), creep=None),
 }
 
 # ---- hidden-effect study (issue 14 item 5): random draws, answer recomputed, never written ----
@@ -79,20 +79,42 @@ TRUTH = {
 STUDY = dict(n_effect=5, n_control=5, seed=20261218,
              k_roll=(5.0e3, 5.0e4),      # N/m, log-uniform
              mu_roll=(0.05, 0.30))       # 1, uniform
+# second effect (25 Dec): time-dependent strain under held stress from an empirical creep law
+# (Singh & Mitchell 1968): strain rate A exp(alpha D) (t1/t)^m at deviator level D = q/q_peak, i.e.
+# creep strain eps_T (t/T)^(1-m) over a stage of length T (eps_T = A exp(alpha D) t1^m T^(1-m)/(1-m)),
+# added to the curves of a LAMMPS cell whose contact law has no time dependence. Five more sets
+# S11..S15 (after the ten of 18 Dec, which stay as they were) draw (eps_T, m); every set, the
+# earlier ten included, carries one creep stage per sigma3 at D = CREEP['D'] of its own peak, with
+# no creep where the law is absent (a rate-independent contact law holds a quasi-static stress).
+STUDY_CREEP = dict(n_effect=5, seed=20261225,
+                   eps_T=(3.0e-4, 3.0e-3),   # creep strain at the end of the stage, log-uniform
+                   m=(0.6, 0.9))             # Singh-Mitchell exponent, uniform
+CREEP = dict(D=0.5,                 # deviator level of the creep stage, q / q_peak of the set's curve
+             duration_h=10.0,       # stage length T
+             t_first_h=1.0 / 60.0,  # first reading after the held load is reached
+             n_points=30,           # readings, log-spaced in t (plus t = 0)
+             noise_abs=1.0e-5)      # strain resolution of the readings (Gaussian, sd)
 
 
 def study_truth():
-    """{name: truth dict} of the study sets (deterministic in STUDY['seed'])."""
+    """{name: truth dict} of the study sets (deterministic in the seeds of STUDY and STUDY_CREEP)."""
     rng = np.random.default_rng(STUDY["seed"])
     sets = []
     for _ in range(STUDY["n_effect"]):
         lo, hi = STUDY["k_roll"]
         k = float(10 ** rng.uniform(math.log10(lo), math.log10(hi)))
         mu = float(rng.uniform(*STUDY["mu_roll"]))
-        sets.append(dict(rolling=dict(k_roll=round(k, 1), gamma_roll=0.0, mu_roll=round(mu, 4))))
-    sets += [dict(rolling=None) for _ in range(STUDY["n_control"])]
+        sets.append(dict(rolling=dict(k_roll=round(k, 1), gamma_roll=0.0, mu_roll=round(mu, 4)), creep=None))
+    sets += [dict(rolling=None, creep=None) for _ in range(STUDY["n_control"])]
     order = rng.permutation(len(sets))
-    return {f"S{i + 1:02d}": sets[j] for i, j in enumerate(order)}
+    out = {f"S{i + 1:02d}": sets[j] for i, j in enumerate(order)}
+    rc = np.random.default_rng(STUDY_CREEP["seed"])
+    for i in range(STUDY_CREEP["n_effect"]):
+        lo, hi = STUDY_CREEP["eps_T"]
+        eT = float(10 ** rc.uniform(math.log10(lo), math.log10(hi)))
+        m = float(rc.uniform(*STUDY_CREEP["m"]))
+        out[f"S{len(sets) + i + 1:02d}"] = dict(rolling=None, creep=dict(eps_T=round(eT, 7), m=round(m, 4)))
+    return out
 
 
 def truth_of(name):
@@ -120,6 +142,7 @@ def write_case(set_name, outdir, n):
     text = (src.replace("lammps_beads_A", f"lammps_beads_{set_name}")
                .replace("set A)", f"set {set_name})")
                .replace('"../triaxial_truth_A.csv"', f'"{rel}"')
+               .replace('"../creep_truth_A.csv"', f'"{rel.replace("triaxial_truth_", "creep_truth_")}"')
                .replace('runs = "../../../build/truth_runs"',
                         f'runs = "{os.path.relpath(HERE.parents[1] / "build" / "truth_runs", Path(outdir) / "cases")}"'))
     text = re.sub(r"n_particles = \d+", f"n_particles = {n}", text)
@@ -363,6 +386,69 @@ def write_set(set_name, curves, infos, outdir):
     return path
 
 
+def creep_rows(set_name, shear_csv):
+    """One creep curve per sigma3 of a set: the stage holds q = D q_peak of the set's own shearing
+    curve at that sigma3 (rounded to 1 kPa) for duration_h; strain = the creep strain of the
+    stage (from the held load), with the resolution noise; no creep without the hidden law."""
+    import csv
+    truth = truth_of(set_name)
+    with open(shear_csv) as fh:
+        tab = list(csv.DictReader(fh))
+    c = CREEP
+    T = c["duration_h"]
+    t = np.concatenate([[0.0], np.logspace(math.log10(c["t_first_h"]), math.log10(T), c["n_points"])])
+    digits = int(re.sub(r"\D", "", set_name) or 0) + (1000 if set_name in TRUTH else 0)
+    rng = np.random.default_rng([STUDY_CREEP["seed"], digits])
+    rows = []
+    for s3 in sorted({float(r["sigma3_kPa"]) for r in tab}):
+        qp = max(float(r["q_kPa"]) for r in tab if float(r["sigma3_kPa"]) == s3)
+        q = float(round(c["D"] * qp))
+        law = truth.get("creep")
+        eps = np.zeros_like(t) if not law else law["eps_T"] * (t / T) ** (1.0 - law["m"])
+        eps = eps + np.concatenate([[0.0], rng.normal(0.0, c["noise_abs"], len(t) - 1)])
+        rows += [dict(sigma3_kPa=s3, q_kPa=q, t_h=ti, creep_strain_pct=100.0 * ei,
+                      seed=f"creep_rows reading noise seed [{STUDY_CREEP['seed']}, {digits}]")
+                 for ti, ei in zip(t, eps)]
+    return rows
+
+
+def write_creep(set_name, outdir):
+    """creep_truth_<set>.csv + sidecar from the set's triaxial_truth_<set>.csv (numpy only)."""
+    import csv
+    shear = Path(outdir) / f"triaxial_truth_{set_name}.csv"
+    rows = creep_rows(set_name, shear)
+    path = Path(outdir) / f"creep_truth_{set_name}.csv"
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["sigma3_kPa", "q_kPa", "t_h", "creep_strain_pct", "seed", "source", "kind"])
+        for r in rows:
+            w.writerow([f"{r['sigma3_kPa']:.6g}", f"{r['q_kPa']:.6g}", f"{r['t_h']:.6g}",
+                        f"{r['creep_strain_pct']:.6g}", r["seed"], "validation/truth/make_triaxial_truth.py",
+                        "published simulation"])
+    meta = {
+        "title": f"Creep stages of the periodic bead cell, one per sigma3 (truth set {set_name})",
+        "seed_files": [],
+        "format": "table",
+        "description": ("generated by validation/truth/make_triaxial_truth.py (creep_rows): for each "
+                        "sigma3 of triaxial_truth_" + set_name + ".csv a creep stage at the deviator "
+                        f"q = {CREEP['D']} x that curve's peak (q_kPa, rounded to 1 kPa), held for "
+                        f"{CREEP['duration_h']:g} h; creep_strain_pct = axial strain added in the "
+                        "stage, from the moment the held load is reached (t = 0), readings log-spaced "
+                        "in time, with Gaussian reading noise of sd "
+                        f"{100 * CREEP['noise_abs']:g} % strain. One curve per (sigma3_kPa, q_kPa)."),
+        "generator": "validation/truth/make_triaxial_truth.py",
+        "columns": {
+            "sigma3_kPa": {"unit": "kPa", "description": "confining stress of the stage (the shearing curve's condition)"},
+            "q_kPa": {"unit": "kPa", "description": "deviator held in the stage"},
+            "t_h": {"unit": "h", "description": "time from the held load"},
+            "creep_strain_pct": {"unit": "pct", "signed": True, "description": "axial strain added in the stage (compression positive)"},
+        },
+        "provenance_columns": ["seed", "source", "kind"],
+    }
+    Path(str(path)[:-4] + ".meta.json").write_text(json.dumps(meta, indent=2) + "\n")
+    return path
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sets", default="A,B", help="truth sets to make (default A,B)")
@@ -372,6 +458,8 @@ def main(argv=None):
     ap.add_argument("--out", default=None, help="output folder (default validation/truth, --quick: /tmp)")
     ap.add_argument("--study", action="store_true", help="the hidden-effect study sets S01.. (STUDY), "
                     "each with its user case, to validation/truth/study (or --out)")
+    ap.add_argument("--creep-only", action="store_true", help="write only the creep curves (creep_rows) "
+                    "of sets whose shearing curves exist, and their cases; numpy only, no LAMMPS")
     a = ap.parse_args(argv)
     n = 300 if a.quick and a.n == 3000 else a.n
     if a.study:
@@ -389,6 +477,13 @@ def main(argv=None):
         print(msg, flush=True)
         logf.write(msg + "\n")
         logf.flush()
+    if a.creep_only:
+        for set_name in a.sets.split(","):
+            progress(f"creep curves of set {set_name}: {write_creep(set_name, outdir)}")
+            if a.study:
+                write_case(set_name, outdir, n)
+        logf.close()
+        return 0
     runs = [(s, x) for s in a.sets.split(",") for x in s3s]
     t_all = time.time()
     done = 0
@@ -410,6 +505,7 @@ def main(argv=None):
                      f"{el / done * (len(runs) - done):.0f} s)")
             # write after every sigma3 so that a long run leaves usable partial output
             write_set(set_name, curves, infos, outdir)
+        write_creep(set_name, outdir)
         if a.study:
             write_case(set_name, outdir, n)
     logf.close()

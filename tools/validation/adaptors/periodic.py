@@ -1,17 +1,26 @@
 """Ideal-boundary triaxial adaptor (templates/periodic_triaxial: a fully periodic cell, each run
 prepares its own packing, consolidated to the row's sigma3 and the case's solid fraction, then
-drained triaxial shearing; no upstream specimen).
+drained triaxial shearing, or (``mode = "creep"``) shearing to q_creep and a creep stage at
+held stress; no upstream specimen).
 
 The template names its switches and parameters as the catalogue does (``rolling_model``,
-``eta_r``), so no aliases. One run per sigma3 row; the record is the shearing curve
-``{"strain": eps_a, "stress": q, "sigma3": sigma3, "eps_v": eps_v}`` (eps_v contraction
-positive) of ``periodic_triaxial.print``. A run whose consolidation did not converge, whose
+``eta_r``, ``tangential_model``, ``Ck``, ``Cm``), so no aliases. One run per row:
+
+* ``triaxial_shear`` (a sigma3 row): the shearing curve ``{"strain": eps_a, "stress": q,
+  "sigma3": sigma3, "eps_v": eps_v}`` (eps_v contraction positive) of ``periodic_triaxial.print``.
+  The Burgers switch and dashpots (:data:`CREEP_ONLY`) are dropped here: the template keeps the
+  dashpots off until a creep stage (Hertz-Mindlin while shearing), so a shearing run with them
+  is the baseline's run, and the cache serves it.
+* ``creep_stage`` (a (sigma3, q) row with the measured stage ``duration`` in s): the creep curve
+  ``{"t": s from the held load, "strain": eps_a, "duration": s, "t_failure": inf}`` of
+  ``periodic_creep.print``; the deck's creep clock maps its ``n_creep`` steps onto the duration. A run whose consolidation did not converge, whose
 solid fraction missed the target or whose inertia number exceeded 1e-3 is reported on screen and
 in :data:`FLAGS` (the run folder, what, the numbers), which the validate command writes next to
 its report.
 """
 from __future__ import annotations
 
+import math
 import threading
 
 import numpy as np
@@ -23,13 +32,16 @@ from . import register_templates, register_test
 PERIODIC = "periodic_triaxial"
 I_MAX = 1.0e-3            # quasi-static criterion on the inertia number
 FLAGS: list = []
+CREEP_ONLY = ("tangential_model", "Ck", "Cm")   # no effect on a shearing run (see above)
 _FLAGS_LOCK = threading.Lock()
 
 
-def overrides(case, switches, params, sigma3, seed) -> dict:
+def overrides(case, switches, params, sigma3, seed, drop=()) -> dict:
     decl = K.declared(PERIODIC)
     ov = {}
     for k, v in {**dict(K.cfg(case).get("overrides", {})), **switches, **params}.items():
+        if k in drop:
+            continue
         if k not in decl:
             raise KeyError(f"DEM adaptor: template {PERIODIC!r} does not declare {k!r}")
         ov[k] = v
@@ -56,7 +68,7 @@ def _flag(folder, summ, tab):
 
 def triax_shear(ctx, case, ds, switches, params, seed):
     def one(s3):
-        r = K.run(ctx, case, PERIODIC, overrides(case, switches, params, s3, seed))
+        r = K.run(ctx, case, PERIODIC, overrides(case, switches, params, s3, seed, drop=CREEP_ONLY))
         tab = read_print(r.folder / "periodic_triaxial.print")
         summ = read_summary(r.folder / "periodic_triaxial.summary")
         _flag(r.folder, summ, tab)
@@ -66,5 +78,33 @@ def triax_shear(ctx, case, ds, switches, params, seed):
     return K.pmap(ctx, case, one, np.asarray(ds.conditions["sigma3"], float))
 
 
+def creep(ctx, case, ds, switches, params, seed):
+    s3 = np.asarray(ds.conditions["sigma3"], float)
+    q = np.asarray(ds.conditions["q"], float)
+    if "duration" not in ds.conditions:
+        raise ValueError(f"DEM adaptor: creep dataset {ds.id!r} of template {PERIODIC!r} needs the "
+                         "stage duration of each row (a creep_curve dataset carries it)")
+    dur = np.asarray(ds.conditions["duration"], float)
+
+    def one(row):
+        si, qi, ti = row
+        ov = overrides(case, switches, params, si, seed)
+        ov.update(mode="creep", q_creep=float(qi), creep_duration=float(ti))
+        r = K.run(ctx, case, PERIODIC, ov)
+        tab = read_print(r.folder / "periodic_triaxial.print")
+        summ = read_summary(r.folder / "periodic_triaxial.summary")
+        _flag(r.folder, summ, tab)
+        if int(summ.get("q_reached", 1)) == 0:
+            with _FLAGS_LOCK:
+                FLAGS.append({"run": str(r.folder), "flags": [f"q_creep {qi:g} Pa not reached"]})
+            print(f"validate: WARNING {r.folder.name}: q_creep {qi:g} Pa not reached", flush=True)
+        c = read_print(r.folder / "periodic_creep.print")
+        t = c["t_s"].to_numpy(float)
+        return {"t": t, "strain": c["eps_a"].to_numpy(float), "duration": float(t[-1]),
+                "t_failure": math.inf}
+    return K.pmap(ctx, case, one, list(zip(s3, q, dur)))
+
+
 register_templates((PERIODIC,), "periodic")
+register_test("periodic", "creep_stage", lambda *a: (creep(*a), "periodic"))
 register_test("periodic", "triaxial_shear", lambda *a: (triax_shear(*a), "periodic"))
