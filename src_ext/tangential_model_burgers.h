@@ -41,7 +41,15 @@
      burgersViscosityKelvin         Ck > 0 [N s/m]            default 3.8e7 (seed 003 Table 1, SI only)
      burgersStiffnessFactorMaxwell  fm > 0  (Km = fm*kt)      default 2
      burgersStiffnessFactorKelvin   fk > 0  (Kk = fk*kt)      default 2
-   and (fix property/global burgersCreep scalar 0|1)           default 0.
+   and (fix property/global burgersCreep scalar 0|1)           default 0,
+       (fix property/global burgersViscosityScaling scalar 0|1)  default 0:
+       0 = the viscosities are constants [N s/m];
+       1 = they are per unit normal force [s/m]: a contact's dashpots are Cm*|Fn| and Ck*|Fn|, so
+           its Maxwell flow rate F/(Cm*|Fn|) depends on the force ratio F/|Fn| only (rate-process
+           view of creep: the rate is set by the shear stress relative to the contact's frictional
+           strength mu*|Fn|, Mitchell 1964); at a fixed stress ratio the specimen creeps at the
+           same rate at any confining stress, where constant dashpots creep in proportion to it.
+           |Fn| is the contact's current normal force (floored at 1e-300 force units).
 
    History slots (per contact, in this order; 8 values):
      shearx sheary shearz   Hertz-Mindlin phase: spring displacement s; creep phase: Maxwell spring
@@ -68,6 +76,7 @@ TANGENTIAL_MODEL(TANGENTIAL_BURGERS,burgers,12)
 #define TANGENTIAL_MODEL_BURGERS_H_
 #include "contact_models.h"
 #include "tangential_model_base.h"
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -107,6 +116,7 @@ namespace ContactModels
     std::vector<double> dtCm_, dtCk_;         // dt/Cm, dt/Ck for dt = dt_tables_ (same index)
     double dt_tables_;
     bool creep_;
+    bool per_normal_force_;                  // burgersViscosityScaling 1: dashpots Cm*|Fn|, Ck*|Fn|
     bool creep_checked_;
     long n_creep_contacts_;
     LAMMPS_NS::FixParallelBond * pb_fix_;   // its creep increments also move the dashpots (pairs)
@@ -170,6 +180,7 @@ namespace ContactModels
         ntypes_(0),
         dt_tables_(-1.0),
         creep_(false),
+        per_normal_force_(false),
         creep_checked_(false),
         n_creep_contacts_(0),
         pb_fix_(NULL)
@@ -221,6 +232,18 @@ namespace ContactModels
             error->all(FLERR, "tangential_model burgers: parameter burgersCreep must be 0 (Hertz-Mindlin) or 1 (creep)");
           creep_ = (v == 1.0);
         }
+        per_normal_force_ = false;
+        FixPropertyGlobal * fs = static_cast<FixPropertyGlobal*>(
+            modify->find_fix_property("burgersViscosityScaling", "property/global", "scalar", 0, 0,
+                                      "tangential_model burgers", false));
+        if (fs)
+        {
+          const double v = fs->compute_scalar();
+          if (v != 0.0 && v != 1.0)
+            error->all(FLERR, "tangential_model burgers: parameter burgersViscosityScaling must be 0 "
+                       "(viscosities in force*time/length) or 1 (per unit normal force, time/length)");
+          per_normal_force_ = (v == 1.0);
+        }
         creep_checked_ = false;
         n_creep_contacts_ = 0;
         dt_tables_ = -1.0;   // viscosities may have changed: tables rebuilt at the first creep step
@@ -240,15 +263,18 @@ namespace ContactModels
     // contact reports the largest increment that changes its force by at most the fix's
     // creep_fraction f at fixed displacement: f / (Km/Cm + Km/Ck) (Maxwell flow F/Cm and Kelvin
     // flow <= F/Ck per unit time, each through the spring Km).
-    inline geomech::burgers::StepCoeffs creepCoeffs(double Km, double Kk, int ij, double dt)
+    // inv_fn: 1 for constant viscosities, 1/|Fn| for viscosities per unit normal force (the
+    // contact's dashpots are then Cm*|Fn|, Ck*|Fn|).
+    inline geomech::burgers::StepCoeffs creepCoeffs(double Km, double Kk, int ij, double dt, double inv_fn)
     {
         if (dt != dt_tables_) refresh_dt_tables(dt);
-        if (!pb_fix_) return geomech::burgers::step_coeffs(Km, Kk, dtCm_[ij], dtCk_[ij]);
-        pb_fix_->note_creep_limit(pb_fix_->creep_fraction() / (Km / Cm_[ij] + Km / Ck_[ij]));
+        const double sm = dtCm_[ij] * inv_fn, sk = dtCk_[ij] * inv_fn;
+        if (!pb_fix_) return geomech::burgers::step_coeffs(Km, Kk, sm, sk);
+        pb_fix_->note_creep_limit(pb_fix_->creep_fraction() / ((Km / Cm_[ij] + Km / Ck_[ij]) * inv_fn));
         const double cdt = pb_fix_->creep_dt_now();
-        if (!(cdt > 0.0)) return geomech::burgers::step_coeffs(Km, Kk, dtCm_[ij], dtCk_[ij]);
+        if (!(cdt > 0.0)) return geomech::burgers::step_coeffs(Km, Kk, sm, sk);
         const double t = dt + cdt;
-        return geomech::burgers::step_coeffs(Km, Kk, t / Cm_[ij], t / Ck_[ij]);
+        return geomech::burgers::step_coeffs(Km, Kk, t / Cm_[ij] * inv_fn, t / Ck_[ij] * inv_fn);
     }
 
     // dt/Cm and dt/Ck per type pair, rebuilt when dt changes (fix creep/clock, a new timestep command)
@@ -365,7 +391,8 @@ namespace ContactModels
         n_creep_contacts_++;
         const double dt = update->dt;
         const int ij = sidata.itype*(ntypes_+1) + sidata.jtype;
-        const StepCoeffs c = creepCoeffs(hist[SLOT_KM], hist[SLOT_KK], ij, dt);
+        const double inv_fn = per_normal_force_ ? 1.0 / std::max(fabs(sidata.Fn), 1e-300) : 1.0;
+        const StepCoeffs c = creepCoeffs(hist[SLOT_KM], hist[SLOT_KK], ij, dt, inv_fn);
         State st;
         for (int d = 0; d < 3; d++) { st.a[d] = hist[SLOT_SHEAR+d]; st.k[d] = hist[SLOT_KELVIN+d]; }
         const double du[3] = { sidata.vtr1 * dt, sidata.vtr2 * dt, sidata.vtr3 * dt };
@@ -447,7 +474,8 @@ namespace ContactModels
               for (int d = 0; d < 3; d++) { shear[d] = st.a[d]; kel[d] = st.k[d]; }
               Km_c = p.Km; Kk_c = p.Kk;
             }
-            const StepCoeffs c = creepCoeffs(Km_c, Kk_c, ij, dt);   // walls: pb_fix_ is NULL
+            const double inv_fn = per_normal_force_ ? 1.0 / std::max(fabs(sidata.Fn), 1e-300) : 1.0;
+            const StepCoeffs c = creepCoeffs(Km_c, Kk_c, ij, dt, inv_fn);   // walls: pb_fix_ is NULL
             State st;
             for (int d = 0; d < 3; d++) { st.a[d] = shear[d]; st.k[d] = kel[d]; }
             sliding = step_force(st, c, en, du, Fmax, F);

@@ -56,12 +56,13 @@ def burgers_relaxation_modulus(t, Km, Kk, Cm, Ck):
 
 
 def header(tangential="burgers", rolling="off", extra_model="", ntypes=1, creep=None,
-           cm=CM_TEST, ck=CK_TEST, box=0.01, mu=MU, dt=DT):
-    """Deck head; extra_model: model keywords appended to pair_style (e.g. tangential_damping off)."""
+           cm=CM_TEST, ck=CK_TEST, box=0.01, mu=MU, dt=DT, scaling=None):
+    """Deck head; extra_model: model keywords appended to pair_style (e.g. tangential_damping off);
+    scaling: burgersViscosityScaling (None: no line, the default 0)."""
     roll = "" if rolling == "off" else f"rolling_friction {rolling}"
     return scripted.render("test_contact_header", box=box, ntypes=ntypes, young=YOUNG, nu=NU, mu=mu, cm=cm, ck=ck,
                            jn=JN, eta=ETA, tangential=tangential, roll=roll, extra_model=extra_model, dt=dt,
-                           creep=creep)
+                           creep=creep, scaling=scaling)
 
 
 def read_table(path):
@@ -72,9 +73,9 @@ def read_table(path):
 CREEP_DELTA0 = 4.31e-6   # close to the Hertz overlap under N_LOAD, so that stage 1 settles fast
 
 
-def creep_deck(T_before, T_after, n_before=20000, n_after=100000, every=1000):
-    return header() + scripted.render("test_contact_creep", z2=2 * RAD - CREEP_DELTA0, diameter=2 * RAD,
-                                      density=DENSITY, t_before=T_before, t_after=T_after, n_load=N_LOAD,
+def creep_deck(T_before, T_after, n_before=20000, n_after=100000, every=1000, n_load=N_LOAD, **head):
+    return header(**head) + scripted.render("test_contact_creep", z2=2 * RAD - CREEP_DELTA0, diameter=2 * RAD,
+                                      density=DENSITY, t_before=T_before, t_after=T_after, n_load=n_load,
                                       every=every, n_before=n_before, n_after=n_after)
 
 
@@ -96,6 +97,30 @@ def test_creep_constant_force_eq7(run_deck):
     rate = np.gradient(d[:, 1], t)
     rate_exact = T / CM_TEST + T / CK_TEST * np.exp(-Kk * t / CK_TEST)
     assert abs(rate[-10] / rate_exact[-10] - 1) < 0.01
+
+
+@pytest.mark.parametrize("n_load", [1.0, 2.0])
+def test_creep_per_normal_force_eq7(run_deck, n_load):
+    """burgersViscosityScaling 1: the dashpots are Cm*|Fn| and Ck*|Fn| (viscosities per unit normal
+    force), so Eq 7 holds with Cm = Cm_hat*N, Ck = Ck_hat*N; at the same ratio T/N the Maxwell
+    creep rate T/(Cm_hat N) is the same at N = 1 and 2 N (the displacement then differs only by
+    the elastic and Kelvin parts, which scale with T/kt)."""
+    T = 0.3 * n_load
+    # Cm_hat = CM_TEST per newton of normal force [s/m]
+    res = run_deck(creep_deck(0.0, T, n_load=n_load, scaling=1, cm=CM_TEST, ck=CK_TEST))
+    d = read_table(res.workdir / "creep.txt")
+    delta = 2 * RAD - d[0, 2]
+    kt = hertz_mindlin_kt(RAD / 2, delta)
+    fn = hertz_normal_force(RAD / 2, delta)
+    assert fn == pytest.approx(n_load, rel=0.01)          # the deck holds the normal load
+    Km = Kk = 2 * kt
+    t = (d[:, 0] - 20000) * DT
+    u = burgers_creep(T, t, Km, Kk, CM_TEST * fn, CK_TEST * fn)
+    err = np.abs(d[:, 1] - u) / u
+    print(f"per-normal-force creep at N = {n_load} N: Fn = {fn:.6g} N, max rel err {err.max():.3g}")
+    assert err.max() < 0.01
+    rate = np.gradient(d[:, 1], t)
+    assert abs(rate[-10] / (T / (CM_TEST * fn) + T / (CK_TEST * fn) * np.exp(-Kk * t[-10] / (CK_TEST * fn))) - 1) < 0.01
 
 
 def test_creep_switch_on_keeps_equilibrium(run_deck):
@@ -295,9 +320,10 @@ TWO_SPHERES = two_spheres()
      # by pair_style gran naming the combination
      ("requires 'model hertz'", "combination 'model hooke tangential burgers")),
     (header(creep=2) + TWO_SPHERES, "burgersCreep must be 0"),
+    (header(creep=1, scaling=0.5) + TWO_SPHERES, "burgersViscosityScaling must be 0"),
     (header(creep=1) + two_spheres(z2=4 * RAD), "before any"),
 ], ids=["Cm_negative", "Ck_zero", "fk_negative", "Jn_negative", "eta_negative", "normal_hooke",
-        "burgersCreep_2", "creep_without_contacts"])
+        "burgersCreep_2", "scaling_half", "creep_without_contacts"])
 def test_parameter_errors(run_deck, deck, message):
     with pytest.raises(LiggghtsError) as exc:
         run_deck(deck)

@@ -21,7 +21,7 @@ def test_eta_equivalent_polydisperse_above_half():
 
 def test_rolling_and_contact_creep_apply_to_the_periodic_deck():
     yes, no = S.applicable_candidates("periodic_triaxial")
-    assert sorted(yes) == ["burgers_contact_creep", "rolling_resistance"]
+    assert sorted(yes) == ["burgers_contact_creep", "burgers_rate_process_creep", "rolling_resistance"]
     assert "bond_stress_corrosion" in no and "boundary_type" in no
 
 

@@ -137,12 +137,13 @@ def test_truth_files_hide_the_answer(tag):
               base / f"creep_truth_{tag}.csv", base / f"creep_truth_{tag}.meta.json",
               base / "cases" / f"lammps_beads_{tag}.toml"):
         text = f.read_text()
+        # a case's comments and candidate lines name the candidates (the same in every case:
+        # tests/test_hidden_study.py checks that the cases differ only in their names)
         body = text if f.suffix != ".toml" else "\n".join(
-            ln for ln in text.splitlines() if not ln.startswith(("candidates", "switches")))
+            ln for ln in text.splitlines() if not ln.startswith(("candidates", "switches", "#")))
         assert "rolling" not in body.lower() and "sds" not in body.lower(), f
         for word in ("singh", "mitchell", "eps_t", "burgers", "maxwell", "kelvin"):
-            assert word not in body.lower() or f.suffix == ".toml" and word in ("burgers", "maxwell",
-                                                                                "kelvin"), (f, word)
+            assert word not in body.lower(), (f, word)
         if f.suffix == ".json":
             import json
             m = json.loads(text)

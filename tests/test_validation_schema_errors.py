@@ -12,7 +12,9 @@ CASE = ROOT / "validation" / "truth" / "cases" / "lammps_beads_B.toml"
 
 def _write(tmp_path, text):
     p = tmp_path / "case.toml"
-    p.write_text(text.replace('"../triaxial_truth_B.csv"', f'"{CASE.parent.parent / "triaxial_truth_B.csv"}"'))
+    for f in ("triaxial_truth_B.csv", "creep_truth_B.csv"):
+        text = text.replace(f'"../{f}"', f'"{CASE.parent.parent / f}"')
+    p.write_text(text)
     return p
 
 
@@ -20,7 +22,7 @@ def test_three_independent_errors_reported_together(tmp_path):
     text = CASE.read_text()
     text = text.replace('name = "q_peak"', 'name = "q_peek"', 1)          # unknown observable
     text = text.replace("noise_rel = 0.1\n", "noise_rel = -0.1\n", 1)      # negative noise
-    text = text.replace('candidates = ["rolling_resistance"]', 'candidates = ["rolling_resistance", "no_such"]')
+    text = text.replace('candidates = ["rolling_resistance", ', 'candidates = ["no_such", "rolling_resistance", ')
     with pytest.raises(SchemaErrors) as ei:
         load_case(_write(tmp_path, text))
     e = ei.value
@@ -28,7 +30,7 @@ def test_three_independent_errors_reported_together(tmp_path):
     fields = [x.field for x in e.errors]
     assert "observables[0].name" in fields
     assert any(f.endswith(".noise") for f in fields)
-    assert "case.candidates[1]" in fields
+    assert "case.candidates[0]" in fields
     assert str(e).startswith("3 errors in ")
     assert isinstance(e, SchemaError)              # callers catching SchemaError still do
 

@@ -160,12 +160,19 @@ def planned_runs(case, scale: str = "ci") -> int:
     cells = int(K.cfg(case).get("response_surface", {}).get("cells", 0))
     base_free = sum(1 for s in case.baseline_params.values() if s.calibrate)
 
+    folds = 0
+    if str(opts.get("split", "")) == "by_condition":
+        folds = sum(len({float(v) for v in next(iter(ds.conditions.values()))}) for ds in case.datasets.values())
+
     def model(d):
         if d == 0:
             return n_rep
-        if cells > 0:
-            return n_cal * (cells + 1) ** d + (n_rep - n_cal) * 2 ** d
-        evals = int(opts["n_presearch"]) + int(opts["n_starts"]) * int(opts["max_nfev"]) * (d + 1)
+        # evaluations: pre-search points, least squares from up to 2 + n_starts starts (the
+        # default, the extra starts, the best pre-search points), again per cross-validation fold
+        lsq = (2 + int(opts["n_starts"])) * int(opts["max_nfev"]) * (d + 1)
+        evals = int(opts["n_presearch"]) + lsq * (1 + folds)
+        if cells > 0:       # each evaluation reads the 2^d corners of its cell, every node at most once
+            return n_cal * min((cells + 1) ** d, evals * 2 ** d) + (n_rep - n_cal) * 2 ** d
         return n_cal * evals + (n_rep - n_cal)
     total = model(base_free)
     for cand in case.candidates:

@@ -4,7 +4,8 @@ drained triaxial shearing, or (``mode = "creep"``) shearing to q_creep and a cre
 held stress; no upstream specimen).
 
 The template names its switches and parameters as the catalogue does (``rolling_model``,
-``eta_r``, ``tangential_model``, ``Ck``, ``Cm``), so no aliases. One run per row:
+``eta_r``, ``tangential_model``, ``burgers_viscosity``, ``Ck``, ``Cm``, ``Ck_fn``, ``Cm_fn``), so
+no aliases. One run per row:
 
 * ``triaxial_shear`` (a sigma3 row): the shearing curve ``{"strain": eps_a, "stress": q,
   "sigma3": sigma3, "eps_v": eps_v}`` (eps_v contraction positive) of ``periodic_triaxial.print``.
@@ -32,7 +33,7 @@ from . import register_templates, register_test
 PERIODIC = "periodic_triaxial"
 I_MAX = 1.0e-3            # quasi-static criterion on the inertia number
 FLAGS: list = []
-CREEP_ONLY = ("tangential_model", "Ck", "Cm")   # no effect on a shearing run (see above)
+CREEP_ONLY = ("tangential_model", "burgers_viscosity", "Ck", "Cm", "Ck_fn", "Cm_fn")   # no effect on a shearing run
 _FLAGS_LOCK = threading.Lock()
 
 
