@@ -78,3 +78,28 @@ def test_burgers_creep_grows_with_a_softer_maxwell_dashpot(stages):
     assert stages["b1"][0]["eps_a"][0] == pytest.approx(stages["mindlin"][0]["eps_a"][0], rel=1e-9)
     # and the strain grows monotonically (no instability under the held stress)
     assert np.all(np.diff(stages["b2"][0]["eps_a"]) > -1e-7)
+
+
+def test_viscosity_scaling_without_burgers_contacts_is_refused(tmp_path):
+    with pytest.raises(D.DeckError, match="burgers_viscosity = 'per_normal_force' needs tangential_model"):
+        D.render("periodic_triaxial", "ci", overrides={**BASE, "burgers_viscosity": "per_normal_force"},
+                 outdir=tmp_path)
+
+
+def test_dashpots_per_normal_force_creep_alike_at_every_confining_stress(tmp_path, liggghts_bin):
+    """burgers_viscosity = per_normal_force: at the same q/sigma3 the contact force ratios are the
+    same, so the creep a stage adds is nearly the same at 100 and 400 kPa, where constant dashpots
+    creep about in proportion to sigma3. Measured (400 beads, q 0.7 sigma3, 10 h): per unit normal
+    force (Cm_fn 1e10 s/m) 6.3e-4 / 7.5e-4 at 100 / 400 kPa; constant (Cm 1e9 N s/m) 6.7e-4 /
+    2.87e-3. Bounds: within a factor 1.5 for the scaled dashpots (the packings' fabric differs
+    between the stresses), above 3 for the constant ones (proportional would be 4)."""
+    out = {}
+    for visc, cm in (("per_normal_force", {"Cm_fn": 1e10}), ("constant", {"Cm": 1e9})):
+        for s3 in (1e5, 4e5):
+            c, _ = _run(tmp_path, f"{visc}_{s3:g}", liggghts_bin, sigma3=s3, q_creep=0.7 * s3,
+                        tangential_model="burgers", burgers_viscosity=visc, **cm)
+            out[visc, s3] = c["eps_a"][-1] - c["eps_a"][0]
+    r_fn = out["per_normal_force", 4e5] / out["per_normal_force", 1e5]
+    r_c = out["constant", 4e5] / out["constant", 1e5]
+    assert 1 / 1.5 < r_fn < 1.5, out
+    assert r_c > 3.0, out

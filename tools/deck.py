@@ -244,7 +244,13 @@ def _env():
     env.filters["f"] = _fmt
     # columns('c_pc', 3) -> "c_pc[1] c_pc[2] c_pc[3]" (dump local / fix print column lists)
     env.globals["columns"] = lambda prefix, n: " ".join(f"{prefix}[{i}]" for i in range(1, n + 1))
+    env.globals["fail"] = _fail          # {{ fail("template: what is wrong, and the fix") }}
     return env
+
+
+def _fail(msg: str):
+    """Raised from a template: an incompatible parameter combination found while rendering."""
+    raise DeckError(msg)
 
 
 def params_file(name: str) -> Path:
