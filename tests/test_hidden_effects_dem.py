@@ -42,7 +42,7 @@ calibration z-scores average over all 3 replicas).  Runs are cached on disk unde
 build/validation_runs/ (deck hash), so a second session re-uses them.
 
 The candidates that act in this deck are the two bond laws; Burgers creep and rolling
-resistance need a granular deck: tests/test_hidden_effects_dem_triaxial.py.
+resistance need a granular deck: tests/test_hidden_study_ci.py (external truth, periodic cells).
 """
 import math
 import re
@@ -137,8 +137,7 @@ response_surface = {{ cells = 12 }}
 jobs = 2
 """
 
-# words that would name a mechanism (checked against the data files; shared with
-# tests/test_hidden_effects_dem_triaxial.py)
+# words that would name a mechanism (checked against the data files)
 NEUTRAL_WORDS = ("psc", "ageing", "aging", "corrosion", "hidden", "beta", "burgers", "rolling")
 
 COLUMNS = [("eps_inst_1", "instantaneous_strain", 1.0), ("eps_creep_1", "creep_strain_end", 1.0),

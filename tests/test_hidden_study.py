@@ -39,24 +39,6 @@ def test_every_study_case_offers_the_same_candidates_and_experiments():
     assert len(sig) == 1, sig
 
 
-def test_score_creep_sets_and_their_recovery():
-    truth = {"S01": {"rolling": None, "creep": {"eps_T": 1e-3, "m": 0.7}},
-             "S02": {"rolling": None, "creep": {"eps_T": 2e-3, "m": 0.8}},
-             "S03": {"rolling": None, "creep": None}}
-    pc = [{"name": "creep_strain_end", "x": 1e5, "measured": 1.0e-3, "candidate": 1.2e-3}]
-    done = [{**_set("S01", "burgers_contact_creep"), "per_condition": pc},
-            {**_set("S02", "rolling_resistance", 0.1), "per_condition": []},
-            {**_set("S03", S.NONE), "per_condition": []}]
-    sc = S.score(done, truth)
-    c = sc["confusion"]
-    assert c["burgers_contact_creep"]["burgers_contact_creep"] == 1
-    assert c["burgers_contact_creep"]["rolling_resistance"] == 1     # a wrong cause is not a hit
-    assert sc["hit_rate"] == pytest.approx(0.5) and sc["false_positive_rate"] == 0.0
-    assert sc["named_right"] == pytest.approx(2 / 3)
-    assert [r["set"] for r in sc["recovery_creep"]] == ["S01"]
-    assert sc["recovery_creep"][0]["rel_error"] == pytest.approx(0.2)
-
-
 def _set(name, named, eta=None):
     return {"set": name, "named": named, "params": {} if eta is None else {"eta_r": eta}}
 
@@ -80,6 +62,27 @@ def test_score_confusion_false_positives_recovery():
     assert sc["recovery"][0]["rel_error"] == pytest.approx(0.1)
 
 
+def test_score_creep_sets_and_their_recovery():
+    truth = {"S01": {"rolling": None, "creep": {"eps_T": 1e-3, "m": 0.7}},
+             "S02": {"rolling": None, "creep": {"eps_T": 2e-3, "m": 0.8}},
+             "S04": {"rolling": None, "creep": {"eps_T": 2e-3, "m": 0.8}},
+             "S03": {"rolling": None, "creep": None}}
+    pc = [{"name": "creep_strain_end", "x": 1e5, "measured": 1.0e-3, "candidate": 1.2e-3}]
+    done = [{**_set("S01", "burgers_contact_creep"), "per_condition": pc},
+            {**_set("S02", "rolling_resistance", 0.1), "per_condition": []},
+            {**_set("S04", "burgers_rate_process_creep"), "per_condition": []},
+            {**_set("S03", S.NONE), "per_condition": []}]
+    sc = S.score(done, truth)
+    c = sc["confusion"]
+    assert c["contact_creep"]["burgers_contact_creep"] == 1
+    assert c["contact_creep"]["burgers_rate_process_creep"] == 1
+    assert c["contact_creep"]["rolling_resistance"] == 1      # a wrong cause is not a hit
+    assert sc["hit_rate"] == pytest.approx(2 / 3) and sc["false_positive_rate"] == 0.0
+    assert sc["named_right"] == pytest.approx(3 / 4)
+    assert [r["set"] for r in sc["recovery_creep"]] == ["S01"]
+    assert sc["recovery_creep"][0]["rel_error"] == pytest.approx(0.2)
+
+
 def test_score_counts_an_unknown_name_as_other_not_right():
     truth = {"S01": {"rolling": None}}
     sc = S.score([{**_set("S01", "boundary_type"), "per_condition": []}], truth)
@@ -91,7 +94,7 @@ def test_study_truth_has_effects_and_controls():
     t = S.load_truth()
     labels = [S.hidden_label(v) for v in t.values()]
     assert labels.count("rolling_resistance") >= 5 and labels.count("none") >= 5
-    assert labels.count("burgers_contact_creep") >= 5
+    assert labels.count("contact_creep") >= 5
 
 
 def test_write_md_names_how_many_sets_were_scored(tmp_path):

@@ -16,8 +16,8 @@ as in the study (smaller cells change the packing's response: the loop would com
 cell's peak with the data's 1,000-bead one). The three cases share one cold run cache (the decks
 are the same for every set, only the data differ), so the second and third set re-use most runs.
 A set is right when the loop names its hidden effect (a significant baseline discrepancy, dBIC
-below -10 and a cross-validated gain of at least 30 %: the case's own gates) or, for the
-control, names nothing.
+below -10 and a cross-validated gain of at least 30 %: the case's own gates; a creep law is named
+by either Burgers candidate, tools.validation.study.RIGHT) or, for the control, names nothing.
 """
 import re
 import shutil
@@ -53,21 +53,21 @@ def _ci_case(src, dst_dir, runs):
 def scored(tmp_path_factory, liggghts_bin):
     tmp = tmp_path_factory.mktemp("hidden_ci")
     pick = _pick()
-    assert set(pick) == {"rolling_resistance", "burgers_contact_creep", "none"}, pick
+    assert set(pick) == {"rolling_resistance", "contact_creep", "none"}, pick
     cases = [_ci_case(S.STUDY_CASES / f"lammps_beads_{pick[k]}.toml", tmp, tmp / "runs")
-             for k in ("rolling_resistance", "burgers_contact_creep", "none")]
+             for k in ("rolling_resistance", "contact_creep", "none")]
     done = S.run_sets(cases, reports=tmp / "reports", binary=liggghts_bin)
     sc = S.score(done, S.load_truth())
-    S.write_md(done, sc, len(cases), ["rolling_resistance", "burgers_contact_creep"], [], tmp / "h.md")
+    S.write_md(done, sc, len(cases), list(S.applicable_candidates("periodic_triaxial")[0]), [], tmp / "h.md")
     shutil.copy(tmp / "h.md", tmp / "reports" / "hidden_study_ci.md")
     return done, sc
 
 
-@pytest.mark.parametrize("hidden", ["rolling_resistance", "burgers_contact_creep", "none"])
+@pytest.mark.parametrize("hidden", ["rolling_resistance", "contact_creep", "none"])
 def test_ci_subset_names_the_hidden_effect(scored, hidden):
     done, sc = scored
     s = next(d for d in done if d["hidden"] == hidden)
-    assert s["named"] == hidden, (s["set"], s["statement"])
+    assert s["right"], (s["set"], s["named"], s["statement"])     # S.RIGHT: the candidates that name it
     if hidden != "none":
         assert s["gain"] is not None and s["gain"] >= 0.30
 

@@ -31,8 +31,13 @@ STUDY_CASES = ROOT / "validation" / "truth" / "study" / "cases"
 TRUTH_SCRIPT = ROOT / "validation" / "truth" / "make_triaxial_truth.py"
 OUT_MD = ROOT / "validation" / "results" / "hidden_study.md"
 REPORTS = ROOT / "build" / "hidden_study"
-EFFECTS = {"rolling": "rolling_resistance",      # hidden term of a truth set -> the catalogue
-           "creep": "burgers_contact_creep"}      # candidate that should be named for it
+EFFECTS = {"rolling": "rolling_resistance",      # hidden term of a truth set -> its class label
+           "creep": "contact_creep"}
+# the catalogue candidates that name each class right: a hidden creep law (an empirical law in
+# time, not a contact model) is named right by either Burgers formulation; which one the loop
+# picks is reported (the confusion matrix has one column per candidate)
+RIGHT = {"rolling_resistance": ("rolling_resistance",),
+         "contact_creep": ("burgers_contact_creep", "burgers_rate_process_creep")}
 EFFECT = EFFECTS["rolling"]
 NONE = "none"
 
@@ -147,35 +152,42 @@ def score(done: list, truth: dict, d_min=0.8e-3, d_max=1.2e-3) -> dict:
     a stage predicted by the calibrated model (cross-validated where the case splits by
     condition) against the hidden law's noise-free strain at the end of the stage."""
     effects = list(EFFECTS.values())
-    labels = effects + [NONE]
-    conf = {h: {n: 0 for n in labels + ["other"]} for h in labels}
+    rows = effects + [NONE]
+    cols = [c for e in effects for c in RIGHT[e]] + [NONE]
+    conf = {h: {n: 0 for n in cols + ["other"]} for h in rows}
     rec, rec_creep = [], []
+
+    def right(h, named):
+        return named in RIGHT.get(h, (NONE,))
     for s in done:
         t = truth[s["set"]]
         h = hidden_label(t)
-        n = s["named"] if s["named"] in labels else "other"
-        conf.setdefault(h, {n2: 0 for n2 in labels + ["other"]})[n] += 1
+        n = s["named"] if s["named"] in cols else "other"
+        conf.setdefault(h, {n2: 0 for n2 in cols + ["other"]})[n] += 1
         s["hidden"] = h
-        if h == EFFECTS["rolling"] and s["named"] == h and "eta_r" in s["params"]:
+        s["right"] = right(h, s["named"])
+        if h == EFFECTS["rolling"] and s["right"] and "eta_r" in s["params"]:
             mu = t["rolling"]["mu_roll"]
             eq = eta_equivalent(mu, d_min, d_max)
             rec.append({"set": s["set"], "mu_roll": mu, "k_roll": t["rolling"]["k_roll"],
                         "eta_eq": eq, "eta_fit": s["params"]["eta_r"],
                         "rel_error": s["params"]["eta_r"] / eq - 1.0})
-        if h == EFFECTS["creep"] and s["named"] == h:
+        if h == EFFECTS["creep"] and s["right"]:
             eT = t["creep"]["eps_T"]
             pred = [p for p in s["per_condition"] if p["name"] == "creep_strain_end"]
             for p in pred:
                 rec_creep.append({"set": s["set"], "eps_T": eT, "m": t["creep"]["m"],
-                                  "sigma3": p["x"], "measured": p["measured"],
-                                  "predicted": p["candidate"], "Cm": s["params"].get("Cm"),
+                                  "sigma3": p["x"], "measured": p["measured"], "named": s["named"],
+                                  "predicted": p["candidate"],
+                                  "Cm": s["params"].get("Cm", s["params"].get("Cm_fn")),
                                   "rel_error": p["candidate"] / eT - 1.0})
     n_eff = sum(sum(conf[e].values()) for e in effects)
     n_ctl = sum(conf[NONE].values())
-    right = sum(conf[h][h] for h in labels)
-    return {"confusion": conf, "labels": labels, "n_effect": n_eff, "n_control": n_ctl,
-            "named_right": right / len(done) if done else math.nan,
-            "hit_rate": sum(conf[e][e] for e in effects) / n_eff if n_eff else math.nan,
+    n_right = sum(1 for s in done if s["right"])
+    hits = sum(1 for s in done if s["right"] and s["hidden"] != NONE)
+    return {"confusion": conf, "rows": rows, "labels": cols, "n_effect": n_eff, "n_control": n_ctl,
+            "named_right": n_right / len(done) if done else math.nan,
+            "hit_rate": hits / n_eff if n_eff else math.nan,
             "false_positive_rate": (n_ctl - conf[NONE][NONE]) / n_ctl if n_ctl else math.nan,
             "recovery": rec, "recovery_creep": rec_creep}
 
@@ -199,7 +211,7 @@ def write_md(done, sc, n_cases, applicable, not_applicable, path=OUT_MD, note=""
         L += [note, ""]
     L += ["Data: drained triaxial curves of a periodic bead cell (LAMMPS 2025.7.22 `pair granular`, "
           "1,000 beads per cell, its own packing per set and σ3 = 100/200/400 kPa) and one creep "
-          "stage per σ3 (q = half the curve's peak, 10 h, strain against time). Every set is the "
+          "stage per σ3 (q = 0.7 σ3, 10 h, strain against time). Every set is the "
           "same experiment set. S01–S10 (drawn 18 Dec): five with a hidden `sds` rolling-resistance "
           "term in LAMMPS (k_roll log-uniform in 5e3–5e4 N/m, mu_roll uniform in 0.05–0.30), five "
           "without; S11–S15 (drawn 25 Dec): no rolling term, creep from an empirical law "
@@ -214,15 +226,18 @@ def write_md(done, sc, n_cases, applicable, not_applicable, path=OUT_MD, note=""
           "declare (bonds, a membrane).", ""]
     c = sc["confusion"]
     labels = sc.get("labels", [EFFECT, NONE])
+    rows = sc.get("rows", labels)
     L += ["## Confusion matrix (rows: hidden, columns: named)", "",
+          "A hidden rolling term is named right by `rolling_resistance`; a hidden creep law "
+          "(`contact_creep`: an empirical law, no contact model) by either Burgers candidate.", "",
           "| hidden \\ named | " + " | ".join(labels) + " | other |", "|---" * (len(labels) + 2) + "|"]
-    for h in labels:
+    for h in rows:
         if h in c and sum(c[h].values()):
             L.append(f"| {h} ({sum(c[h].values())}) | " + " | ".join(str(c[h][n]) for n in labels)
                      + f" | {c[h]['other']} |")
+    n_hit = sum(1 for s in done if s.get("right") and s.get("hidden") != NONE)
     L += ["", f"- named right: **{_f(100 * sc['named_right'], 3)} %** of {len(done)} sets "
-              f"(goal ≥ 90 %); effect sets named right: "
-              f"{sum(c[e][e] for e in labels if e != NONE and e in c)} of {sc['n_effect']}",
+              f"(goal ≥ 90 %); effect sets named right: {n_hit} of {sc['n_effect']}",
           f"- false-positive rate of the no-effect controls: **{_f(100 * sc['false_positive_rate'], 3)} %** "
           f"({sc['n_control'] - c[NONE][NONE]} of {sc['n_control']}; goal ≤ 10 %)", ""]
     L += ["## Parameter recovery (effect sets named right)", "",
@@ -246,11 +261,12 @@ def write_md(done, sc, n_cases, applicable, not_applicable, path=OUT_MD, note=""
           "the calibrated model's prediction of the stage (cross-validated: fitted without that σ3).", ""]
     rc = sc.get("recovery_creep", [])
     if rc:
-        L += ["| set | eps_T (hidden) | m (hidden) | σ3 kPa | measured | predicted | Cm fitted N s/m | error |",
-              "|---|---|---|---|---|---|---|---|"]
+        L += ["| set | eps_T (hidden) | m (hidden) | σ3 kPa | measured | predicted | named | Cm (N s/m) or Cm_fn (s/m) fitted | error |",
+              "|---|---|---|---|---|---|---|---|---|"]
         for r in rc:
             L.append(f"| {r['set']} | {r['eps_T']:.3g} | {r['m']:.3g} | {r['sigma3'] / 1e3:g} | "
-                     f"{r['measured']:.3g} | {r['predicted']:.3g} | {_f(r['Cm'])} | {100 * r['rel_error']:+.0f} % |")
+                     f"{r['measured']:.3g} | {r['predicted']:.3g} | {r.get('named', '')} | {_f(r['Cm'])} | "
+                     f"{100 * r['rel_error']:+.0f} % |")
         errs = [abs(r["rel_error"]) for r in rc]
         L += ["", f"Mean |error| {100 * sum(errs) / len(errs):.0f} %, max {100 * max(errs):.0f} %."]
     else:
