@@ -157,6 +157,18 @@ namespace ContactModels
         }
     }
 
+    // optional 0/1 scalar property (fix property/global NAME scalar 0|1; absent: 0); another
+    // value stops with msg
+    bool read_switch(const char *name, const char *msg)
+    {
+      FixPropertyGlobal * f = static_cast<FixPropertyGlobal*>(
+          modify->find_fix_property(name, "property/global", "scalar", 0, 0, "tangential_model burgers", false));
+      if (!f) return false;
+      const double v = f->compute_scalar();
+      if (v != 0.0 && v != 1.0) error->all(FLERR, msg);
+      return v == 1.0;
+    }
+
     // the normal models whose sidata.kt the Burgers springs are scaled from (see the header)
     bool normal_model_supported()
     {
@@ -221,29 +233,11 @@ namespace ContactModels
         read_positive_pair_property("burgersStiffnessFactorMaxwell", fm_, BurgersDefaults::STIFFNESS_FACTOR, true, registry);
         read_positive_pair_property("burgersStiffnessFactorKelvin", fk_, BurgersDefaults::STIFFNESS_FACTOR, true, registry);
 
-        creep_ = false;
-        FixPropertyGlobal * fc = static_cast<FixPropertyGlobal*>(
-            modify->find_fix_property("burgersCreep", "property/global", "scalar", 0, 0,
-                                      "tangential_model burgers", false));
-        if (fc)
-        {
-          const double v = fc->compute_scalar();
-          if (v != 0.0 && v != 1.0)
-            error->all(FLERR, "tangential_model burgers: parameter burgersCreep must be 0 (Hertz-Mindlin) or 1 (creep)");
-          creep_ = (v == 1.0);
-        }
-        per_normal_force_ = false;
-        FixPropertyGlobal * fs = static_cast<FixPropertyGlobal*>(
-            modify->find_fix_property("burgersViscosityScaling", "property/global", "scalar", 0, 0,
-                                      "tangential_model burgers", false));
-        if (fs)
-        {
-          const double v = fs->compute_scalar();
-          if (v != 0.0 && v != 1.0)
-            error->all(FLERR, "tangential_model burgers: parameter burgersViscosityScaling must be 0 "
-                       "(viscosities in force*time/length) or 1 (per unit normal force, time/length)");
-          per_normal_force_ = (v == 1.0);
-        }
+        creep_ = read_switch("burgersCreep", "tangential_model burgers: parameter burgersCreep must "
+                             "be 0 (Hertz-Mindlin) or 1 (creep)");
+        per_normal_force_ = read_switch("burgersViscosityScaling", "tangential_model burgers: parameter "
+                                        "burgersViscosityScaling must be 0 (viscosities in force*time/"
+                                        "length) or 1 (per unit normal force, time/length)");
         creep_checked_ = false;
         n_creep_contacts_ = 0;
         dt_tables_ = -1.0;   // viscosities may have changed: tables rebuilt at the first creep step

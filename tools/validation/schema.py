@@ -223,6 +223,44 @@ def _resolve(case_path: Path, rel: str) -> Path:
     return (case_path.parent / p).resolve()
 
 
+def _abscissa(path, where, ds, cmap, si, key, idx, what):
+    """The abscissa ``key`` of one curve (rows ``idx``): at least 5 points, strictly increasing,
+    else an error naming the file, row and column."""
+    x = si[key][idx]
+    col = cmap[key]
+    if len(idx) < 5:
+        raise SchemaError(path, f"{where}.curve.{key}", f"{ds.path.name} rows {idx[0] + 2}-"
+                          f"{idx[-1] + 2}: a curve needs >= 5 points, this one has {len(idx)}")
+    bad = np.flatnonzero(~(np.diff(x) > 0))
+    if bad.size:
+        r = idx[bad[0] + 1]
+        raise SchemaError(path, f"{where}.curve.{key}", f"{ds.path.name}: row {r + 2}, column "
+                          f"'{col}': {ds.raw[col].iloc[r]} after {ds.raw[col].iloc[idx[bad[0]]]}: "
+                          f"{what} must increase strictly")
+    return x
+
+
+def _curve_columns(path, where, d, ds, cmap, keys) -> dict:
+    """SI arrays of a curve dataset's mapped columns ({key: array}), each checked to exist and to
+    carry a unit of the key's dimension (``keys``: key -> dimension), and the condition columns
+    checked to be numeric with a unit."""
+    si = {}
+    for k, col in cmap.items():
+        if k not in keys:
+            raise SchemaError(path, f"{where}.curve.{k}", f"unknown curve key (known: {', '.join(keys)})")
+        if col not in ds.raw.columns:
+            raise SchemaError(path, f"{where}.curve.{k}", f"no column {col!r} in {ds.path.name}")
+        unit = ds.units.get(col)
+        if unit is None or UNIT_DIMENSION.get(unit) != keys[k]:
+            raise SchemaError(path, f"{where}.curve.{k}", f"column {col!r} has unit {unit!r}, "
+                              f"expected a {keys[k]!r} quantity")
+        si[k] = ds.si(col)
+    for k, col in d["conditions"].items():
+        if col not in ds.raw.columns or ds.units.get(col) is None:
+            raise SchemaError(path, f"{where}.conditions.{k}", f"no numeric column {col!r} in {ds.path.name}")
+    return si
+
+
 def _curve_dataset(path, where, d, ds) -> DatasetSpec:
     """A ``triaxial_curve`` dataset: curves as a lab writes them (q and eps_v against eps_a, one
     curve per condition), reduced to one row per condition by the observables' own functions
@@ -236,36 +274,13 @@ def _curve_dataset(path, where, d, ds) -> DatasetSpec:
     if "sigma3" not in d["conditions"]:
         raise SchemaError(path, f"{where}.conditions.sigma3", "a triaxial curve needs the confining "
                           "stress column (one curve per sigma3)")
-    si = {}
-    for k, col in cmap.items():
-        if k not in CURVE_KEYS:
-            raise SchemaError(path, f"{where}.curve.{k}", f"unknown curve key (known: {', '.join(CURVE_KEYS)})")
-        if col not in ds.raw.columns:
-            raise SchemaError(path, f"{where}.curve.{k}", f"no column {col!r} in {ds.path.name}")
-        unit = ds.units.get(col)
-        if unit is None or UNIT_DIMENSION.get(unit) != CURVE_KEYS[k]:
-            raise SchemaError(path, f"{where}.curve.{k}", f"column {col!r} has unit {unit!r}, "
-                              f"expected a {CURVE_KEYS[k]!r} quantity")
-        si[k] = ds.si(col)
-    for k, col in d["conditions"].items():
-        if col not in ds.raw.columns or ds.units.get(col) is None:
-            raise SchemaError(path, f"{where}.conditions.{k}", f"no numeric column {col!r} in {ds.path.name}")
+    si = _curve_columns(path, where, d, ds, cmap, CURVE_KEYS)
     ccols = list(d["conditions"].values())
     groups = ds.raw.groupby(ccols, sort=False).indices
     rows, curves = [], []
     for gkey, idx in groups.items():
         idx = np.sort(np.asarray(idx))
-        ea = si["eps_a"][idx]
-        col = cmap["eps_a"]
-        if len(idx) < 5:
-            raise SchemaError(path, f"{where}.curve.eps_a", f"{ds.path.name} rows {idx[0] + 2}-"
-                              f"{idx[-1] + 2}: a curve needs >= 5 points, this one has {len(idx)}")
-        bad = np.flatnonzero(~(np.diff(ea) > 0))
-        if bad.size:
-            r = idx[bad[0] + 1]
-            raise SchemaError(path, f"{where}.curve.eps_a", f"{ds.path.name}: row {r + 2}, column "
-                              f"'{col}': {ds.raw[col].iloc[r]} after {ds.raw[col].iloc[idx[bad[0]]]}: "
-                              "the axial strain of a curve must increase strictly")
+        ea = _abscissa(path, where, ds, cmap, si, "eps_a", idx, "the axial strain of a curve")
         rec = {"strain": ea, "stress": si["q"][idx],
                "sigma3": ds.si(d["conditions"]["sigma3"])[idx]}
         if "eps_v" in si:
@@ -305,20 +320,7 @@ def _creep_curve_dataset(path, where, d, ds) -> DatasetSpec:
     if not isinstance(cmap, dict) or "t" not in cmap or "strain" not in cmap:
         raise SchemaError(path, f"{where}.curve", "map the curve columns: curve = { t = \"<time "
                           "column, from the held load>\", strain = \"<axial strain column>\" }")
-    si = {}
-    for k, col in cmap.items():
-        if k not in CREEP_CURVE_KEYS:
-            raise SchemaError(path, f"{where}.curve.{k}", f"unknown curve key (known: {', '.join(CREEP_CURVE_KEYS)})")
-        if col not in ds.raw.columns:
-            raise SchemaError(path, f"{where}.curve.{k}", f"no column {col!r} in {ds.path.name}")
-        unit = ds.units.get(col)
-        if unit is None or UNIT_DIMENSION.get(unit) != CREEP_CURVE_KEYS[k]:
-            raise SchemaError(path, f"{where}.curve.{k}", f"column {col!r} has unit {unit!r}, "
-                              f"expected a {CREEP_CURVE_KEYS[k]!r} quantity")
-        si[k] = ds.si(col)
-    for k, col in d["conditions"].items():
-        if col not in ds.raw.columns or ds.units.get(col) is None:
-            raise SchemaError(path, f"{where}.conditions.{k}", f"no numeric column {col!r} in {ds.path.name}")
+    si = _curve_columns(path, where, d, ds, cmap, CREEP_CURVE_KEYS)
     if "duration" in d["conditions"]:
         raise SchemaError(path, f"{where}.conditions.duration", "the stage duration is the curve's "
                           "last time; do not map it")
@@ -326,17 +328,8 @@ def _creep_curve_dataset(path, where, d, ds) -> DatasetSpec:
     rows, curves = [], []
     for gkey, idx in ds.raw.groupby(ccols, sort=False).indices.items():
         idx = np.sort(np.asarray(idx))
-        t = si["t"][idx]
+        t = _abscissa(path, where, ds, cmap, si, "t", idx, "the time of a creep curve")
         col = cmap["t"]
-        if len(idx) < 5:
-            raise SchemaError(path, f"{where}.curve.t", f"{ds.path.name} rows {idx[0] + 2}-"
-                              f"{idx[-1] + 2}: a curve needs >= 5 points, this one has {len(idx)}")
-        bad = np.flatnonzero(~(np.diff(t) > 0))
-        if bad.size:
-            r = idx[bad[0] + 1]
-            raise SchemaError(path, f"{where}.curve.t", f"{ds.path.name}: row {r + 2}, column "
-                              f"'{col}': {ds.raw[col].iloc[r]} after {ds.raw[col].iloc[idx[bad[0]]]}: "
-                              "the time of a creep curve must increase strictly")
         if t[0] < 0:
             raise SchemaError(path, f"{where}.curve.t", f"{ds.path.name}: row {idx[0] + 2}, column "
                               f"'{col}': negative time {ds.raw[col].iloc[idx[0]]} (t counts from the held load)")
