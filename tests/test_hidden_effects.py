@@ -70,6 +70,9 @@ title = "synthetic specimen {tag}"
 deck_template = "surrogate_bonded_shear"
 simulator = "surrogate"
 replicas = 2
+# every catalogue candidate the surrogate expresses (burgers_rate_process_creep needs dashpots
+# scaled by the contact normal force, which the closed-form surrogate does not model)
+candidates = ["burgers_contact_creep", "rolling_resistance", "bond_stress_corrosion", "bond_ageing", "boundary_type"]
 
 [[datasets]]
 id = "creep"
@@ -177,7 +180,10 @@ EFFECTS = ["burgers_contact_creep", "rolling_resistance", "bond_stress_corrosion
 @pytest.mark.parametrize("effect", EFFECTS)
 def test_loop_names_hidden_effect(tmp_path, effect):
     case_path, _, _ = make_synthetic(tmp_path, effect, seed=EFFECTS.index(effect) + 7)
-    text = case_path.read_text() + "".join(p.read_text() for p in tmp_path.glob("*.csv"))
+    # the case's candidate line lists every candidate (the same in every test), so it is not checked
+    case_text = "\n".join(ln for ln in case_path.read_text().splitlines()
+                          if not ln.startswith(("candidates", "#")))
+    text = case_text + "".join(p.read_text() for p in tmp_path.glob("*.csv"))
     assert effect not in text and "hidden" not in text
     res = run_case(load_case(case_path), surrogate.simulate)
     v = res["verdict"]
