@@ -20,7 +20,6 @@ below -10 and a cross-validated gain of at least 30 %: the case's own gates; a c
 by either Burgers candidate, tools.validation.study.RIGHT) or, for the control, names nothing.
 """
 import re
-import shutil
 
 import pytest
 
@@ -58,8 +57,8 @@ def scored(tmp_path_factory, liggghts_bin):
              for k in ("rolling_resistance", "contact_creep", "none")]
     done = S.run_sets(cases, reports=tmp / "reports", binary=liggghts_bin)
     sc = S.score(done, S.load_truth())
-    S.write_md(done, sc, len(cases), list(S.applicable_candidates("periodic_triaxial")[0]), [], tmp / "h.md")
-    shutil.copy(tmp / "h.md", tmp / "reports" / "hidden_study_ci.md")
+    S.write_md(done, sc, len(cases), list(S.applicable_candidates("periodic_triaxial")[0]), [],
+               tmp / "reports" / "hidden_study_ci.md")
     return done, sc
 
 

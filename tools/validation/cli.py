@@ -99,13 +99,12 @@ def main_validate(argv=None) -> int:
             from . import dem as _dem
             label = _dem.label(c)
             # progress lines count against the runs this case may ask for (an upper bound)
-            prog = cctx.progress
-            prog.expected = (prog.expected or 0) + _dem.planned_runs(c, args.scale)
+            prog, most = cctx.progress, _dem.planned_runs(c, args.scale)
+            prog.expected = (prog.expected or 0) + most
             prog.bound = True
             if args.jobs is None:
                 prog.jobs = max(int(c.raw.get("dem", {}).get("jobs", 1)), 1)
-            print(f"validate: {c.name}: at most {_dem.planned_runs(c, args.scale)} DEM runs "
-                  f"(cache hits included)", flush=True)
+            print(f"validate: {c.name}: at most {most} DEM runs (cache hits included)", flush=True)
         # --scale sets the replica count (ci: at most [loop].ci_replicas); the decks run at the
         # case's [dem].scale, which the label states
         res = run_case(c, sim, scale=args.scale, label=label)

@@ -61,18 +61,25 @@ def _flag(folder, summ, tab):
     imax = float(np.nanmax(tab["inertia_number"])) if "inertia_number" in tab else float("nan")
     if imax > I_MAX * 1.02:           # 2 %: the rate is set from I at sigma3, p grows while shearing
         what.append(f"inertia number {imax:.3g} > {I_MAX:g}")
+    if int(summ.get("q_reached", 1)) == 0:       # creep mode: the stage began below its deviator
+        what.append(f"q_creep {summ.get('q_creep_Pa')} Pa not reached")
     if what:
         with _FLAGS_LOCK:
             FLAGS.append({"run": str(folder), "flags": what})
         print(f"validate: WARNING {folder.name}: " + "; ".join(what), flush=True)
 
 
+def _run(ctx, case, ov):
+    """One run of the deck (cached); its flags recorded; (shearing table, run folder)."""
+    r = K.run(ctx, case, PERIODIC, ov)
+    tab = read_print(r.folder / "periodic_triaxial.print")
+    _flag(r.folder, read_summary(r.folder / "periodic_triaxial.summary"), tab)
+    return tab, r.folder
+
+
 def triax_shear(ctx, case, ds, switches, params, seed):
     def one(s3):
-        r = K.run(ctx, case, PERIODIC, overrides(case, switches, params, s3, seed, drop=CREEP_ONLY))
-        tab = read_print(r.folder / "periodic_triaxial.print")
-        summ = read_summary(r.folder / "periodic_triaxial.summary")
-        _flag(r.folder, summ, tab)
+        tab, _ = _run(ctx, case, overrides(case, switches, params, s3, seed, drop=CREEP_ONLY))
         br = tab[tab["eps_a"] > 0]
         return {"strain": br["eps_a"].to_numpy(float), "stress": br["q_Pa"].to_numpy(float),
                 "sigma3": br["sigma3_Pa"].to_numpy(float), "eps_v": br["eps_v"].to_numpy(float)}
@@ -91,15 +98,8 @@ def creep(ctx, case, ds, switches, params, seed):
         si, qi, ti = row
         ov = overrides(case, switches, params, si, seed)
         ov.update(mode="creep", q_creep=float(qi), creep_duration=float(ti))
-        r = K.run(ctx, case, PERIODIC, ov)
-        tab = read_print(r.folder / "periodic_triaxial.print")
-        summ = read_summary(r.folder / "periodic_triaxial.summary")
-        _flag(r.folder, summ, tab)
-        if int(summ.get("q_reached", 1)) == 0:
-            with _FLAGS_LOCK:
-                FLAGS.append({"run": str(r.folder), "flags": [f"q_creep {qi:g} Pa not reached"]})
-            print(f"validate: WARNING {r.folder.name}: q_creep {qi:g} Pa not reached", flush=True)
-        c = read_print(r.folder / "periodic_creep.print")
+        _, folder = _run(ctx, case, ov)
+        c = read_print(folder / "periodic_creep.print")
         t = c["t_s"].to_numpy(float)
         return {"t": t, "strain": c["eps_a"].to_numpy(float), "duration": float(t[-1]),
                 "t_failure": math.inf}
