@@ -48,3 +48,33 @@ def test_every_marker_is_in_its_ci_deck(case, tmp_path):
 def test_missing_marker_is_an_error():
     with pytest.raises(ValueError, match="not found"):
         B.cut_deck("run 10\n", r"^label\s+shear\b", 5)
+
+
+LOG2 = """  1 by 1 by 2 MPI processor grid
+Loop time of 2.5 on 2 procs for 1000 steps with 2000 atoms
+
+Pair  time (%) = 0.6 (24)
+Neigh time (%) = 0.05 (2)
+Comm  time (%) = 0.25 (10)
+Outpt time (%) = 0.1 (4)
+Other time (%) = 1.5 (60)
+
+Nlocal:    1000 ave 1200 max 800 min
+"""
+
+
+def test_rank_row_speedup_grid_and_balance():
+    r1, r2 = B.parse_breakdown(LOG), B.parse_breakdown(LOG2)
+    assert r2["grid"] == "1x1x2" and r2["nlocal"] == {"ave": 1000.0, "max": 1200.0, "min": 800.0}
+    row = B.rank_row("x", {1: r1, 2: r2})
+    two = row["ranks"][2]
+    assert two["speedup"] == pytest.approx(4.0 / 2.5)
+    assert two["imbalance"] == pytest.approx(1.2) and two["comm_share"] == pytest.approx(0.1)
+    assert two["grid"] == "1x1x2" and row["atoms"] == 2000
+
+
+def test_unknown_case_is_an_error_naming_it():
+    with pytest.raises(ValueError, match="nosuchdeck"):
+        B.select_cases("paper", ["nosuchdeck"])
+    # the driver-built specimens are CI only
+    assert "rock_compaction" in B.select_cases("ci") and "rock_compaction" not in B.select_cases("paper")

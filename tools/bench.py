@@ -53,6 +53,7 @@ MPICH_SONAME = "libmpich.so.12"
 
 # ---------------------------------------------------------------- registry
 BENCHMARKS: dict[str, tuple[str, Callable]] = {}
+SCALED = ("decks", "ranks")              # benchmarks that run the deck templates at --scale
 
 
 def benchmark(name: str, title: str):
@@ -556,6 +557,8 @@ def main_bench(argv=None) -> int:
     p.add_argument("--quick", action="store_true", help="small sizes (checks of the bench itself)")
     p.add_argument("--scale", default="ci", choices=["ci", "paper"],
                    help="deck scale of the real-deck benchmark 'decks' (default ci; paper: a quiet machine)")
+    p.add_argument("--case", action="append", default=[], metavar="TEMPLATE",
+                   help="real-deck benchmarks ('decks', 'ranks'): only these templates (repeatable)")
     p.add_argument("--out", default=str(RESULTS), help="results folder (default validation/results)")
     a = p.parse_args(argv)
     if a.list:
@@ -568,13 +571,16 @@ def main_bench(argv=None) -> int:
         print(f"ERROR: unknown benchmark(s) {unknown}; known: {list(BENCHMARKS)}", file=sys.stderr)
         return 2
     ctx = BenchContext(workdir=BENCH_RUNS, quick=a.quick)
-    ctx.scale = a.scale                      # read by the real-deck benchmark (tools/bench_decks.py)
+    ctx.scale = a.scale                      # read by the real-deck benchmarks (tools/bench_decks.py)
+    ctx.cases = a.case or None
     load_start = os.getloadavg()[0]
     results, failed = {}, 0
+    # the real-deck benchmarks keep one entry per scale (a paper-scale run does not replace the CI rows)
+    key = lambda n: n if a.scale == "ci" or n not in SCALED else f"{n}_{a.scale}"
     if a.only:                               # --only: the other benchmarks' rows stay in bench.md
         try:
             old = json.loads((Path(a.out) / "bench.json").read_text())
-            results = {k: v for k, v in old["benchmarks"].items() if k not in names}
+            results = {k: v for k, v in old["benchmarks"].items() if k not in map(key, names)}
             ctx.notes.extend(old.get("meta", {}).get("notes", []))
         except (OSError, ValueError, KeyError):
             results = {}
@@ -587,9 +593,9 @@ def main_bench(argv=None) -> int:
         except Exception as exc:
             r = {"error": f"{type(exc).__name__}: {exc}"[:2000]}
             failed += 1
-        r["title"] = title
+        r["title"] = title + (f" ({a.scale} scale)" if key(name) != name else "")
         r["bench_wall_s"] = time.time() - t0
-        results[name] = r
+        results[key(name)] = r
         for k, v in r.get("summary", []):
             print(f"  {k}: {v}")
         if "error" in r:

@@ -23,7 +23,6 @@ run's log when one is cached, else '-').
 from __future__ import annotations
 
 import json
-import os
 import re
 import shutil
 import signal
@@ -131,6 +130,8 @@ CLASSES = [
 _LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 _PART = {k: re.compile(rf"^{k}\s+time \(%\) = ([0-9.eE+-]+) \(([0-9.eE+-]+)\)", re.M)
          for k in ("Pair", "Neigh", "Comm", "Outpt", "Other")}
+_NLOCAL = re.compile(r"^Nlocal:\s+([0-9.eE+-]+) ave\s+([0-9.eE+-]+) max\s+([0-9.eE+-]+) min", re.M)
+_GRID = re.compile(r"(\d+) by (\d+) by (\d+) MPI processor grid")
 
 
 def cut_deck(text: str, marker: str, steps: int) -> str:
@@ -154,6 +155,12 @@ def parse_breakdown(log: str) -> dict:
     for k, rx in _PART.items():
         mm = rx.search(tail)
         out[k.lower()] = float(mm.group(1)) if mm else 0.0
+    mm = _NLOCAL.search(tail)
+    if mm:                                   # particles per rank at the end of the run
+        out["nlocal"] = {"ave": float(mm.group(1)), "max": float(mm.group(2)), "min": float(mm.group(3))}
+    grids = _GRID.findall(log)
+    if grids:
+        out["grid"] = "x".join(grids[-1])
     return out
 
 
@@ -185,18 +192,20 @@ def perf_symbols(data: Path) -> dict:
 
 
 def run_bench_deck(deck_text: str, folder: Path, files=(), binary=None, timeout=3600,
-                   use_perf=True) -> dict:
-    """Run a cut deck on 1 rank in ``folder``; perf is attached when the deck writes START_FLAG."""
+                   use_perf=True, np: int = 1) -> dict:
+    """Run a cut deck on ``np`` ranks in ``folder`` (1: the binary alone, as tools.runner does);
+    on 1 rank perf is attached when the deck writes START_FLAG (never on more: one process only)."""
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "in.bench").write_text(deck_text)
     for f in files:
         shutil.copy(f, folder / Path(f).name)
     binary = str(Path(binary or LIGGGHTS_BIN).resolve())
-    proc = subprocess.Popen([binary, "-in", "in.bench", "-log", "log.bench", "-echo", "none"],
-                            cwd=folder, env=mpi_env(), stdout=open(folder / "screen.txt", "w"),
+    cmd = ([] if np == 1 else ["mpirun", "-np", str(int(np))]) + [
+        binary, "-in", "in.bench", "-log", "log.bench", "-echo", "none"]
+    proc = subprocess.Popen(cmd, cwd=folder, env=mpi_env(), stdout=open(folder / "screen.txt", "w"),
                             stderr=subprocess.STDOUT)
     perf = None
-    have_perf = use_perf and shutil.which("perf") is not None
+    have_perf = use_perf and np == 1 and shutil.which("perf") is not None
     t0 = time.time()
     while proc.poll() is None:
         if time.time() - t0 > timeout:
@@ -281,10 +290,11 @@ def _contact_law_cost():
         return None, None
 
 
-def bench_case(case: str, scale: str, workdir: Path, steps: int, binary=None) -> dict:
+def prepare_case(case: str, scale: str, d: Path, steps: int, binary=None):
+    """Render ``case`` at ``scale`` into ``d``/render and cut it at its loading phase: the cut
+    deck's text and the files it reads (its render folder, driver inputs, the upstream restart)."""
     from . import experiment as X
     from .deck import render
-    d = workdir / f"{case}_{scale}"
     if d.exists():
         shutil.rmtree(d)
     d.mkdir(parents=True)
@@ -304,7 +314,12 @@ def bench_case(case: str, scale: str, workdir: Path, steps: int, binary=None) ->
     if up:
         r = X.run(up, scale, {}, 1, binary=binary)
         files += [r.folder / f for f in up_files]
-    text = cut_deck(deck.read_text(), marker, steps)
+    return cut_deck(deck.read_text(), marker, steps), files
+
+
+def bench_case(case: str, scale: str, workdir: Path, steps: int, binary=None) -> dict:
+    d = workdir / f"{case}_{scale}"
+    text, files = prepare_case(case, scale, d, steps, binary=binary)
     res = run_bench_deck(text, d / "run", files, binary=binary)
     row = {"case": case, "scale": scale, "atoms": res["atoms"], "bench_steps": res["steps"],
            "breakdown_s": {k: res[k] for k in ("loop_s", "pair", "neigh", "comm", "outpt", "other")},
@@ -356,12 +371,22 @@ def summary_rows(rows: dict, scale: str, law, law_pair) -> list:
     return summary
 
 
+def select_cases(scale: str, only=None) -> list:
+    """The templates benchmarked at ``scale`` (driver-built specimens: CI only), or ``only`` of
+    them (``--case``); a name that is not one of them is an error naming it."""
+    cases = list(MARKERS) + (list(DRIVERS) if scale == "ci" else [])
+    if only:
+        bad = [c for c in only if c not in cases]
+        if bad:
+            raise ValueError(f"bench --case: {bad} not benchmarked at scale {scale}; known: {cases}")
+        cases = [c for c in cases if c in only]
+    return cases
+
+
 def bench_decks(ctx) -> dict:
     scale = getattr(ctx, "scale", "ci") or "ci"
     steps = QUICK_STEPS if ctx.quick else STEPS[scale]
-    cases = list(MARKERS) + (list(DRIVERS) if scale == "ci" else [])
-    if os.environ.get("BENCH_DECKS_ONLY"):
-        cases = [c for c in cases if c in os.environ["BENCH_DECKS_ONLY"].split(",")]
+    cases = select_cases(scale, getattr(ctx, "cases", None))
     law, law_pair = _contact_law_cost()
     rows = {}
     for case in cases:
@@ -375,8 +400,64 @@ def bench_decks(ctx) -> dict:
             "decks": rows, "summary": summary}
 
 
+# issue 15 item 4: 2-rank speedup goal on every paper-scale deck
+SPEEDUP_GOAL = 1.7
+RANKS = (1, 2)
+
+
+def rank_row(case: str, runs: dict) -> dict:
+    """Speedup of the loading phase (loop time on 1 rank / on n ranks) and the particle balance
+    (max / mean particles per rank at the end of the leg) of each n."""
+    t1 = runs[1]["loop_s"]
+    row = {"case": case, "atoms": runs[1]["atoms"], "steps": runs[1]["steps"],
+           "loop_s": {n: r["loop_s"] for n, r in runs.items()}, "ranks": {}}
+    for n, r in runs.items():
+        if n == 1:
+            continue
+        nl = r.get("nlocal") or {}
+        row["ranks"][n] = {"speedup": t1 / r["loop_s"], "grid": r.get("grid"),
+                           "imbalance": (nl["max"] / nl["ave"]) if nl.get("ave") else None,
+                           "pair_share_1rank": runs[1]["pair"] / t1 if t1 else None,
+                           "comm_share": r["comm"] / r["loop_s"] if r["loop_s"] else None}
+    return row
+
+
+def bench_ranks(ctx) -> dict:
+    """Every deck's loading phase (the same cut deck as the 'decks' benchmark, no perf) on 1 and on
+    2 ranks, one after the other on the same machine: the speedup and the grid/balance behind it."""
+    scale = getattr(ctx, "scale", "ci") or "ci"
+    steps = QUICK_STEPS if ctx.quick else STEPS[scale]
+    rows = {}
+    for case in select_cases(scale, getattr(ctx, "cases", None)):
+        try:
+            n = steps if ctx.quick else CASE_STEPS.get(case, steps)
+            d = ctx.workdir / "ranks" / f"{case}_{scale}"
+            text, files = prepare_case(case, scale, d, n)
+            runs = {np_: run_bench_deck(text, d / f"np{np_}", files, use_perf=False, np=np_) for np_ in RANKS}
+            rows[case] = rank_row(case, runs)
+        except Exception as exc:
+            rows[case] = {"error": f"{type(exc).__name__}: {exc}"[:500]}
+    summary = [("columns", "particles / loading-phase steps / loop time 1 rank, 2 ranks [s] / speedup / "
+                           "processor grid / particles per rank max:mean / Comm share on 2 ranks")]
+    for case, r in rows.items():
+        if "error" in r:
+            summary.append((f"{case} ({scale})", f"FAILED: {r['error'][:200]}"))
+            continue
+        r2 = r["ranks"][2]
+        ok = "" if scale != "paper" else (" (goal >= %.1f %s)" % (SPEEDUP_GOAL, "met" if r2["speedup"] >= SPEEDUP_GOAL else "NOT met"))
+        summary.append((f"{case} ({scale})", " / ".join([
+            str(r["atoms"]), str(r["steps"]), f"{r['loop_s'][1]:.2f}, {r['loop_s'][2]:.2f}",
+            f"{r2['speedup']:.2f}{ok}", str(r2["grid"]), _fmt(r2["imbalance"], "{:.2f}"),
+            _fmt(r2["comm_share"], "{:.2f}")])))
+    summary.append(("how to read the rows", "the 1-rank and 2-rank legs run one after the other on the "
+                    "same machine (load average in the header); the speedup is of LIGGGHTS' loop time of "
+                    "the loading phase, everything before it excluded"))
+    return {"scale": scale, "steps": steps, "decks": rows, "summary": summary}
+
+
 try:
     from .bench import benchmark
+    bench_ranks = benchmark("ranks", "Real decks: 2-rank speedup of the loading phase (issue 15)")(bench_ranks)
     bench_decks = benchmark("decks", "Real decks: µs per particle-step of the loading phase, by part (issue 15)")(bench_decks)
 except ImportError:                                    # pragma: no cover
     pass

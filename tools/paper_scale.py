@@ -1,0 +1,258 @@
+"""Paper-scale experiments run to the end, next to the same experiment at CI scale (issue 15 item 5).
+
+``python -m tools.paper_scale run NAME [--np 2] [--out validation/results]`` runs experiment NAME
+(:data:`EXPERIMENTS`) with the same template and parameters at CI scale and at paper scale
+(tools.experiment: cached by deck, rank count and build), reduces both with the seed's own
+protocol functions (the ones its results page uses) and writes ``paper_scale_<NAME>.json`` and
+``paper_scale_<NAME>.md``: particle counts, steps, wall time and load of each run, and the
+numbers side by side with the paper-minus-CI difference. ``python -m tools.paper_scale list``
+names the experiments.
+
+A paper-scale run takes tens of minutes on 2 cores; progress lines come from tools.experiment.
+Wall times are those of the runs as they ran (the cached run's own log), with the 1-minute load
+average at the start and the end of this command: a time from a shared machine says so.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import re
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from . import ROOT
+from . import experiment as X
+
+RESULTS = ROOT / "validation" / "results"
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One seed's paper-scale experiment: ``runs(scale, np, progress)`` -> the run(s) at that
+    scale, ``numbers(runs)`` -> flat {quantity: value} reduced by the seed's protocol."""
+    seed: str
+    what: str
+    runs: Callable
+    numbers: Callable
+    notes: tuple = field(default_factory=tuple)
+
+
+# ------------------------------------------------------------------ seed 003: one creep test
+SEED003_Q = 9.0e5          # q_creep [Pa]: one of the CI campaign's creep stresses (seed003_numbers.json creep_q900)
+
+
+def _seed003_runs(scale, np_, progress):
+    spec = X.run("specimen_cylinder", scale, {}, 1, progress=progress, timeout=4 * 3600)
+    return [X.run("sand_triaxial_creep", scale, {"q_creep": SEED003_Q}, np_, upstream=spec,
+                  upstream_files=("specimen.restart",), progress=progress, timeout=4 * 3600)]
+
+
+def _seed003_numbers(runs):
+    import numpy as np
+    from .seeds.seed003_triaxial import creep_numbers
+    from .triaxial_run import creep_curve
+    n, _ = creep_numbers(runs[0].folder)
+    ca = creep_curve(runs[0].folder, strain="eps_a", window=15)
+    f = float(ca["summary"].get("creep_time_factor", 1.0))
+    t_h = np.asarray(ca["t"]) * f / 3600.0
+    out = {k: n[k] for k in ("t_phys_end_h", "eps_a_creep_start", "creep_strain_a_end", "creep_strain_q_end",
+                             "stage_a", "m_binned_a", "rate_min_a_1_s", "q_mean_Pa", "q_rel_sd", "sig3_mean_Pa",
+                             "rupture")}
+    # the common clock: creep strain at fixed physical times (the two scales reach different ends)
+    for th in (0.25, 0.5, 1.0, 2.0):
+        out[f"creep_strain_a_at_{th:g}h"] = (float(np.interp(th, t_h, ca["strain"])) if t_h[-1] >= th
+                                             else float("nan"))
+    return out
+
+
+# ------------------------------------------------------------------ seed 000: the five-stage creep test
+def _seed000_ov():
+    from .seeds.seed000_direct_shear import read_calibration
+    from .seeds.seed000_predict import PACKINGS
+    cal = read_calibration()
+    return cal, {**cal.get("switches", {}), **cal["params"], "seed": PACKINGS[0][0], "seed_sizes": PACKINGS[0][1]}
+
+
+def _seed000_runs(scale, np_, progress):
+    _, ov = _seed000_ov()
+    return [X.run("mudstone_shear_creep", scale, ov, np_, progress=progress, timeout=4 * 3600)]
+
+
+def _seed000_numbers(runs):
+    from .seeds.seed000_predict import predict_stages
+    cal, _ = _seed000_ov()
+    doc = predict_stages(runs[0].folder, cal)
+    out, failed = {}, None
+    for r in doc["predictions"]:
+        k = f"{r['tau_kPa']:.0f} kPa"
+        out[f"{k}: held"] = r["stress_held"]
+        out[f"{k}: instantaneous strain"] = r["instantaneous_strain"]
+        out[f"{k}: creep strain after deceleration"] = r["creep_strain_after_decel"]
+        out[f"{k}: deceleration duration [h]"] = r["decel_duration_h"]
+        out[f"{k}: creep share"] = r["creep_share"]
+        out[f"{k}: stage creep time [h]"] = r["stage_creep_time_h"]
+        if failed is None and not r["stress_held"]:
+            failed = r["tau_kPa"]
+    out["first stage not held [kPa]"] = failed
+    return out
+
+
+# ------------------------------------------------------------------ seed 004: one 200 mm specimen through its creep
+SEED004 = {"shape": "angular", "seed": 101, "sigma_v": 8.0e5}       # one cell of the CI matrix (seed004_matrix)
+SEED004_SIDE = {"ci": 0.06, "paper": 0.20}                           # specimen side [m] (seed 004: 200 mm)
+
+
+def _seed004_runs(scale, np_, progress):
+    from . import aggregates as A
+    asm = A.aggregate_of(SEED004["shape"], SEED004["seed"], side=SEED004_SIDE[scale])
+    root = X.RUNS / "paper_scale" / f"seed004_{scale}_{SEED004['shape']}{SEED004['seed']}"
+    prep, test = root / "prep", root / f"oedometer_{SEED004['sigma_v'] / 1e3:g}kPa"
+    A.prep_aggregates(asm, prep, np_=np_, scale=scale, timeout=4 * 3600)
+    if not (test / X.DONE_NAME).exists() or not (test / "result.json").exists():
+        A.run_oedometer(asm, SEED004["sigma_v"], test, prep, np_=np_, scale=scale, timeout=4 * 3600)
+    return [prep, test]
+
+
+def _seed004_numbers(runs):
+    res = json.loads((Path(runs[1]) / "result.json").read_text())
+    t, d = res["creep_time_s"], res["creep_disp_m"]
+    out = {"aggregates": res["n_aggregates"], "discs": res["n_particles"],
+           "equilibrium reached (prep and load)": res["equilibrium_ok"],
+           "porosity after compaction": res["porosity_discs_prep"],
+           "creep time reached [s]": res["creep_time_end_s"],
+           "creep displacement at the end [mm]": 1e3 * res["creep_disp_end_m"],
+           "breaks before creep": res["breaks_before_creep"], "breaks during creep": res["breaks_creep"],
+           "aggregates cracked during creep": res["aggregates_cracked_creep"]}
+    side = 2.0 * res["params"]["box_half"]
+    out["creep strain at the end (displacement / side)"] = res["creep_disp_end_m"] / side
+    for tt in (1000.0, 5000.0):
+        import numpy as np
+        out[f"creep displacement at {tt:g} s [mm]"] = (1e3 * float(np.interp(tt, t, d)) if t and t[-1] >= tt
+                                                       else float("nan"))
+    return out
+
+
+EXPERIMENTS = {
+    "seed003_creep": Experiment(
+        "003", f"dense sand, triaxial creep at q = {SEED003_Q / 1e3:.0f} kPa, sigma3 400 kPa (Burgers + "
+               "rolling resistance), on the specimen_cylinder packing",
+        _seed003_runs, _seed003_numbers,
+        ("creep strains at fixed physical times compare the scales on one clock (the creep stage is "
+         "n_creep DEM steps: 40,000 at CI, 400,000 at paper, with a smaller time step at paper scale)",)),
+    "seed000_creep": Experiment(
+        "000", "red mudstone, five-stage direct-shear creep (100-500 kPa at sigma_n 1 MPa), the calibrated "
+               "model R' of seed000_calibration.json on the decks' packing",
+        _seed000_runs, _seed000_numbers,
+        ("the paper-scale deck carries the CI-calibrated parameters (no paper-scale calibration yet, issue 16)",)),
+    "seed004_creep": Experiment(
+        "004", f"{SEED004['shape']} rockfill aggregates (specimen seed {SEED004['seed']}), 1D compression creep "
+               f"at sigma_v {SEED004['sigma_v'] / 1e3:.0f} kPa with bond ageing to 10,000 s; specimen side "
+               f"{SEED004_SIDE['ci'] * 1e3:.0f} mm (CI) / {SEED004_SIDE['paper'] * 1e3:.0f} mm (paper, seed 004)",
+        _seed004_runs, _seed004_numbers,
+        ("the creep strain divides the platen's creep displacement by the specimen side (the two sizes differ 3.3x)",)),
+}
+
+
+# ------------------------------------------------------------------ reporting
+def _steps(folder: Path) -> int:
+    log = (Path(folder) / "log.liggghts").read_text(errors="replace")
+    return sum(int(m) for m in re.findall(r"for (\d+) steps with", log))
+
+
+def _atoms(folder: Path) -> int | None:
+    m = re.findall(r"for \d+ steps with (\d+) atoms", (Path(folder) / "log.liggghts").read_text(errors="replace"))
+    return int(m[-1]) if m else None
+
+
+def run_info(run) -> dict:
+    """Folder, ranks, particles, steps and wall time of a run (:class:`tools.experiment.Run` or a
+    run folder tools.experiment made: its run log)."""
+    folder = Path(getattr(run, "folder", run))
+    log = getattr(run, "log", None) or json.loads((folder / X.LOG_NAME).read_text())
+    return {"folder": str(folder.relative_to(ROOT)) if folder.is_relative_to(ROOT) else str(folder),
+            "ranks": log.get("np"), "particles": _atoms(folder), "steps": _steps(folder),
+            "wall_s": log.get("wall_s"), "started_utc": log.get("started_utc"),
+            "finished_utc": log.get("finished_utc"), "cached": getattr(run, "cached", None)}
+
+
+def _fmt(v):
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            return "-"
+        return f"{v:.4g}"
+    return str(v)
+
+
+def _diff(a, b):
+    if isinstance(a, bool) or isinstance(b, bool) or not all(isinstance(x, (int, float)) for x in (a, b)):
+        return "" if a == b else "differs"
+    if not (math.isfinite(a) and math.isfinite(b)):
+        return ""
+    return f"{b - a:+.3g}" + (f" ({(b - a) / abs(a) * 100:+.0f} %)" if a else "")
+
+
+def write_report(name: str, exp: Experiment, info: dict, nums: dict, load: tuple, out: Path) -> Path:
+    doc = {"experiment": name, "seed": exp.seed, "what": exp.what, "runs": info, "numbers": nums,
+           "load_average_1min": list(load), "notes": list(exp.notes),
+           "command": f"python -m tools.paper_scale run {name} --np {info['paper'][0]['ranks']}",
+           "written_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+    out.mkdir(parents=True, exist_ok=True)
+    (out / f"paper_scale_{name}.json").write_text(json.dumps(doc, indent=1, default=float) + "\n")
+    md = [f"# Paper scale vs CI scale: {name} (seed {exp.seed})", "",
+          f"{exp.what}. Written by `{doc['command']}` ({doc['written_utc']}); 1-minute load average "
+          f"{load[0]:.1f} at the start, {load[1]:.1f} at the end.", "",
+          "| run | particles | ranks | steps | wall time | started (UTC) |", "| --- | --- | --- | --- | --- | --- |"]
+    for sc in ("ci", "paper"):
+        for r in info[sc]:
+            md.append(f"| {sc}: `{r['folder']}` | {_fmt(r['particles'])} | {r['ranks']} | {r['steps']:,} | "
+                      f"{_fmt(r['wall_s'])} s | {r['started_utc'] or '-'} |")
+    md += ["", "| quantity | CI scale | paper scale | paper − CI |", "| --- | --- | --- | --- |"]
+    for k in nums["paper"]:
+        a, b = nums["ci"].get(k), nums["paper"][k]
+        md.append(f"| {k} | {_fmt(a)} | {_fmt(b)} | {_diff(a, b)} |")
+    if exp.notes:
+        md += ["", *[f"- {n}" for n in exp.notes]]
+    p = out / f"paper_scale_{name}.md"
+    p.write_text("\n".join(md) + "\n")
+    return p
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m tools.paper_scale", description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    sub.add_parser("list")
+    r = sub.add_parser("run")
+    r.add_argument("name", help="experiment (python -m tools.paper_scale list)")
+    r.add_argument("--np", type=int, default=2, help="MPI ranks of the paper-scale run (default 2)")
+    r.add_argument("--out", default=str(RESULTS))
+    a = ap.parse_args(argv)
+    if a.cmd == "list":
+        for k, e in EXPERIMENTS.items():
+            print(f"{k}: seed {e.seed}: {e.what}")
+        return 0
+    if a.name not in EXPERIMENTS:
+        ap.error(f"run: unknown experiment {a.name!r}; known: {', '.join(EXPERIMENTS)}")
+    if a.np < 1:
+        ap.error(f"run: --np must be >= 1, got {a.np}")
+    exp = EXPERIMENTS[a.name]
+    load0 = os.getloadavg()[0]
+    prog = X.Progress(f"paper_scale {a.name}", expected=None)
+    runs = {"ci": exp.runs("ci", 1, prog), "paper": exp.runs("paper", a.np, prog)}
+    info = {sc: [run_info(r) for r in rs] for sc, rs in runs.items()}
+    nums = {sc: exp.numbers(rs) for sc, rs in runs.items()}
+    p = write_report(a.name, exp, info, nums, (load0, os.getloadavg()[0]), Path(a.out))
+    print(p.read_text())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
