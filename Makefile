@@ -81,7 +81,7 @@ decks: venv
 	@$(PY) -m tools deck render-all
 
 validate: all
-	@$(PY) -m tools validate --scale $(SCALE) --np $(VALIDATE_NP) $(if $(CASE),--case $(CASE),) $(if $(CHECK),--check,) $(if $(OUT),--out $(OUT),)
+	@$(PY) -m tools validate $(if $(filter command line environment,$(origin SCALE)),--scale $(SCALE),) --np $(VALIDATE_NP) $(if $(CASE),--case $(CASE),) $(if $(CHECK),--check,) $(if $(OUT),--out $(OUT),)
 	@# seed 000 blind predictions of the calibrated CI model (validation/results/seed000_calibration.json)
 	@if [ -z "$(CASE)" ] && [ -z "$(CHECK)" ] && [ "$(SCALE)" = "ci" ]; then $(PY) -m tools.direct_shear predict; fi
 

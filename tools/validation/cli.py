@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 from .. import ROOT
-from .schema import SchemaError, load_case
+from .schema import SchemaError, at_scale, load_case
 
 
 def get_simulator(kind: str, ctx=None):
@@ -33,7 +33,9 @@ def get_simulator(kind: str, ctx=None):
 
 def main_validate(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m tools validate", description=__doc__.splitlines()[0])
-    ap.add_argument("--scale", choices=("ci", "paper"), default="ci")
+    ap.add_argument("--scale", choices=("ci", "paper"), default=None,
+                    help="deck scale of every case (a case at another scale than its [dem].scale needs a "
+                         "[dem.<scale>] table); default: each case's [dem].scale, replicas as at ci")
     ap.add_argument("--case", action="append", default=None,
                     help="case TOML (repeatable; default: every validation/cases/*.toml except the worked example)")
     ap.add_argument("--np", type=int, default=1, help="MPI ranks per DEM run")
@@ -63,15 +65,19 @@ def main_validate(argv=None) -> int:
     cases = []
     for c in args.case:
         try:
-            cases.append(load_case(Path(c), simulator=args.simulator))
+            cases.append(at_scale(load_case(Path(c), simulator=args.simulator), args.scale))
         except SchemaError as exc:
             print(f"validate: ERROR: {exc}", file=sys.stderr)
             return 2
+    rep_scale = args.scale or "ci"       # replicas: [case].replicas at paper, <= [loop].ci_replicas at ci
     if args.check:
         from .loop import design
         for c in cases:
             print(f"validate: {c.path}: ok ({len(c.observables)} observables, "
                   f"{len(c.candidates)} candidates, simulator {c.simulator})")
+            if c.simulator == "dem":
+                from . import dem as _dem
+                print(f"validate:   {_dem.label(c)}; at most {_dem.planned_runs(c, rep_scale)} DEM runs")
             d = design(c)
             print(f"validate:   compared on {d['compare_on']} ({d['n']} points); a cause is named at "
                   f"dBIC < -{d['bic_threshold']:g} and a gain >= {100 * d['min_gain']:.0f} %"
@@ -99,15 +105,16 @@ def main_validate(argv=None) -> int:
             from . import dem as _dem
             label = _dem.label(c)
             # progress lines count against the runs this case may ask for (an upper bound)
-            prog, most = cctx.progress, _dem.planned_runs(c, args.scale)
+            prog, most = cctx.progress, _dem.planned_runs(c, rep_scale)
             prog.expected = (prog.expected or 0) + most
             prog.bound = True
             if args.jobs is None:
                 prog.jobs = max(int(c.raw.get("dem", {}).get("jobs", 1)), 1)
             print(f"validate: {c.name}: at most {most} DEM runs (cache hits included)", flush=True)
         # --scale sets the replica count (ci: at most [loop].ci_replicas); the decks run at the
-        # case's [dem].scale, which the label states
-        res = run_case(c, sim, scale=args.scale, label=label)
+        # case's [dem].scale (at_scale: --scale's, with the case's [dem.<scale>] table), which the
+        # label states
+        res = run_case(c, sim, scale=rep_scale, label=label)
         print(f"validate: {c.name}: {res['verdict']['statement']}")
         results.append(res)
     idx = write_report(results, args.out)

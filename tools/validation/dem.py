@@ -41,7 +41,7 @@ LABEL = "DEM (LIGGGHTS)"
 def label(case) -> str:
     """The simulator label of a case's report: the deck family it runs and its specimen size."""
     ov = dict(K.cfg(case).get("overrides", {}))
-    n = ov.get("n_particles")
+    n = ov.get("n_particles") or K.cfg(case).get("specimen", {}).get("n_particles")
     return (f"DEM (LIGGGHTS, deck {case.deck_template}, {K.cfg(case).get('scale', 'ci')} scale"
             + (f", {n} particles" if n else "") + ")")
 CALLS = []                  # every evaluation (switches, params, seed, run folders, outputs)

@@ -355,6 +355,50 @@ def _creep_curve_dataset(path, where, d, ds) -> DatasetSpec:
     return DatasetSpec(d["id"], "creep_stage", derived, conds, np.zeros(len(raw), dtype=bool), curves)
 
 
+#: [dem] keys a scale table (``[dem.ci]`` / ``[dem.paper]``) may set: what changes with the scale
+SCALE_KEYS = ("overrides", "specimen", "response_surface", "jobs")
+
+
+def _check_scale_tables(path, dem: dict):
+    """[dem.ci] / [dem.paper]: tables of SCALE_KEYS only (an unknown key is an error naming it)."""
+    from ..deck import SCALES
+    for sc in SCALES:
+        if sc not in dem:
+            continue
+        t = dem[sc]
+        if not isinstance(t, dict):
+            raise SchemaError(path, f"dem.{sc}", f"must be a table of {', '.join(SCALE_KEYS)}")
+        for k in t:
+            if k not in SCALE_KEYS:
+                raise SchemaError(path, f"dem.{sc}.{k}", f"unknown key; a scale table sets {', '.join(SCALE_KEYS)}")
+
+
+def at_scale(case: Case, scale: str | None) -> Case:
+    """The case as ``validate --scale SCALE`` runs it. The top-level [dem] keys (overrides,
+    specimen, response surface, ...) belong to the case's own scale ``[dem].scale``; a
+    ``[dem.<scale>]`` table (keys SCALE_KEYS) replaces them at another scale, and the decks then
+    run at ``scale``. No ``--scale`` (None), a surrogate case, or the case's own scale without such
+    a table: the case unchanged. Another scale without a table is an error naming the case and
+    ``dem.<scale>``: the CI shrinkers (e.g. 400 spheres) must not silently run as 'paper'."""
+    if scale is None or case.simulator != "dem":
+        return case
+    dem = dict(case.raw.get("dem", {}))
+    pinned, table = dem.get("scale"), dem.get(scale)
+    if table is None:
+        if pinned in (None, scale):
+            return case
+        raise SchemaError(case.path, f"dem.{scale}",
+                          f"--scale {scale}: the case's decks run at [dem].scale = {pinned!r} and its [dem] "
+                          f"{'/'.join(k for k in SCALE_KEYS if k in dem) or 'keys'} are for that scale; add a "
+                          f"[dem.{scale}] table ({', '.join(SCALE_KEYS)}) saying what the {scale}-scale decks use")
+    from ..deck import SCALES
+    _check_scale_tables(case.path, dem)
+    new = {k: v for k, v in dem.items() if k not in SCALE_KEYS and k not in SCALES}
+    new.update(table)
+    new["scale"] = scale
+    return replace(case, raw={**case.raw, "dem": new})
+
+
 def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
     """Load and validate a case file; ``simulator`` overrides [case].simulator.
 
@@ -431,6 +475,8 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
             col.errors.append(SchemaError(path, f"baseline.fixed.{p}", f"deck template {c['deck_template']!r} "
                                           "does not declare this parameter"))
     if sim == "dem" and not col.errors:
+        with col.entry():
+            _check_scale_tables(path, data.get("dem", {}))
         with col.entry():
             _check_creep_schedule(path, data, c["deck_template"], dsets, bsw, fixed)
     cat_path = _resolve(path, c["catalogue"]) if "catalogue" in c else catalogue_path
