@@ -55,7 +55,8 @@ def test_cli_hands_the_context_to_the_dem_simulator(monkeypatch, tmp_path):
         cli.main_validate(["--case", str(ROOT / "validation/cases/sand_triaxial_peak.toml"),
                            "--np", "3", "--jobs", "2", "--runs", str(tmp_path), "--out", str(tmp_path / "rep")])
     ctx = seen["ctx"]
-    assert (ctx.np, ctx.jobs, ctx.scale, ctx.runs_root) == (3, 2, "ci", tmp_path.resolve())
+    # no --scale: ctx.scale None, every case runs at its own [dem].scale (tests/test_validate_scale.py)
+    assert (ctx.np, ctx.jobs, ctx.scale, ctx.runs_root) == (3, 2, None, tmp_path.resolve())
     assert ctx.out_dir == tmp_path / "rep"
 
 

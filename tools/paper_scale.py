@@ -47,9 +47,9 @@ SEED003_Q = 9.0e5          # q_creep [Pa]: one of the CI campaign's creep stress
 
 
 def _seed003_runs(scale, np_, progress):
-    spec = X.run("specimen_cylinder", scale, {}, 1, progress=progress, timeout=4 * 3600)
+    spec = X.run("specimen_cylinder", scale, {}, 1, progress=progress, timeout=4 * 3600, quiet=False)
     return [X.run("sand_triaxial_creep", scale, {"q_creep": SEED003_Q}, np_, upstream=spec,
-                  upstream_files=("specimen.restart",), progress=progress, timeout=4 * 3600)]
+                  upstream_files=("specimen.restart",), progress=progress, timeout=4 * 3600, quiet=False)]
 
 
 def _seed003_numbers(runs):
@@ -80,7 +80,7 @@ def _seed000_ov():
 
 def _seed000_runs(scale, np_, progress):
     _, ov = _seed000_ov()
-    return [X.run("mudstone_shear_creep", scale, ov, np_, progress=progress, timeout=4 * 3600)]
+    return [X.run("mudstone_shear_creep", scale, ov, np_, progress=progress, timeout=4 * 3600, quiet=False)]
 
 
 def _seed000_numbers(runs):
