@@ -78,3 +78,14 @@ def test_unknown_case_is_an_error_naming_it():
         B.select_cases("paper", ["nosuchdeck"])
     # the driver-built specimens are CI only
     assert "rock_compaction" in B.select_cases("ci") and "rock_compaction" not in B.select_cases("paper")
+
+
+def test_case_selection_keeps_the_other_rows_of_the_last_run():
+    class Ctx:
+        cases = ["specimen_box"]
+        previous = {"ranks_paper": {"decks": {"sand_triaxial": {"old": 1}, "specimen_box": {"old": 2}}}}
+    rows = B._merge_previous(Ctx, "ranks", "paper", {"specimen_box": {"new": 3}})
+    assert rows == {"sand_triaxial": {"old": 1}, "specimen_box": {"new": 3}}
+    assert list(rows) == [c for c in B.select_cases("paper") if c in rows]     # template order
+    Ctx.cases = None                                    # a full run replaces every row
+    assert B._merge_previous(Ctx, "ranks", "paper", {"x": {}}) == {"x": {}}

@@ -23,6 +23,7 @@ run's log when one is cached, else '-').
 from __future__ import annotations
 
 import json
+import os
 import re
 import shutil
 import signal
@@ -383,6 +384,19 @@ def select_cases(scale: str, only=None) -> list:
     return cases
 
 
+def _merge_previous(ctx, name: str, scale: str, rows: dict) -> dict:
+    """With --case: the rows of the templates not run now come from the last run of the same
+    benchmark and scale (bench.json), so one template can be re-measured without the others;
+    every row keeps its own date (``measured``)."""
+    if not getattr(ctx, "cases", None):
+        return rows
+    key = name if scale == "ci" else f"{name}_{scale}"
+    old = (getattr(ctx, "previous", {}) or {}).get(key, {}).get("decks", {})
+    order = select_cases(scale)
+    merged = {**{k: v for k, v in old.items() if k not in rows}, **rows}
+    return {k: merged[k] for k in order if k in merged}
+
+
 def bench_decks(ctx) -> dict:
     scale = getattr(ctx, "scale", "ci") or "ci"
     steps = QUICK_STEPS if ctx.quick else STEPS[scale]
@@ -395,6 +409,8 @@ def bench_decks(ctx) -> dict:
             rows[case] = bench_case(case, scale, ctx.workdir / "decks", n)
         except Exception as exc:                       # one deck failing does not stop the others
             rows[case] = {"error": f"{type(exc).__name__}: {exc}"[:500]}
+        rows[case]["measured"] = time.strftime("%Y-%m-%d %H:%M")
+    rows = _merge_previous(ctx, "decks", scale, rows)
     summary = summary_rows(rows, scale, law, law_pair)
     return {"scale": scale, "steps": steps, "contact_law_us": law, "contact_law_pair_us": law_pair,
             "decks": rows, "summary": summary}
@@ -437,8 +453,12 @@ def bench_ranks(ctx) -> dict:
             rows[case] = rank_row(case, runs)
         except Exception as exc:
             rows[case] = {"error": f"{type(exc).__name__}: {exc}"[:500]}
+        rows[case]["measured"] = time.strftime("%Y-%m-%d %H:%M")
+        rows[case]["load_average_1min"] = os.getloadavg()[0]
+    rows = _merge_previous(ctx, "ranks", scale, rows)
     summary = [("columns", "particles / loading-phase steps / loop time 1 rank, 2 ranks [s] / speedup / "
-                           "processor grid / particles per rank max:mean / Comm share on 2 ranks")]
+                           "processor grid / particles per rank max:mean / Comm share on 2 ranks / "
+                           "measured (UTC, 1-min load average at the end)")]
     for case, r in rows.items():
         if "error" in r:
             summary.append((f"{case} ({scale})", f"FAILED: {r['error'][:200]}"))
@@ -448,7 +468,8 @@ def bench_ranks(ctx) -> dict:
         summary.append((f"{case} ({scale})", " / ".join([
             str(r["atoms"]), str(r["steps"]), f"{r['loop_s'][1]:.2f}, {r['loop_s'][2]:.2f}",
             f"{r2['speedup']:.2f}{ok}", str(r2["grid"]), _fmt(r2["imbalance"], "{:.2f}"),
-            _fmt(r2["comm_share"], "{:.2f}")])))
+            _fmt(r2["comm_share"], "{:.2f}"),
+            f"{r.get('measured', '-')} ({_fmt(r.get('load_average_1min'), '{:.1f}')})"])))
     summary.append(("how to read the rows", "the 1-rank and 2-rank legs run one after the other on the "
                     "same machine (load average in the header); the speedup is of LIGGGHTS' loop time of "
                     "the loading phase, everything before it excluded"))
