@@ -456,6 +456,11 @@ def bench_ranks(ctx) -> dict:
         rows[case]["measured"] = time.strftime("%Y-%m-%d %H:%M")
         rows[case]["load_average_1min"] = os.getloadavg()[0]
     rows = _merge_previous(ctx, "ranks", scale, rows)
+    return {"scale": scale, "steps": steps, "decks": rows, "summary": ranks_summary(rows, scale)}
+
+
+def ranks_summary(rows: dict, scale: str) -> list:
+    """bench.md rows (quantity, value) of the rank benchmark."""
     summary = [("columns", "particles / loading-phase steps / loop time 1 rank, 2 ranks [s] / speedup / "
                            "processor grid / particles per rank max:mean / Comm share on 2 ranks / "
                            "measured (UTC, 1-min load average at the end)")]
@@ -463,17 +468,18 @@ def bench_ranks(ctx) -> dict:
         if "error" in r:
             summary.append((f"{case} ({scale})", f"FAILED: {r['error'][:200]}"))
             continue
-        r2 = r["ranks"][2]
+        r2 = {int(k): v for k, v in r["ranks"].items()}[2]          # int keys (str after a JSON round trip)
+        loop = {int(k): v for k, v in r["loop_s"].items()}
         ok = "" if scale != "paper" else (" (goal >= %.1f %s)" % (SPEEDUP_GOAL, "met" if r2["speedup"] >= SPEEDUP_GOAL else "NOT met"))
         summary.append((f"{case} ({scale})", " / ".join([
-            str(r["atoms"]), str(r["steps"]), f"{r['loop_s'][1]:.2f}, {r['loop_s'][2]:.2f}",
+            str(r["atoms"]), str(r["steps"]), f"{loop[1]:.2f}, {loop[2]:.2f}",
             f"{r2['speedup']:.2f}{ok}", str(r2["grid"]), _fmt(r2["imbalance"], "{:.2f}"),
             _fmt(r2["comm_share"], "{:.2f}"),
             f"{r.get('measured', '-')} ({_fmt(r.get('load_average_1min'), '{:.1f}')})"])))
     summary.append(("how to read the rows", "the 1-rank and 2-rank legs run one after the other on the "
                     "same machine (load average in the header); the speedup is of LIGGGHTS' loop time of "
                     "the loading phase, everything before it excluded"))
-    return {"scale": scale, "steps": steps, "decks": rows, "summary": summary}
+    return summary
 
 
 try:
