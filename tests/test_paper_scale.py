@@ -9,7 +9,7 @@ from tools import paper_scale as P
 
 
 def test_every_experiment_names_its_seed_and_functions():
-    assert set(P.EXPERIMENTS) >= {"seed000_creep", "seed003_creep"}
+    assert set(P.EXPERIMENTS) >= {"seed001_triaxial", "seed003_creep", "seed004_creep"}
     for e in P.EXPERIMENTS.values():
         assert e.seed in {"000", "001", "002", "003", "004"} and callable(e.runs) and callable(e.numbers)
 

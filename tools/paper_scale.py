@@ -6,7 +6,9 @@
 protocol functions (the ones its results page uses) and writes ``paper_scale_<NAME>.json`` and
 ``paper_scale_<NAME>.md``: particle counts, steps, wall time and load of each run, and the
 numbers side by side with the paper-minus-CI difference. ``python -m tools.paper_scale list``
-names the experiments.
+names the experiments. Seed 000's five-stage creep test is not one of them: the paper deck's
+creep clock cannot complete a 168 h stage at paper scale (validation/results/seed000.md, "Paper
+scale: the creep clock"); seed 002's decks are at the paper's resolution already.
 
 A paper-scale run takes tens of minutes on 2 cores; progress lines come from tools.experiment.
 Wall times are those of the runs as they ran (the cached run's own log), with the 1-minute load
@@ -70,35 +72,30 @@ def _seed003_numbers(runs):
     return out
 
 
-# ------------------------------------------------------------------ seed 000: the five-stage creep test
-def _seed000_ov():
-    from .seeds.seed000_direct_shear import read_calibration
-    from .seeds.seed000_predict import PACKINGS
-    cal = read_calibration()
-    return cal, {**cal.get("switches", {}), **cal["params"], "seed": PACKINGS[0][0], "seed_sizes": PACKINGS[0][1]}
+# ------------------------------------------------------------------ seed 001: one grid point to 20 % with the membrane
+SEED001 = ("0.60", 6.0e5)          # (relative density, sigma3 [Pa]): the template's defaults, a point of the CI grid
 
 
-def _seed000_runs(scale, np_, progress):
-    _, ov = _seed000_ov()
-    return [X.run("mudstone_shear_creep", scale, ov, np_, progress=progress, timeout=4 * 3600, quiet=False)]
+def _seed001_runs(scale, np_, progress):
+    from .rockfill import case_run
+    return [case_run(SEED001[0], SEED001[1], "flexible", scale, np_, timeout=4 * 3600)]
 
 
-def _seed000_numbers(runs):
-    from .seeds.seed000_predict import predict_stages
-    cal, _ = _seed000_ov()
-    doc = predict_stages(runs[0].folder, cal)
-    out, failed = {}, None
-    for r in doc["predictions"]:
-        k = f"{r['tau_kPa']:.0f} kPa"
-        out[f"{k}: held"] = r["stress_held"]
-        out[f"{k}: instantaneous strain"] = r["instantaneous_strain"]
-        out[f"{k}: creep strain after deceleration"] = r["creep_strain_after_decel"]
-        out[f"{k}: deceleration duration [h]"] = r["decel_duration_h"]
-        out[f"{k}: creep share"] = r["creep_share"]
-        out[f"{k}: stage creep time [h]"] = r["stage_creep_time_h"]
-        if failed is None and not r["stress_held"]:
-            failed = r["tau_kPa"]
-    out["first stage not held [kPa]"] = failed
+def _seed001_numbers(runs):
+    import numpy as np
+    from .rockfill import loading, read_summary, shear_result
+    d = runs[0].folder
+    r = shear_result(d)
+    sm = r.summary()
+    c = loading(d)
+    sm2 = read_summary(d)
+    out = {k: sm[k] for k in ("phi_p_deg", "phi_cs_deg", "q_peak", "q_cs", "behaviour", "drop") if k in sm}
+    out["eps_a at q_peak"] = float(c["eps_a"].iloc[int(np.argmax(c["q_Pa"].to_numpy()))])
+    out["eps_a at the end"] = float(c["eps_a"].iloc[-1])
+    out["eps_v at the end"] = float(c["eps_v"].iloc[-1])
+    out["sigma3 held (mean, Pa)"] = float(c["sig3_Pa"].mean())
+    out["sigma3 largest relative error"] = float(np.max(np.abs(c["sig3_Pa"] / SEED001[1] - 1.0)))
+    out["particles outside the membrane (max)"] = sm2.get("outside_max")
     return out
 
 
@@ -144,11 +141,11 @@ EXPERIMENTS = {
         _seed003_runs, _seed003_numbers,
         ("creep strains at fixed physical times compare the scales on one clock (the creep stage is "
          "n_creep DEM steps: 40,000 at CI, 400,000 at paper, with a smaller time step at paper scale)",)),
-    "seed000_creep": Experiment(
-        "000", "red mudstone, five-stage direct-shear creep (100-500 kPa at sigma_n 1 MPa), the calibrated "
-               "model R' of seed000_calibration.json on the decks' packing",
-        _seed000_runs, _seed000_numbers,
-        ("the paper-scale deck carries the CI-calibrated parameters (no paper-scale calibration yet, issue 16)",)),
+    "seed001_triaxial": Experiment(
+        "001", f"rockfill, drained triaxial with the flexible membrane to 20 % axial strain, Dr {SEED001[0]}, "
+               f"sigma3 {SEED001[1] / 1e3:.0f} kPa (linear contacts of seed 001 Table 1)",
+        _seed001_runs, _seed001_numbers,
+        ("CI: 646 spheres in a 300 x 600 mm membrane; paper: 5,219 spheres (the template's paper scale)",)),
     "seed004_creep": Experiment(
         "004", f"{SEED004['shape']} rockfill aggregates (specimen seed {SEED004['seed']}), 1D compression creep "
                f"at sigma_v {SEED004['sigma_v'] / 1e3:.0f} kPa with bond ageing to 10,000 s; specimen side "
