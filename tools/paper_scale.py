@@ -93,8 +93,10 @@ def _seed001_numbers(runs):
     out["eps_a at q_peak"] = float(c["eps_a"].iloc[int(np.argmax(c["q_Pa"].to_numpy()))])
     out["eps_a at the end"] = float(c["eps_a"].iloc[-1])
     out["eps_v at the end"] = float(c["eps_v"].iloc[-1])
-    out["sigma3 held (mean, Pa)"] = float(c["sig3_Pa"].mean())
-    out["sigma3 largest relative error"] = float(np.max(np.abs(c["sig3_Pa"] / SEED001[1] - 1.0)))
+    # the membrane applies sigma3 as a follower pressure (sig3_Pa is that pressure); how much of it
+    # the spheres carry is the membrane's pressure balance (contact force / pressure force)
+    out["membrane pressure balance, min"] = float(c["pressure_balance"].min())
+    out["membrane pressure balance, median"] = float(c["pressure_balance"].median())
     out["particles outside the membrane (max)"] = sm2.get("outside_max")
     return out
 
