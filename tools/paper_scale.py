@@ -66,7 +66,7 @@ def _seed003_numbers(runs):
                              "stage_a", "m_binned_a", "rate_min_a_1_s", "q_mean_Pa", "q_rel_sd", "sig3_mean_Pa",
                              "rupture")}
     # the common clock: creep strain at fixed physical times (the two scales reach different ends)
-    for th in (0.25, 0.5, 1.0, 2.0):
+    for th in (0.25, 0.5, 1.0, 2.0, 3.0):
         out[f"creep_strain_a_at_{th:g}h"] = (float(np.interp(th, t_h, ca["strain"])) if t_h[-1] >= th
                                              else float("nan"))
     return out
