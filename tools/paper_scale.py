@@ -46,11 +46,18 @@ class Experiment:
 
 # ------------------------------------------------------------------ seed 003: one creep test
 SEED003_Q = 9.0e5          # q_creep [Pa]: one of the CI campaign's creep stresses (seed003_numbers.json creep_q900)
+# creep steps per scale: the paper deck's 400,000 steps reach 16.2 h (dt 4.85e-6 s x creep time factor
+# 30,000); the CI time step is 61x longer, so 200,000 CI steps reach the same ~16 h (the CI default,
+# 40,000, stops at 3.3 h, before the paper-scale run's tertiary onset)
+SEED003_N_CREEP = {"ci": 200000, "paper": 400000}
 
 
 def _seed003_runs(scale, np_, progress):
     spec = X.run("specimen_cylinder", scale, {}, 1, progress=progress, timeout=4 * 3600, quiet=False)
-    return [X.run("sand_triaxial_creep", scale, {"q_creep": SEED003_Q}, np_, upstream=spec,
+    ov = {"q_creep": SEED003_Q}
+    if scale == "ci":
+        ov["n_creep"] = SEED003_N_CREEP["ci"]       # the paper value is the template's own
+    return [X.run("sand_triaxial_creep", scale, ov, np_, upstream=spec,
                   upstream_files=("specimen.restart",), progress=progress, timeout=4 * 3600, quiet=False)]
 
 
@@ -65,8 +72,13 @@ def _seed003_numbers(runs):
     out = {k: n[k] for k in ("t_phys_end_h", "eps_a_creep_start", "creep_strain_a_end", "creep_strain_q_end",
                              "stage_a", "m_binned_a", "rate_min_a_1_s", "q_mean_Pa", "q_rel_sd", "sig3_mean_Pa",
                              "rupture")}
+    # onset of tertiary creep and the time of the minimum rate, in physical hours (creep_numbers
+    # gives them in simulated seconds)
+    for k, name in (("t_tertiary_a_s", "tertiary onset (axial) [h]"), ("t_rate_min_a_s", "minimum axial rate at [h]")):
+        v = float(n.get(k, float("nan")))
+        out[name] = v * f / 3600.0 if np.isfinite(v) else float("nan")
     # the common clock: creep strain at fixed physical times (the two scales reach different ends)
-    for th in (0.25, 0.5, 1.0, 2.0, 3.0):
+    for th in (0.25, 0.5, 1.0, 2.0, 3.0, 8.0, 12.0, 16.0):
         out[f"creep_strain_a_at_{th:g}h"] = (float(np.interp(th, t_h, ca["strain"])) if t_h[-1] >= th
                                              else float("nan"))
     return out
@@ -142,7 +154,8 @@ EXPERIMENTS = {
                "rolling resistance), on the specimen_cylinder packing",
         _seed003_runs, _seed003_numbers,
         ("creep strains at fixed physical times compare the scales on one clock (the creep stage is "
-         "n_creep DEM steps: 40,000 at CI, 400,000 at paper, with a smaller time step at paper scale)",)),
+         "n_creep DEM steps: 200,000 at CI, 400,000 at paper, with a 61x smaller time step at paper scale: "
+         "both reach ~16 h)",)),
     "seed001_triaxial": Experiment(
         "001", f"rockfill, drained triaxial with the flexible membrane to 20 % axial strain, Dr {SEED001[0]}, "
                f"sigma3 {SEED001[1] / 1e3:.0f} kPa (linear contacts of seed 001 Table 1)",
@@ -208,7 +221,8 @@ def write_report(name: str, exp: Experiment, info: dict, nums: dict, load: tuple
     (out / f"paper_scale_{name}.json").write_text(json.dumps(doc, indent=1, default=float) + "\n")
     md = [f"# Paper scale vs CI scale: {name} (seed {exp.seed})", "",
           f"{exp.what}. Written by `{doc['command']}` ({doc['written_utc']}); 1-minute load average "
-          f"{load[0]:.1f} at the start, {load[1]:.1f} at the end.", "",
+          f"{load[0]:.1f} at the start, {load[1]:.1f} at the end of this command (a cached run's wall "
+          f"time is that of its own run, from its log).", "",
           "| run | particles | ranks | steps | wall time | started (UTC) |", "| --- | --- | --- | --- | --- | --- |"]
     for sc in ("ci", "paper"):
         for r in info[sc]:
