@@ -34,6 +34,6 @@ def test_report_table(tmp_path):
     md = p.read_text()
     assert "| eps | 0.01 | 0.015 | +0.005 (+50 %) |" in md
     assert "| held | yes | no | differs |" in md and "| stage | primary | primary |  |" in md
-    assert "| gone | 1 | - |  |" in md and "400,000" in md and "a note" in md
+    assert "| gone | 1 | — |  |" in md and "400,000" in md and "a note" in md
     doc = json.loads((tmp_path / "paper_scale_t.json").read_text())
     assert doc["runs"]["paper"][0]["particles"] == 12598 and doc["command"].endswith("--np 2")

@@ -193,15 +193,9 @@ def run_info(run) -> dict:
 
 
 def _fmt(v):
-    if v is None:
-        return "-"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, float):
-        if not math.isfinite(v):
-            return "-"
-        return f"{v:.4g}"
-    return str(v)
+    """A table cell: yes/no for a flag, else the validation report's number format (— for none)."""
+    from .validation.report import _fmt as number
+    return ("yes" if v else "no") if isinstance(v, bool) else number(v, 4)
 
 
 def _diff(a, b):
