@@ -83,7 +83,7 @@ def test_unknown_case_is_an_error_naming_it():
 def test_case_selection_keeps_the_other_rows_of_the_last_run():
     class Ctx:
         cases = ["specimen_box"]
-        previous = {"ranks_paper": {"decks": {"sand_triaxial": {"old": 1}, "specimen_box": {"old": 2}}}}
+        previous = {"ranks": {"decks": {"sand_triaxial": {"old": 1}, "specimen_box": {"old": 2}}}}
     rows = B._merge_previous(Ctx, "ranks", "paper", {"specimen_box": {"new": 3}})
     assert rows == {"sand_triaxial": {"old": 1}, "specimen_box": {"new": 3}}
     assert list(rows) == [c for c in B.select_cases("paper") if c in rows]     # template order

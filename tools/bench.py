@@ -582,7 +582,7 @@ def main_bench(argv=None) -> int:
             old = json.loads((Path(a.out) / "bench.json").read_text())
             results = {k: v for k, v in old["benchmarks"].items() if k not in map(key, names)}
             # --case: the real-deck benchmarks keep the other templates' rows of their last run
-            ctx.previous = {key(n): old["benchmarks"].get(key(n), {}) for n in names if n in SCALED}
+            ctx.previous = {n: old["benchmarks"].get(key(n), {}) for n in names if n in SCALED}
             ctx.notes.extend(old.get("meta", {}).get("notes", []))
         except (OSError, ValueError, KeyError):
             results = {}

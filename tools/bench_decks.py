@@ -390,8 +390,7 @@ def _merge_previous(ctx, name: str, scale: str, rows: dict) -> dict:
     every row keeps its own date (``measured``)."""
     if not getattr(ctx, "cases", None):
         return rows
-    key = name if scale == "ci" else f"{name}_{scale}"
-    old = (getattr(ctx, "previous", {}) or {}).get(key, {}).get("decks", {})
+    old = (getattr(ctx, "previous", {}) or {}).get(name, {}).get("decks", {})   # same benchmark and --scale
     order = select_cases(scale)
     merged = {**{k: v for k, v in old.items() if k not in rows}, **rows}
     return {k: merged[k] for k in order if k in merged}

@@ -171,14 +171,10 @@ EXPERIMENTS = {
 
 
 # ------------------------------------------------------------------ reporting
-def _steps(folder: Path) -> int:
-    log = (Path(folder) / "log.liggghts").read_text(errors="replace")
-    return sum(int(m) for m in re.findall(r"for (\d+) steps with", log))
-
-
-def _atoms(folder: Path) -> int | None:
-    m = re.findall(r"for \d+ steps with (\d+) atoms", (Path(folder) / "log.liggghts").read_text(errors="replace"))
-    return int(m[-1]) if m else None
+def _steps_atoms(folder: Path) -> tuple:
+    """(all steps of the run, atoms of its last run) from log.liggghts' Loop time lines."""
+    runs = re.findall(r"for (\d+) steps with (\d+) atoms", (Path(folder) / "log.liggghts").read_text(errors="replace"))
+    return sum(int(n) for n, _ in runs), (int(runs[-1][1]) if runs else None)
 
 
 def run_info(run) -> dict:
@@ -186,8 +182,9 @@ def run_info(run) -> dict:
     run folder tools.experiment made: its run log)."""
     folder = Path(getattr(run, "folder", run))
     log = getattr(run, "log", None) or json.loads((folder / X.LOG_NAME).read_text())
+    steps, atoms = _steps_atoms(folder)
     return {"folder": str(folder.relative_to(ROOT)) if folder.is_relative_to(ROOT) else str(folder),
-            "ranks": log.get("np"), "particles": _atoms(folder), "steps": _steps(folder),
+            "ranks": log.get("np"), "particles": atoms, "steps": steps,
             "wall_s": log.get("wall_s"), "started_utc": log.get("started_utc"),
             "finished_utc": log.get("finished_utc"), "cached": getattr(run, "cached", None)}
 
