@@ -10,7 +10,7 @@ the calibration stages' creep strain after deceleration, t_d and creep share nex
 never read), and the first stage whose stress is not held (the paper's text: every stage from 100
 to 400 kPa held, failure in the 500 kPa stage).
 
-    python -m tools.seeds.seed000_candidates [--study causes|sensitivity|axial_beta1|clock_sigma_a|clock_rate_law]
+    python -m tools.seeds.seed000_candidates [--study causes|sensitivity|axial_beta1|clock_sigma_a|clock_rate_law|bond_creep|paper_clock]
         [--only NAME ...] [--packings 2] [--scale ci]
         [--jobs 1] [--out validation/results/seed000_candidates]
 
@@ -209,7 +209,9 @@ def main(argv=None):
                          "with beta1 x 3, 10, 30; clock_sigma_a: sigma_a halved and doubled on the "
                          "converged clock; clock_rate_law: beta1 x 0.1, beta2 7.5 and 5 at the same "
                          "rate for a lightly loaded bond, on the converged clock; bond_creep: a Kelvin "
-                         "element in the parallel bond (phi 1, 3), with R' corrosion, axial corrosion, none")
+                         "element in the parallel bond (phi 1, 3), with R' corrosion, axial corrosion, none; "
+                         "paper_clock (with --scale paper --packings 1): the paper deck's 100 kPa stage with "
+                         "the CI mass scaling or the CI clock")
     ap.add_argument("--only", nargs="*", help="candidates of the study to run (default: all)")
     ap.add_argument("--packings", type=int, default=2, help="packings per candidate (1..%d, default 2)" % len(PACKINGS))
     ap.add_argument("--scale", default="ci", choices=["ci", "paper"])

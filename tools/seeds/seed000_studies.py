@@ -146,11 +146,29 @@ def _bond_creep() -> dict:
     return out
 
 
+# the paper deck's creep clock (seed000.md, "Paper scale: the creep clock cannot complete a stage"):
+# as committed it advanced 41.5 s of creep in 29,400 steps of the 100 kPa stage. Two differences
+# from the CI decks can make its increments small: the mass scaling (paper 10, CI 100) and the
+# clock's settings (paper tol 1e-3 / 2000 steps / 600 s cap, CI 1e-2 / 60 / 3600 s). Each changed
+# alone on the paper deck (run with --scale paper), the 100 kPa stage only, 10,000 creep steps
+PAPER_CLOCK_STEPS = 10000
+CI_CLOCK = {"creep_cap": 3600.0, "cc_tol": 1.0e-2, "cc_max_steps": 60}
+
+
+def _paper_clock() -> dict:
+    one = {"n_stages": 1, "max_steps_stage": PAPER_CLOCK_STEPS}
+    return {"paper_deck": (dict(one), f"the paper deck as committed, 100 kPa stage, {PAPER_CLOCK_STEPS:,} creep steps"),
+            "paper_deck_mass_scale_100": ({**one, "mass_scale": 100.0}, "the paper deck with the CI mass scaling (100)"),
+            "paper_deck_ci_clock": ({**one, **CI_CLOCK},
+                                    "the paper deck with the CI clock (3600 s cap, tol 1e-2, 60 steps per increment)")}
+
+
 STUDIES = {"causes": lambda: {**CANDIDATES, **SCALE_CANDIDATES}, "clock_sigma_a": _clock_sigma_a,
-           "clock_rate_law": _clock_rate_law, "bond_creep": _bond_creep, "sensitivity": _sensitivity, "axial_beta1": _axial_beta1}
+           "clock_rate_law": _clock_rate_law, "bond_creep": _bond_creep, "paper_clock": _paper_clock, "sensitivity": _sensitivity, "axial_beta1": _axial_beta1}
 TITLES = {"causes": "Seed 000 candidate causes, one controlled change each (issue 16, item 1)",
           "sensitivity": "Seed 000 creep sensitivity to the PSC parameters sigma_a, beta1, beta2 (issue 16, item 4)",
           "axial_beta1": "Seed 000: axial-stress corrosion with its rate coefficient beta1 re-scaled (issue 16, items 1-2)",
           "clock_sigma_a": "Seed 000: the corrosion threshold sigma_a on the converged creep clock (issue 16, items 1-2)",
           "clock_rate_law": "Seed 000: the corrosion rate law (beta1, beta2) on the converged creep clock (issue 16, items 1-2)",
-          "bond_creep": "Seed 000: bond creep (Kelvin element in the parallel bond) on the converged creep clock (issue 16, items 1-2)"}
+          "bond_creep": "Seed 000: bond creep (Kelvin element in the parallel bond) on the converged creep clock (issue 16, items 1-2)",
+          "paper_clock": "Seed 000: why the paper deck's creep clock takes small increments (mass scaling or clock settings; issue 15 item 5, issue 16)"}
