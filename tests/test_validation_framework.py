@@ -123,7 +123,7 @@ def test_dataset_kind_must_be_known(tmp_path):
 def test_catalogue_has_the_required_candidates():
     cat = load_catalogue()
     for name in ("burgers_contact_creep", "rolling_resistance", "bond_stress_corrosion",
-                 "bond_ageing", "boundary_type"):
+                 "bond_ageing", "bond_creep", "boundary_type"):
         c = cat[name]
         assert c.switches and c.signature and c.params
         for p in c.params.values():
