@@ -278,3 +278,20 @@ def test_every_shipped_case_passes_the_schema_check(path):
     provenance, observables, deck switches and parameters, loop options -- no simulation."""
     case = load_case(path)
     assert case.candidates and case.observables
+
+
+def test_a_case_can_leave_the_default_list_and_the_key_is_checked(tmp_path):
+    """[case].in_default_list = false keeps a long study out of a bare `make validate` (it runs
+    when named); anything but a boolean is a schema error naming the key."""
+    from tools.validation.cli import in_default_list
+    assert not in_default_list(CASES / "mudstone_stage_pattern.toml")
+    assert in_default_list(CASES / "mudstone_shear_creep_box100.toml")
+    for f in CASES.glob("example_user_*"):
+        shutil.copy(f, tmp_path / f.name)
+    text = (tmp_path / "example_user_case.toml").read_text()
+    bad = tmp_path / "example_user_case.toml"
+    bad.write_text(text.replace("[case]\n", '[case]\nin_default_list = "no"\n', 1))
+    assert in_default_list(bad)           # not `false`: it stays listed, and its error is reported
+    with pytest.raises(SchemaError) as e:
+        load_case(bad)
+    assert "case.in_default_list" in str(e.value) and "true or false" in str(e.value)

@@ -31,13 +31,25 @@ def get_simulator(kind: str, ctx=None):
     return dem.simulator(ctx or Context()), getattr(dem, "LABEL", "DEM (LIGGGHTS)")
 
 
+def in_default_list(path: Path) -> bool:
+    """A shipped case is in the default list unless its [case] says ``in_default_list = false``
+    (a long study, run by naming it: make validate CASE=...). An unreadable file stays in the
+    list, so that its error is reported."""
+    import tomllib
+    try:
+        return tomllib.loads(Path(path).read_text()).get("case", {}).get("in_default_list", True) is not False
+    except (OSError, ValueError):
+        return True
+
+
 def main_validate(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m tools validate", description=__doc__.splitlines()[0])
     ap.add_argument("--scale", choices=("ci", "paper"), default=None,
                     help="deck scale of every case (a case at another scale than its [dem].scale needs a "
                          "[dem.<scale>] table); default: each case's [dem].scale, replicas as at ci")
     ap.add_argument("--case", action="append", default=None,
-                    help="case TOML (repeatable; default: every validation/cases/*.toml except the worked example)")
+                    help="case TOML (repeatable; default: every validation/cases/*.toml except the worked "
+                         "example and the cases with [case].in_default_list = false)")
     ap.add_argument("--np", type=int, default=1, help="MPI ranks per DEM run")
     ap.add_argument("--jobs", type=int, default=None, help="concurrent DEM runs (default: [dem].jobs, else 1)")
     ap.add_argument("--runs", default=None, help="DEM run cache root (default: [dem].runs, else runs/)")
@@ -51,7 +63,7 @@ def main_validate(argv=None) -> int:
     args = ap.parse_args(argv)
     if not args.case:
         args.case = [str(p) for p in sorted((ROOT / "validation" / "cases").glob("*.toml"))
-                     if p.name != "example_user_case.toml"]
+                     if p.name != "example_user_case.toml" and in_default_list(p)]
     shipped = (ROOT / "validation" / "cases").resolve()
     own = [Path(c).resolve() for c in args.case if Path(c).resolve().parent != shipped]
     if args.out is None:     # a user's case writes only into its own folder, never the project's

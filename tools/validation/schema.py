@@ -415,6 +415,9 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
     for key in ("name", "deck_template", "simulator"):
         if key not in c:
             col.errors.append(SchemaError(path, f"case.{key}", "missing"))
+    if "in_default_list" in c and not isinstance(c["in_default_list"], bool):
+        col.errors.append(SchemaError(path, "case.in_default_list",
+                                      f"must be true or false, got {c['in_default_list']!r}"))
     sim = simulator or c.get("simulator")
     if "simulator" in c or simulator:
         if sim not in ("surrogate", "dem"):
