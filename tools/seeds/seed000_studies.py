@@ -149,8 +149,9 @@ def _bond_creep() -> dict:
 # the paper deck's creep clock (seed000.md, "Paper scale: the creep clock cannot complete a stage"):
 # as committed it advanced 41.5 s of creep in 29,400 steps of the 100 kPa stage. Two differences
 # from the CI decks can make its increments small: the mass scaling (paper 10, CI 100) and the
-# clock's settings (paper tol 1e-3 / 2000 steps / 600 s cap, CI 1e-2 / 60 / 3600 s). Each changed
-# alone on the paper deck (run with --scale paper), the 100 kPa stage only, 10,000 creep steps
+# clock's settings (paper tol 1e-3 / 2000 steps / 600 s cap, CI 1e-2 / 60 / 3600 s), and its mode
+# (paper adaptive: dt = min(cap, the bonds' safe increment); CI fixed). Each changed alone on the
+# paper deck (run with --scale paper), the 100 kPa stage only, 10,000 creep steps
 PAPER_CLOCK_STEPS = 10000
 CI_CLOCK = {"creep_cap": 3600.0, "cc_tol": 1.0e-2, "cc_max_steps": 60}
 
@@ -160,7 +161,9 @@ def _paper_clock() -> dict:
     return {"paper_deck": (dict(one), f"the paper deck as committed, 100 kPa stage, {PAPER_CLOCK_STEPS:,} creep steps"),
             "paper_deck_mass_scale_100": ({**one, "mass_scale": 100.0}, "the paper deck with the CI mass scaling (100)"),
             "paper_deck_ci_clock": ({**one, **CI_CLOCK},
-                                    "the paper deck with the CI clock (3600 s cap, tol 1e-2, 60 steps per increment)")}
+                                    "the paper deck with the CI clock settings (3600 s cap, tol 1e-2, 60 steps per increment), still adaptive"),
+            "paper_deck_fixed_clock": ({**one, "creep_clock": "fixed"},
+                                       "the paper deck with fixed 600 s increments (creep_clock fixed, as CI): the bonds' safe increment no longer binds")}
 
 
 STUDIES = {"causes": lambda: {**CANDIDATES, **SCALE_CANDIDATES}, "clock_sigma_a": _clock_sigma_a,
