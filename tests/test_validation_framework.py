@@ -3,6 +3,7 @@ import json
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tools import ROOT
@@ -295,3 +296,47 @@ def test_a_case_can_leave_the_default_list_and_the_key_is_checked(tmp_path):
     with pytest.raises(SchemaError) as e:
         load_case(bad)
     assert "case.in_default_list" in str(e.value) and "true or false" in str(e.value)
+
+
+def test_verify_fitted_judges_candidates_on_direct_runs_not_the_surface(tmp_path):
+    """[loop].verify_fitted: every prediction at a fitted point comes from the simulator's direct
+    runs (``simulate.direct``), the surface's is kept beside it. A fake surface that is off by a
+    factor 3 in every observable: without verification the loop scores the surface, with it the
+    direct runs (here the surrogate itself), and the chi2 differ accordingly."""
+    case = load_case(CASES / "mudstone_shear_creep.toml", simulator="surrogate")
+    case.loop.update({"n_presearch": 4, "n_starts": 1, "max_nfev": 10})
+    case.candidates = [c for c in case.candidates if c.name == "bond_stress_corrosion"]
+
+    def surface(case_, sw, p, seed):
+        out = surrogate.simulate(case_, sw, p, seed)
+        return {k: 3.0 * np.asarray(v, float) for k, v in out.items()}
+    surface.direct = surrogate.simulate
+    plain = run_case(case, surface)
+    case.loop["verify_fitted"] = True
+    checked = run_case(case, surface)
+    a, b = plain["candidates"]["bond_stress_corrosion"], checked["candidates"]["bond_stress_corrosion"]
+    assert "verified" not in a and b["verified"] and checked["verified_fitted"]
+    key = next(k for k in b["prediction"] if np.any(np.asarray(b["prediction"][k]) != 0))
+    assert b["prediction_surface"][key] != b["prediction"][key]
+    # the verified prediction is the direct runs' own: the surrogate at the fitted point
+    seeds = checked["replicas"]
+    want = np.mean([surrogate.simulate(case, {**case.baseline_switches, **case.candidates[0].switches},
+                                       {**checked["baseline"]["params"], **b["params"]}, s)[key] for s in seeds], axis=0)
+    assert np.allclose(b["prediction"][key], want)
+    assert a["ic"]["chi2"] != b["ic"]["chi2"]
+
+
+def test_unknown_loop_key_is_an_error_naming_it(tmp_path):
+    for f in CASES.glob("example_user_*"):
+        shutil.copy(f, tmp_path / f.name)
+    case = tmp_path / "example_user_case.toml"
+    text = case.read_text()
+    assert "[loop]" in text
+    case.write_text(text.replace("[loop]\n", "[loop]\nverify_fited = true\n", 1))
+    with pytest.raises(SchemaError) as e:
+        load_case(case)
+    assert "loop.verify_fited" in str(e.value) and "unknown key" in str(e.value) and "verify_fitted" in str(e.value)
+    case.write_text(text.replace("[loop]\n", '[loop]\nverify_fitted = "yes"\n', 1))
+    with pytest.raises(SchemaError) as e:
+        load_case(case)
+    assert "loop.verify_fitted" in str(e.value) and "true or false" in str(e.value)

@@ -60,6 +60,8 @@ def simulator(ctx: Context = K.DEFAULT):
     def simulate_ctx(case, switches, params, seed):
         return _simulate(ctx, case, switches, params, seed)
     simulate_ctx.context = ctx
+    # direct runs at exactly the given point (no response surface): [loop].verify_fitted
+    simulate_ctx.direct = lambda case, switches, params, seed: _direct(ctx, case, switches, params, seed)
     return simulate_ctx
 
 

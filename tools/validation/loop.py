@@ -31,7 +31,10 @@ THREADS = 4      # replicas / pre-search points evaluated at once (each waits fo
 DEFAULT_LOOP = {"alpha": 0.01, "bic_threshold": 10.0, "n_presearch": 24, "n_starts": 2,
                 "max_nfev": 80, "calibration_replicas": 1, "ambiguity_margin": 2.0,
                 "screen_by_signature": False, "ci_replicas": 2,
-                "refit_baseline": True, "presearch_grid": 0, "min_gain": 0.30}
+                "refit_baseline": True, "presearch_grid": 0, "min_gain": 0.30,
+                "verify_fitted": False}
+#: [loop] keys besides DEFAULT_LOOP's (checked by the schema: an unknown key is an error)
+LOOP_EXTRA_KEYS = ("split", "catalogue_fixed", "catalogue_ranges", "catalogue_values")
 
 
 @dataclass
@@ -408,7 +411,11 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
         # nodes so that a candidate's evaluations do not interpolate the baseline's as well
         for n, sp in free_b.items():
             base_fit.params[n] = sp.from_unit(round(sp.to_unit(base_fit.params[n]) * g) / g)
-    bmean, bsd, bper = predict(case, simulate, case.baseline_switches, base_fit.params, seeds)
+    # [loop].verify_fitted: the simulator's direct runs (``simulate.direct``: DEM without the
+    # response surface) give every prediction at a fitted point; a simulator without a surface
+    # (no ``direct``) is exact already
+    verify = getattr(simulate, "direct", None) if opts.get("verify_fitted") else None
+    bmean, bsd, bper = predict(case, verify or simulate, case.baseline_switches, base_fit.params, seeds)
     zc, zh = zscores(meas, bmean, bsd, "calibration"), zscores(meas, bmean, bsd, "held_out")
     sig_c, det_c = signature(meas, zc, bmean, opts["alpha"])
     sig_h, det_h = signature(meas, zh, bmean, opts["alpha"]) if held_rows else ([NO_DISCREPANCY], {})
@@ -446,7 +453,7 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
                                        "x_name": next(iter(m.conditions)),
                                        "x": np.asarray(next(iter(m.conditions.values())), float).tolist()}
                                for m in meas},
-               "candidates": {}, "gain_on": gain_on}
+               "candidates": {}, "gain_on": gain_on, "verified_fitted": verify is not None}
     if cv:
         zcv_b, pcv_b, fl_b = cross_validate(case, simulate, case.baseline_switches, fixed, free_b,
                                             cal_seeds, bsd, opts,
@@ -484,6 +491,12 @@ def run_case(case: Case, simulate, scale: str = "ci", label: str = "") -> dict:
                         search=[n for n, s in cand.params.items() if s.calibrate],
                         extra_starts=[{n: s.default for n, s in free_b.items()}] if opts["refit_baseline"] else [])
         mean, sd, per = predict(case, simulate, sw, fit.params, seeds)
+        if verify is not None:
+            # [loop].verify_fitted: the candidate is judged on runs AT its fitted point, not on the
+            # response surface's interpolation (which can average across a held/failed jump)
+            entry["prediction_surface"] = {kk: v.tolist() for kk, v in mean.items()}
+            mean, sd, per = predict(case, verify, sw, fit.params, seeds)
+            entry["verified"] = True
         z = zscores(meas, mean, sd, compare_on)
         k = sum(1 for s in cand.params.values() if s.calibrate)
         entry.update({"params": {n: fit.params[n] for n in cand.params}, "calibration_cost": fit.cost,

@@ -143,6 +143,9 @@ def case_markdown(res, pngs):
           f"{res['blind_points']} blind/withheld points)"
           + ("; gain on **cross-validated** predictions (each condition predicted by a fit "
              "without it; [loop].split = \"by_condition\")" if res.get("gain_on") == "cross_validation" else ""),
+          *(["- fitted points **verified by direct runs** ([loop].verify_fitted): every score and "
+             "prediction below is from runs at the fitted parameters, not the response surface"]
+            if res.get("verified_fitted") else []),
           "",
           "## Verdict", "", f"**{v['statement']}**", ""]
     if v.get("cause"):

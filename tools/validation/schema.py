@@ -532,6 +532,13 @@ def load_case(path, simulator: str | None = None, catalogue_path=None) -> Case:
             spec = next(cd.params[p] for cd in cands if p in cd.params)
             if not spec.vmin <= float(v) <= spec.vmax:
                 raise SchemaError(path, where, f"{v!r} outside the range [{spec.vmin:g}, {spec.vmax:g}]")
+    from .loop import DEFAULT_LOOP, LOOP_EXTRA_KEYS
+    for k, v in data.get("loop", {}).items():
+        if k not in DEFAULT_LOOP and k not in LOOP_EXTRA_KEYS:
+            col.errors.append(SchemaError(path, f"loop.{k}", "unknown key; [loop] sets "
+                                          + ", ".join(sorted(set(DEFAULT_LOOP) | set(LOOP_EXTRA_KEYS)))))
+        elif isinstance(DEFAULT_LOOP.get(k), bool) and not isinstance(v, bool):
+            col.errors.append(SchemaError(path, f"loop.{k}", f"must be true or false, got {v!r}"))
     sp = data.get("loop", {}).get("split")
     if sp is not None and sp not in ("fixed", "by_condition"):
         col.errors.append(SchemaError(path, "loop.split", f"{sp!r}: must be \"fixed\" (the held-out rows of "
